@@ -1,0 +1,37 @@
+# The README's commands. `make serve` and `make test` work on a fresh machine with Python 3.11.
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+export MUJOCO_GL ?= egl
+
+.PHONY: install serve test lint reproduce reproduce-sorting bench openapi clean
+
+$(BIN)/activate:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+
+$(VENV)/.installed: pyproject.toml | $(BIN)/activate
+	$(BIN)/pip install --quiet -e '.[dev]'
+	touch $@
+
+install: $(VENV)/.installed
+
+serve: install
+	$(BIN)/xrl serve --demo
+
+test: install
+	$(BIN)/ruff check .
+	$(BIN)/pytest
+
+lint: install
+	$(BIN)/ruff check .
+	$(BIN)/mypy
+
+reproduce: install
+	$(BIN)/xrl reproduce navigation --agents 20 --episodes 300 --seed 0 --out out/navigation
+
+bench: install
+	$(BIN)/python bench/reproduce_navigation.py
+
+clean:
+	rm -rf $(VENV) out data

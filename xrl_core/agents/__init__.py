@@ -1,0 +1,1 @@
+"""Agents: tabular SARSA (vectorised over agents) and DQN (torch)."""
