@@ -43,7 +43,7 @@ def exact_success(
 
 def mse(a: Array, b: Array, axis: int | tuple[int, ...] | None = None) -> Array:
     """Mean squared error."""
-    return np.mean((np.asarray(a) - np.asarray(b)) ** 2, axis=axis)
+    return np.asarray(np.mean((np.asarray(a) - np.asarray(b)) ** 2, axis=axis))
 
 
 def pearson_matrix(curves: Array) -> Array:

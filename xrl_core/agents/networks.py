@@ -52,13 +52,20 @@ class PaperCNN(nn.Module):
         """Q-values for a batch of images (N, 3, 64, 64) in [0, 1]."""
         return self.forward_both(x)[0]
 
-    def forward_both(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
-        """(Q-values, P-values or None) from one pass through the shared trunk."""
+    def forward_both(self, x: torch.Tensor, detach_success: bool = False
+                     ) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """(Q-values, P-values or None) from one pass through the shared trunk.
+
+        With `detach_success`, the success head's gradient stops at the trunk, so learning
+        P-values beside Q leaves the agent's features (and so its behaviour) unchanged.
+        """
         z = self.dense(self.features(x))
         q = self.q_out(z)
         if self.head == "softmax":
             q = torch.softmax(q, dim=-1)
-        p = torch.sigmoid(self.p_out(z)) if self.p_out is not None else None
+        p = None
+        if self.p_out is not None:
+            p = torch.sigmoid(self.p_out(z.detach() if detach_success else z))
         return q, p
 
 
@@ -80,9 +87,12 @@ class MLP(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.forward_both(x)[0]
 
-    def forward_both(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
+    def forward_both(self, x: torch.Tensor, detach_success: bool = False
+                     ) -> tuple[torch.Tensor, torch.Tensor | None]:
         z = self.trunk(x)
-        p = torch.sigmoid(self.p_out(z)) if self.p_out is not None else None
+        p = None
+        if self.p_out is not None:
+            p = torch.sigmoid(self.p_out(z.detach() if detach_success else z))
         return self.q_out(z), p
 
 
@@ -114,7 +124,9 @@ def load_weights(net: nn.Module, data: bytes) -> nn.Module:
     missing = sorted(set(expected) - set(tensors))
     extra = sorted(set(tensors) - set(expected))
     if missing or extra:
-        raise ValueError(f"weights do not fit the architecture: missing {missing}, unexpected {extra}")
+        raise ValueError(
+            f"weights do not fit the architecture: missing {missing}, unexpected {extra}"
+        )
     for k, v in tensors.items():
         if tuple(v.shape) != tuple(expected[k].shape):
             raise ValueError(f"tensor {k!r} has shape {tuple(v.shape)}, "

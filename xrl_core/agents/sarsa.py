@@ -7,6 +7,7 @@ episodic memory of Algorithm 1 (as counts) and the P-table of Algorithm 2.
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -90,20 +91,31 @@ def sample_rows(probs: NDArray[np.float64], rng: np.random.Generator) -> NDArray
 
 @dataclass
 class EpisodeResult:
+    """What happened in one episode of each agent that finished it."""
+
+    agents: NDArray[np.int64]
+    episode: NDArray[np.int64]
     success: NDArray[np.bool_]
     steps: NDArray[np.int64]
     returns: NDArray[np.float64]
 
 
+EpisodeCallback = Callable[["VectorSarsa", EpisodeResult], None]
+
+_BLOCK = 256  # steps of random numbers drawn at once
+
+
 class VectorSarsa:
-    """`n_agents` independent SARSA agents trained in lock-step on one tabular model.
+    """`n_agents` independent SARSA agents trained at once on one tabular model.
 
     Agent i's tables are `q[i]`, `p[i]` and `memory.t_total[i]`/`memory.t_success[i]`.
-    All randomness comes from one seeded generator, so a run is reproducible.
+    Agents do not wait for each other: one whose episode ends starts its next at once, so a
+    step of the batch costs the same whoever is slow. All randomness comes from one seeded
+    generator, so a run is reproducible; softmax selection samples by the Gumbel-max trick.
     """
 
     def __init__(self, model: TabularModel, n_agents: int, config: SarsaConfig | None = None,
-                 seed: int | None = None):
+                 seed: int | np.random.Generator | None = None):
         self.model = model
         self.config = config or SarsaConfig()
         self.n_agents = n_agents
@@ -112,49 +124,89 @@ class VectorSarsa:
         self.q = np.zeros(shape)
         self.p = np.zeros(shape)
         self.memory = EpisodicMemory(model.n_states, model.n_actions, n_agents)
-        self._cum_t = model.transitions.cumsum(axis=2)
+        self.episodes_done = np.zeros(n_agents, dtype=np.int64)
+        # Sampling table: outcome k of (s, a) is next_state[sa, k] when u >= cum[sa, k - 1].
+        t = model.transitions.reshape(-1, model.n_states)
+        order = np.argsort(-t, axis=1, kind="stable")
+        self._next = order
+        self._cum = np.take_along_axis(t, order, axis=1).cumsum(axis=1)
+        self._cum[:, -1] = np.inf
+        self._outcomes = int((t > 0).sum(axis=1).max())
 
     def policy(self, states: NDArray[np.int64]) -> NDArray[np.float64]:
         """Each agent's softmax action probabilities in its own state."""
         return softmax_policy(self.q[np.arange(self.n_agents), states], self.config.tau)
 
-    def act(self, states: NDArray[np.int64]) -> NDArray[np.int64]:
-        return sample_rows(self.policy(states), self.rng)
+    def train(self, episodes: int, on_episode: EpisodeCallback | None = None) -> None:
+        """Run every agent through `episodes` more learning episodes (Algorithms 1 and 2).
 
-    def run_episode(self) -> EpisodeResult:
-        """One learning episode for every agent (Algorithms 1 and 2 together)."""
+        `on_episode(self, result)` is called whenever some agents finish an episode, with
+        the tables as they stand right after that episode.
+        """
         cfg, m = self.config, self.model
-        agents = np.arange(self.n_agents)
-        s = np.full(self.n_agents, m.start)
-        a = self.act(s)
-        active = np.ones(self.n_agents, dtype=bool)
-        steps = np.zeros(self.n_agents, dtype=np.int64)
-        returns = np.zeros(self.n_agents)
-        success = np.zeros(self.n_agents, dtype=bool)
-        for _ in range(cfg.max_steps):
-            self.memory.record(s, a, active)
-            u = self.rng.random(self.n_agents)
-            s2 = np.minimum((self._cum_t[s, a] < u[:, None]).sum(axis=1), m.n_states - 1)
-            r = m.rewards[s2]
-            done = m.terminal[s2]
-            flag = m.goal[s2].astype(np.float64)
-            a2 = self.act(s2)
-            q_next = np.where(done, 0.0, self.q[agents, s2, a2])
-            p_next = np.where(done, 0.0, self.p[agents, s2, a2])
-            # Eq. (SARSA) and Eq. (learning), only for agents still in their episode.
-            dq = cfg.alpha * (r + cfg.gamma * q_next - self.q[agents, s, a])
-            dp = cfg.alpha * (flag + p_next - self.p[agents, s, a])
-            self.q[agents, s, a] += np.where(active, dq, 0.0)
-            self.p[agents, s, a] += np.where(active, dp, 0.0)
+        n, n_s, n_a = self.n_agents, m.n_states, m.n_actions
+        agents = np.arange(n)
+        base = agents * n_s * n_a
+        qf, pf = self.q.reshape(-1), self.p.reshape(-1)
+        tt, ep_counts = self.memory.t_total.reshape(-1), self.memory._episode.reshape(-1)
+        target = self.episodes_done + episodes
+        steps = np.zeros(n, dtype=np.int64)
+        returns = np.zeros(n)
+        active = self.episodes_done < target
+        k = _BLOCK
+        s = np.full(n, m.start)
+        a = np.argmax(self.q[:, m.start] / cfg.tau + self.rng.gumbel(size=(n, n_a)), axis=1)
+        while active.any():
+            if k == _BLOCK:
+                uniform = self.rng.random((_BLOCK, n))
+                gumbel = self.rng.gumbel(size=(_BLOCK, 2, n, n_a))
+                k = 0
+            sa = s * n_a + a
+            i = base + sa
+            tt[i] += active
+            ep_counts[i] += active
+            outcome = np.zeros(n, dtype=np.int64)
+            for j in range(self._outcomes - 1):
+                outcome += uniform[k] >= self._cum[sa, j]
+            s2 = self._next[sa, outcome]
+            r, term, won = m.rewards[s2], m.terminal[s2], m.goal[s2]
             steps += active
             returns += np.where(active, r, 0.0)
-            success |= active & m.goal[s2]
-            active &= ~done
-            s, a = np.where(active, s2, s), np.where(active, a2, a)
-            if not active.any():
-                break
-        self.memory.end_episode(success)
-        return EpisodeResult(success, steps, returns)
+            end = active & (term | (steps >= cfg.max_steps))
+            # SARSA's next action in s2; an agent whose episode ended also picks its first
+            # action of the next episode in the start state.
+            a2 = np.argmax(self.q[agents, s2] / cfg.tau + gumbel[k, 0], axis=1)
+            i2 = base + s2 * n_a + a2
+            q_next = np.where(term, 0.0, qf[i2])
+            p_next = np.where(term, 0.0, pf[i2])
+            # Eq. (SARSA) and Eq. (learning), only for agents still in their episodes.
+            qf[i] += np.where(active, cfg.alpha * (r + cfg.gamma * q_next - qf[i]), 0.0)
+            pf[i] += np.where(active, cfg.alpha * (won + p_next - pf[i]), 0.0)
+            if end.any():
+                e = np.flatnonzero(end)
+                success = won[e]
+                self.memory.t_success[e[success]] += self.memory._episode[e[success]]
+                self.memory._episode[e] = 0
+                self.episodes_done[e] += 1
+                if on_episode is not None:
+                    on_episode(self, EpisodeResult(e, self.episodes_done[e] - 1, success,
+                                                   steps[e].copy(), returns[e].copy()))
+                steps[e] = 0
+                returns[e] = 0.0
+                active = self.episodes_done < target
+                s2 = np.where(end, m.start, s2)
+                start_a = np.argmax(self.q[:, m.start] / cfg.tau + gumbel[k, 1], axis=1)
+                a2 = np.where(end, start_a, a2)
+            s, a = s2, a2
+            k += 1
+
+    def run_episode(self) -> EpisodeResult:
+        """One more learning episode for every agent."""
+        results: list[EpisodeResult] = []
+        self.train(1, lambda _, r: results.append(r))
+        order = np.argsort(np.concatenate([r.agents for r in results]))
+        return EpisodeResult(*(np.concatenate([getattr(r, f) for r in results])[order]
+                               for f in ("agents", "episode", "success", "steps", "returns")))
 
     def agent_tables(self, i: int) -> dict[str, Any]:
         """Agent i's tables, as plain arrays (what the service stores)."""

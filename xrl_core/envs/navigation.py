@@ -51,9 +51,8 @@ def build_model(sigma: float) -> dict[int, dict[int, list[Transition]]]:
                 if p > 0:
                     nxt = intended_next(s, b)
                     probs[nxt] = probs.get(nxt, 0.0) + p
-            model[s][a] = [
-                (p, nxt, reward_for(nxt), nxt in (GOAL, OUTSIDE)) for nxt, p in sorted(probs.items())
-            ]
+            model[s][a] = [(p, nxt, reward_for(nxt), nxt in (GOAL, OUTSIDE))
+                           for nxt, p in sorted(probs.items())]
     return model
 
 
@@ -108,8 +107,8 @@ class RoomNavigationEnv(gym.Env[int, int]):
         self.sigma = sigma
         self.max_steps = max_steps
         self.render_mode = render_mode
-        self.observation_space = spaces.Discrete(N_STATES)
-        self.action_space = spaces.Discrete(len(ACTIONS))
+        self.observation_space = spaces.Discrete(N_STATES)  # type: ignore[assignment]
+        self.action_space = spaces.Discrete(len(ACTIONS))  # type: ignore[assignment]
         self.P = build_model(sigma)
         self.state = START
         self.steps = 0

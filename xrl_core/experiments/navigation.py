@@ -1,0 +1,241 @@
+"""The paper's navigation experiment (sections 5.1-5.2), with exact ground truth added.
+
+`run_navigation` trains `agents` independent SARSA agents at once and records, after every
+episode, each estimator's probabilities from room 0 (and the agent-averaged values of every
+room). `reproduce` runs the scenarios and writes JSON, Markdown tables and PNG figures.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from xrl_core.agents.sarsa import (
+    EpisodeResult,
+    SarsaConfig,
+    TabularModel,
+    VectorSarsa,
+    softmax_policy,
+)
+from xrl_core.envs.navigation import ACTIONS, GOAL, START, RoomNavigationEnv
+from xrl_core.evaluation import exact_success, mse, noisy_control, pearson_matrix
+from xrl_core.success import (
+    estimated_distance,
+    introspection_probability,
+    normalised_introspection_probability,
+)
+
+R_T = 1.0
+"""The reward of reaching the goal."""
+R_MIN = -1.0
+"""The worst return of the task (leaving the level), for the normalised introspection."""
+METHOD_LETTERS = {"memory": "m", "learning": "l", "introspection": "p", "noisy": "n"}
+"""The paper's lowercase method letters in its correlation figures."""
+ACTION_LETTERS = {"left": "L", "right": "R", "stay": "S"}
+
+# Tables 1 and 2 of the paper: MSE against the memory-based approach, from room 0.
+PAPER_MSE = {
+    "deterministic": {
+        "learning": {"left": 0.0117, "right": 0.0110, "stay": 0.0178},
+        "introspection": {"left": 0.0095, "right": 0.0065, "stay": 0.0083},
+        "noisy": {"left": 0.0187, "right": 0.0245, "stay": 0.0226},
+    },
+    "stochastic": {
+        "learning": {"left": 0.0153, "right": 0.0171, "stay": 0.0161},
+        "introspection": {"left": 0.0058, "right": 0.0068, "stay": 0.0045},
+        "noisy": {"left": 0.0271, "right": 0.0166, "stay": 0.0218},
+    },
+}
+# Section 5.1-5.2: memory-based probabilities from room 0 after 50 episodes.
+PAPER_EPISODE_50 = {
+    "deterministic": {"left": 0.4809, "right": 0.7046, "stay": 0.6424},
+    "stochastic": {"left": 0.6899, "right": 0.5102, "stay": 0.5865},
+}
+
+Curves = NDArray[np.float64]
+
+
+@dataclass
+class NavigationRun:
+    """Per-episode curves of one scenario; arrays are (episodes, agents, actions) from room 0."""
+
+    sigma: float
+    config: SarsaConfig
+    q: Curves
+    memory: Curves
+    learning: Curves
+    exact: Curves | None
+    success: NDArray[np.bool_]
+    """(episodes, agents): whether each agent's episode reached the goal."""
+    elapsed_s: float
+    agent: VectorSarsa = field(repr=False)
+
+    @property
+    def introspection(self) -> Curves:
+        return introspection_probability(self.q, R_T, self.sigma)
+
+    @property
+    def normalised(self) -> Curves:
+        return normalised_introspection_probability(self.q, R_T, R_MIN, self.sigma)
+
+    @property
+    def distance(self) -> Curves:
+        return estimated_distance(self.q, R_T, self.config.gamma)
+
+
+def run_navigation(sigma: float, agents: int, episodes: int,
+                   seed: int | np.random.Generator | None = 0,
+                   config: SarsaConfig | None = None, exact: bool = True) -> NavigationRun:
+    """Train `agents` SARSA agents for `episodes` episodes, recording room 0 after each."""
+    config = config or SarsaConfig()
+    env = RoomNavigationEnv(sigma=sigma, max_steps=config.max_steps)
+    model = TabularModel.from_gym(env.P, goal=GOAL, start=START)
+    shape = (episodes, agents, model.n_actions)
+    q, mem, learn = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+    truth = np.zeros(shape) if exact else None
+    success = np.zeros((episodes, agents), dtype=bool)
+
+    def record(ag: VectorSarsa, r: EpisodeResult) -> None:
+        e, i = r.episode, r.agents
+        success[e, i] = r.success
+        q[e, i] = ag.q[i, START]
+        learn[e, i] = ag.p[i, START]
+        t_tot = ag.memory.t_total[i, START]
+        mem[e, i] = np.divide(ag.memory.t_success[i, START], t_tot,
+                              out=np.zeros(t_tot.shape), where=t_tot > 0)
+        if truth is not None:
+            pi = softmax_policy(ag.q[i], config.tau)
+            truth[e, i] = exact_success(model.transitions, model.goal, model.terminal, pi)[:, START]
+
+    start = time.perf_counter()
+    agent = VectorSarsa(model, agents, config, seed=seed)
+    agent.train(episodes, record)
+    elapsed = time.perf_counter() - start
+    return NavigationRun(sigma, config, q, mem, learn, truth, success, elapsed, agent)
+
+
+def _per_action(values: NDArray[np.float64]) -> dict[str, float]:
+    return {a: float(v) for a, v in zip(ACTIONS, values, strict=True)}
+
+
+def scenario_name(sigma: float) -> str:
+    return {0.0: "deterministic", 0.1: "stochastic"}.get(sigma, f"sigma_{sigma:g}")
+
+
+def summarise(run: NavigationRun, rng: np.random.Generator) -> dict[str, Any]:
+    """The results of one scenario, as written to navigation_results.json.
+
+    MSEs compare the agent-averaged curves, as the paper plots them and applies its noise;
+    `per_agent` also gives the mean over agents of each agent's own MSE.
+    """
+    if run.exact is None:
+        raise ValueError("summarise needs a run with exact ground truth")
+    curves = {"memory": run.memory, "learning": run.learning,
+              "introspection": run.introspection, "exact": run.exact}
+    mean = {k: v.mean(axis=1) for k, v in curves.items()}
+    mean["noisy"] = noisy_control(mean["memory"], rng)
+
+    order = ["memory", "learning", "introspection", "noisy"]
+    labels = [f"{ACTION_LETTERS[a]}_{METHOD_LETTERS[m]}" for m in order for a in ACTIONS]
+    stacked = np.concatenate([mean[m].T for m in order])  # (12, episodes)
+
+    normalised = run.normalised.mean(axis=1)
+    final_episode = {k: _per_action(v[-1]) for k, v in mean.items() if k != "noisy"}
+    e50 = min(50, len(run.memory)) - 1
+    return {
+        "sigma": run.sigma,
+        "agents": run.q.shape[1],
+        "episodes": run.q.shape[0],
+        "mse_vs_memory": {m: _per_action(mse(mean[m], mean["memory"], axis=0))
+                          for m in ("learning", "introspection", "noisy")},
+        "pearson": {"labels": labels, "matrix": pearson_matrix(stacked).round(6).tolist()},
+        "mse_vs_exact": {m: _per_action(mse(mean[m], mean["exact"], axis=0))
+                         for m in ("memory", "learning", "introspection")},
+        "final": final_episode,
+        "per_agent": {
+            "mse_vs_memory": {m: _per_action(mse(curves[m], run.memory, axis=0).mean(axis=0))
+                              for m in ("learning", "introspection")},
+            "mse_vs_exact": {m: _per_action(mse(curves[m], run.exact, axis=0).mean(axis=0))
+                             for m in ("memory", "learning", "introspection")},
+        },
+        "normalised_introspection": {
+            "r_min": R_MIN,
+            "mse_vs_memory": _per_action(mse(normalised, mean["memory"], axis=0)),
+            "mse_vs_exact": _per_action(mse(normalised, mean["exact"], axis=0)),
+            "final": _per_action(normalised[-1]),
+        },
+        "memory_at_episode_50": _per_action(mean["memory"][e50]),
+        "success_rate_last_50": float(run.success[-50:].mean()),
+        "elapsed_s": run.elapsed_s,
+    }
+
+
+def reproduce(agents: int = 20, episodes: int = 300, seed: int = 0,
+              sigmas: list[float] | None = None, out: Path = Path("out/navigation"),
+              plots: bool = True) -> dict[str, dict[str, Any]]:
+    """Run each scenario and write navigation_results.json, navigation_tables.md and PNGs."""
+    sigmas = [0.0, 0.1] if sigmas is None else sigmas
+    out.mkdir(parents=True, exist_ok=True)
+    seeds = np.random.SeedSequence(seed).spawn(len(sigmas))
+    results: dict[str, dict[str, Any]] = {}
+    for sigma, ss in zip(sigmas, seeds, strict=True):
+        train_seed, noise_seed = ss.spawn(2)
+        run = run_navigation(sigma, agents, episodes, seed=np.random.default_rng(train_seed))
+        name = scenario_name(sigma)
+        results[name] = summarise(run, np.random.default_rng(noise_seed))
+        if plots:
+            from xrl_core.experiments import navigation_plots
+
+            navigation_plots.plot_scenario(run, results[name], out / f"navigation_{name}.png")
+            navigation_plots.plot_correlation(results[name], name,
+                                              out / f"navigation_{name}_correlation.png")
+    (out / "navigation_results.json").write_text(json.dumps(results, indent=2) + "\n")
+    (out / "navigation_tables.md").write_text(tables_markdown(results))
+    return results
+
+
+def tables_markdown(results: dict[str, dict[str, Any]]) -> str:
+    """Our MSE tables beside the paper's Tables 1 and 2, plus our MSE against exact truth."""
+    lines = ["# Navigation: MSE against the memory-based approach, from room 0", ""]
+    names = {"learning": "Learning-based", "introspection": "Introspection-based",
+             "noisy": "Noisy memory-based", "memory": "Memory-based"}
+    for name, r in results.items():
+        paper = PAPER_MSE.get(name)
+        lines += [f"## {name} (sigma = {r['sigma']:g}; {r['agents']} agents, "
+                  f"{r['episodes']} episodes)", ""]
+        head = "| method | " + " | ".join(f"a_{ACTION_LETTERS[a]} ours" + (
+            f" | a_{ACTION_LETTERS[a]} paper" if paper else "") for a in ACTIONS) + " |"
+        lines += [head, "|" + "---|" * (1 + len(ACTIONS) * (2 if paper else 1))]
+        for m in ("learning", "introspection", "noisy"):
+            cells = []
+            for a in ACTIONS:
+                cells.append(f"{r['mse_vs_memory'][m][a]:.4f}")
+                if paper:
+                    cells.append(f"{paper[m][a]:.4f}")
+            lines.append(f"| {names[m]} | " + " | ".join(cells) + " |")
+        lines += ["", "MSE against the exact probability of success (which the paper lacks):", "",
+                  "| method | " + " | ".join(f"a_{ACTION_LETTERS[a]}" for a in ACTIONS) + " |",
+                  "|---|---|---|---|"]
+        for m in ("memory", "learning", "introspection"):
+            lines.append(f"| {names[m]} | " + " | ".join(
+                f"{r['mse_vs_exact'][m][a]:.4f}" for a in ACTIONS) + " |")
+        norm = r["normalised_introspection"]
+        lines.append("| Introspection, normalised | " + " | ".join(
+            f"{norm['mse_vs_exact'][a]:.4f}" for a in ACTIONS) + " |")
+        lines += ["", "Final probabilities from room 0 (agent average, last episode):", "",
+                  "| | " + " | ".join(f"a_{ACTION_LETTERS[a]}" for a in ACTIONS) + " |",
+                  "|---|---|---|---|"]
+        for m in ("exact", "memory", "learning", "introspection"):
+            label = "Exact" if m == "exact" else names[m]
+            lines.append(f"| {label} | " + " | ".join(
+                f"{r['final'][m][a]:.3f}" for a in ACTIONS) + " |")
+        lines.append("| Introspection, normalised | " + " | ".join(
+            f"{norm['final'][a]:.3f}" for a in ACTIONS) + " |")
+        lines += ["", f"Computed in {r['elapsed_s']:.2f} s.", ""]
+    return "\n".join(lines)
