@@ -28,7 +28,7 @@ lint: install
 	$(BIN)/mypy
 
 reproduce: install
-	$(BIN)/xrl reproduce navigation --agents 20 --episodes 300 --seed 0 --out out/navigation
+	$(BIN)/xrl reproduce navigation --agents 20 --episodes 300 --seed 0 --repeats 10 --out out/navigation
 
 bench: install
 	$(BIN)/python bench/reproduce_navigation.py

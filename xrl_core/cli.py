@@ -24,15 +24,155 @@ def reproduce_navigation(
     ),
     out: Path = typer.Option(Path("out/navigation"), help="Folder for JSON, Markdown, PNGs."),  # noqa: B008
     plots: bool = typer.Option(True, help="Write the PNG figures."),
+    repeats: int = typer.Option(1, min=1, help="Also run this many seeds for the MSE spread."),
 ) -> None:
     """Run the navigation experiment (deterministic and stochastic) and write its results."""
     from xrl_core.experiments.navigation import reproduce
 
     results = reproduce(agents=agents, episodes=episodes, seed=seed,
-                        sigmas=sigma or None, out=out, plots=plots)
+                        sigmas=sigma or None, out=out, plots=plots, repeats=repeats)
     for name, r in results.items():
         typer.echo(f"{name}: {r['elapsed_s']:.2f} s, final P from room 0: {r['final']}")
     typer.echo(f"wrote {out}")
+
+
+# --- The service (issue #3): serve, db, export-openapi, train/register navigation. ---------
+# Imports stay inside the functions: `xrl_core` imports without the web and database stack.
+
+db_app = typer.Typer(help="The service's database: migrations.", no_args_is_help=True)
+register_app = typer.Typer(help="Register trained agents in the service's registry.",
+                           no_args_is_help=True)
+app.add_typer(db_app, name="db")
+app.add_typer(register_app, name="register")
+
+
+@app.command("serve")
+def serve(
+    host: str = typer.Option("127.0.0.1", help="Address to bind; another than 127.0.0.1 "
+                             "needs API keys (XRL_API_KEYS)."),
+    port: int = typer.Option(8000, help="Port to bind."),
+    demo: bool = typer.Option(False, help="Migrate the database and register the demo "
+                              "navigation agents (trained on first start) if absent."),
+    workers: int = typer.Option(1, min=1, help="Worker processes."),
+    database_url: str = typer.Option("", help="Overrides XRL_DATABASE_URL."),
+) -> None:
+    """Start the HTTP service (FastAPI on uvicorn)."""
+    import logging
+    import os
+
+    import uvicorn
+
+    from service.settings import LOOPBACK, get_settings
+
+    if database_url:
+        os.environ["XRL_DATABASE_URL"] = database_url
+        get_settings.cache_clear()
+    settings = get_settings()
+    if settings.local_mode and host not in LOOPBACK:
+        typer.echo(f"refusing to serve on {host} without API keys: set XRL_API_KEYS "
+                   "(comma-separated) or serve on 127.0.0.1 (local mode)", err=True)
+        raise typer.Exit(2)
+    logging.basicConfig(level=logging.INFO, format="%(levelname)s: %(message)s")
+    if demo:
+        from service import db
+        from service.demo import ensure_demo_agents
+
+        db.upgrade(settings.database_url)
+        engine = db.make_engine(settings.database_url)
+        with db.session_factory(engine)() as session:
+            added = ensure_demo_agents(session)
+        engine.dispose()
+        typer.echo(f"demo agents registered: {', '.join(added)}" if added
+                   else "demo agents already registered")
+    if settings.local_mode:
+        typer.echo(f"local mode: no API keys configured, serving on {host} only")
+    typer.echo(f"xrl-explain on http://{host}:{port} (docs at http://{host}:{port}/docs), "
+               f"database {settings.database_url}")
+    uvicorn.run("service.main:create_app", factory=True, host=host, port=port,
+                workers=workers, log_level="info")
+
+
+@db_app.command("upgrade")
+def db_upgrade(revision: str = typer.Argument("head", help="Target revision.")) -> None:
+    """Migrate the database (XRL_DATABASE_URL) to the newest schema."""
+    from service import db
+    from service.settings import get_settings
+
+    url = get_settings().database_url
+    db.upgrade(url, revision)
+    typer.echo(f"{url} is at revision {db.current_revision(db.make_engine(url))}")
+
+
+@db_app.command("current")
+def db_current() -> None:
+    """Print the database's schema revision and the newest one."""
+    from service import db
+    from service.settings import get_settings
+
+    url = get_settings().database_url
+    typer.echo(f"current: {db.current_revision(db.make_engine(url))}, "
+               f"head: {db.head_revision(url)}")
+
+
+@app.command("export-openapi")
+def export_openapi(
+    out: Path = typer.Option(Path("openapi/openapi.json"), help="Where to write the spec."),  # noqa: B008
+) -> None:
+    """Write the service's OpenAPI document (the SDK is generated from it)."""
+    from service.openapi import write_openapi
+
+    write_openapi(out)
+    typer.echo(f"wrote {out}")
+
+
+@train_app.command("navigation")
+def train_navigation_agent(
+    sigma: float = typer.Option(0.0, min=0.0, max=1.0, help="Transition stochasticity."),
+    episodes: int = typer.Option(300, min=1, help="Learning episodes."),
+    seed: int = typer.Option(0, help="Seed."),
+    out: Path = typer.Option(Path("out/navigation-agent.json"), help="Tables as JSON."),  # noqa: B008
+) -> None:
+    """Train one navigation agent; write its Q-table, P-table and memory counts as JSON."""
+    import json
+
+    from service.demo import train_navigation
+
+    tables = train_navigation(sigma, episodes, seed)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps({"sigma": sigma, "episodes": episodes, "seed": seed,
+                               **{k: v.tolist() for k, v in tables.items()}}))
+    typer.echo(f"wrote {out}")
+
+
+@register_app.command("navigation")
+def register_navigation_agent(
+    name: str = typer.Option("navigation-deterministic", help="Agent name."),
+    sigma: float = typer.Option(0.0, min=0.0, max=1.0, help="Transition stochasticity."),
+    episodes: int = typer.Option(300, min=1, help="Learning episodes, when training here."),
+    seed: int = typer.Option(0, help="Seed, when training here."),
+    tables: Path | None = typer.Option(None, help="Tables from `xrl train navigation` "  # noqa: B008
+                                       "(default: train now)."),
+) -> None:
+    """Register a navigation agent (a new version, aliased `production`) in the database."""
+    import json
+
+    import numpy as np
+
+    from service import db
+    from service.demo import register_navigation
+    from service.settings import get_settings
+
+    url = get_settings().database_url
+    engine = db.make_engine(url)
+    db.check_migrated(engine, db.head_revision(url))
+    loaded = None
+    if tables is not None:
+        raw = json.loads(tables.read_text())
+        loaded = {k: np.asarray(raw[k]) for k in ("q_table", "p_table", "t_total", "t_success")}
+        sigma = float(raw.get("sigma", sigma))
+    with db.session_factory(engine)() as session:
+        number = register_navigation(session, name, sigma, episodes, seed, loaded)
+    typer.echo(f"registered {name} version {number} (alias production) in {url}")
 
 
 if __name__ == "__main__":

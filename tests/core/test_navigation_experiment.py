@@ -90,3 +90,16 @@ def test_same_seed_reproduces():
     b = summarise(run_navigation(0.1, 5, 30, seed=9), np.random.default_rng(0))
     a.pop("elapsed_s"), b.pop("elapsed_s")
     assert a == b
+
+
+def test_repeats_report_the_spread(tmp_path):
+    from xrl_core.experiments.navigation import reproduce
+
+    results = reproduce(agents=5, episodes=30, seed=3, sigmas=[0.1], out=tmp_path,
+                        plots=False, repeats=3)
+    rep = results["stochastic"]["repeats"]
+    assert rep["repeats"] == 3
+    stats = rep["mse_vs_memory"]["learning"]["left"]
+    assert stats["sd"] > 0 and stats["mean"] > 0
+    assert 0.0 <= rep["below_noisy"]["introspection"] <= 1.0
+    assert "Over 3 independent seeds" in (tmp_path / "navigation_tables.md").read_text()

@@ -176,19 +176,54 @@ def summarise(run: NavigationRun, rng: np.random.Generator) -> dict[str, Any]:
     }
 
 
+def repeat_statistics(sigma: float, agents: int, episodes: int,
+                      seeds: list[np.random.SeedSequence]) -> dict[str, Any]:
+    """Mean and standard deviation of the MSEs over independent repeats of a scenario."""
+    runs = []
+    for ss in seeds:
+        train_seed, noise_seed = ss.spawn(2)
+        run = run_navigation(sigma, agents, episodes, seed=np.random.default_rng(train_seed))
+        runs.append(summarise(run, np.random.default_rng(noise_seed)))
+
+    def stats(block: str, method: str) -> dict[str, dict[str, float]]:
+        values = np.array([[r[block][method][a] for a in ACTIONS] for r in runs])
+        return {a: {"mean": float(values[:, j].mean()), "sd": float(values[:, j].std(ddof=1))}
+                for j, a in enumerate(ACTIONS)}
+
+    def action_mean(r: dict[str, Any], method: str) -> float:
+        return float(np.mean(list(r["mse_vs_memory"][method].values())))
+
+    return {
+        "repeats": len(runs),
+        "mse_vs_memory": {m: stats("mse_vs_memory", m)
+                          for m in ("learning", "introspection", "noisy")},
+        "mse_vs_exact": {m: stats("mse_vs_exact", m)
+                         for m in ("memory", "learning", "introspection")},
+        "below_noisy": {m: float(np.mean([action_mean(r, m) < action_mean(r, "noisy")
+                                          for r in runs]))
+                        for m in ("learning", "introspection")},
+    }
+
+
 def reproduce(agents: int = 20, episodes: int = 300, seed: int = 0,
               sigmas: list[float] | None = None, out: Path = Path("out/navigation"),
-              plots: bool = True) -> dict[str, dict[str, Any]]:
-    """Run each scenario and write navigation_results.json, navigation_tables.md and PNGs."""
+              plots: bool = True, repeats: int = 1) -> dict[str, dict[str, Any]]:
+    """Run each scenario and write navigation_results.json, navigation_tables.md and PNGs.
+
+    With `repeats` > 1 each scenario is also run with that many independent seeds (the
+    first is the main run) and `"repeats"` holds the spread of the MSEs.
+    """
     sigmas = [0.0, 0.1] if sigmas is None else sigmas
     out.mkdir(parents=True, exist_ok=True)
-    seeds = np.random.SeedSequence(seed).spawn(len(sigmas))
     results: dict[str, dict[str, Any]] = {}
-    for sigma, ss in zip(sigmas, seeds, strict=True):
-        train_seed, noise_seed = ss.spawn(2)
+    for sigma, ss in zip(sigmas, np.random.SeedSequence(seed).spawn(len(sigmas)), strict=True):
+        repeat_seeds = ss.spawn(repeats)
+        train_seed, noise_seed = repeat_seeds[0].spawn(2)
         run = run_navigation(sigma, agents, episodes, seed=np.random.default_rng(train_seed))
         name = scenario_name(sigma)
         results[name] = summarise(run, np.random.default_rng(noise_seed))
+        if repeats > 1:
+            results[name]["repeats"] = repeat_statistics(sigma, agents, episodes, repeat_seeds)
         if plots:
             from xrl_core.experiments import navigation_plots
 
@@ -237,5 +272,18 @@ def tables_markdown(results: dict[str, dict[str, Any]]) -> str:
                 f"{r['final'][m][a]:.3f}" for a in ACTIONS) + " |")
         lines.append("| Introspection, normalised | " + " | ".join(
             f"{norm['final'][a]:.3f}" for a in ACTIONS) + " |")
+        if "repeats" in r:
+            rep = r["repeats"]
+            lines += ["", f"Over {rep['repeats']} independent seeds (mean ± sd of the MSE):", "",
+                      "| method | " + " | ".join(f"a_{ACTION_LETTERS[a]}" for a in ACTIONS)
+                      + " | below noisy (action mean) |", "|---|---|---|---|---|"]
+            for block, methods in (("mse_vs_memory", ("learning", "introspection", "noisy")),
+                                   ("mse_vs_exact", ("memory", "learning", "introspection"))):
+                for m in methods:
+                    label = names[m] + (" vs exact" if block == "mse_vs_exact" else "")
+                    share = rep["below_noisy"].get(m) if block == "mse_vs_memory" else None
+                    lines.append(f"| {label} | " + " | ".join(
+                        f"{rep[block][m][a]['mean']:.4f} ± {rep[block][m][a]['sd']:.4f}"
+                        for a in ACTIONS) + f" | {'' if share is None else f'{share:.0%}'} |")
         lines += ["", f"Computed in {r['elapsed_s']:.2f} s.", ""]
     return "\n".join(lines)
