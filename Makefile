@@ -19,9 +19,12 @@ install: $(VENV)/.installed
 serve: install
 	$(BIN)/xrl serve --demo
 
+# The whole suite on SQLite, then the service and deployment tests again on a real
+# PostgreSQL server (a throwaway cluster, where the server binaries are installed).
 test: install
 	$(BIN)/ruff check .
 	$(BIN)/pytest
+	scripts/with-postgres.sh $(BIN)/pytest tests/service tests/deploy
 
 lint: install
 	$(BIN)/ruff check .

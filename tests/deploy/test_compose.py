@@ -1,0 +1,124 @@
+"""docker-compose.yml and the Dockerfile, kept true without a Docker engine.
+
+There is no Docker engine on these machines, so the compose file is checked for what the
+README says of it, and the exact commands its services run are run here, against the test
+database (PostgreSQL in CI's second pass, SQLite otherwise).
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import httpx
+import pytest
+import yaml
+
+from service import db
+
+ROOT = Path(__file__).resolve().parents[2]
+COMPOSE = yaml.safe_load((ROOT / "docker-compose.yml").read_text())
+SERVICES = COMPOSE["services"]
+
+
+@pytest.fixture
+def database_url(tmp_path: Path) -> str:
+    url = os.environ.get("XRL_TEST_DATABASE_URL")
+    if url:
+        db.downgrade(url, "base")
+        return url
+    return f"sqlite:///{tmp_path / 'compose.db'}"
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def test_services_start_in_order_with_health_checks():
+    assert set(SERVICES) == {"db", "migrate", "api"}
+    assert SERVICES["db"]["image"].startswith("postgres:")
+    assert SERVICES["migrate"]["command"] == ["alembic", "upgrade", "head"]
+    assert SERVICES["migrate"]["depends_on"]["db"]["condition"] == "service_healthy"
+    api = SERVICES["api"]
+    assert api["depends_on"]["migrate"]["condition"] == "service_completed_successfully"
+    assert api["depends_on"]["db"]["condition"] == "service_healthy"
+    assert "pg_isready" in " ".join(SERVICES["db"]["healthcheck"]["test"])
+    assert "/readyz" in " ".join(api["healthcheck"]["test"])
+    assert api["ports"] == ["8000:8000"]
+    workers = api["command"][api["command"].index("--workers") + 1]
+    assert int(workers) > 1
+    # The database lives in a named volume, not in the container.
+    assert "pgdata" in COMPOSE["volumes"]
+    assert SERVICES["db"]["volumes"] == ["pgdata:/var/lib/postgresql/data"]
+
+
+def test_secrets_come_from_the_environment():
+    for name, service in SERVICES.items():
+        for key, value in service.get("environment", {}).items():
+            if any(word in key for word in ("PASSWORD", "KEYS", "DATABASE_URL")):
+                assert "${" in str(value), f"{name}.{key} bakes in a secret: {value}"
+    assert (ROOT / ".env.example").exists()
+    assert ".env" in (ROOT / ".gitignore").read_text().split()
+    dockerfile = (ROOT / "Dockerfile").read_text()
+    assert "XRL_API_KEYS=" not in dockerfile and "PASSWORD" not in dockerfile
+
+
+def test_dockerfile_is_slim_non_root_with_pinned_cpu_torch():
+    dockerfile = (ROOT / "Dockerfile").read_text()
+    assert dockerfile.startswith("#") and "FROM python:3.11-slim" in dockerfile
+    assert "torch==2.13.0" in dockerfile and "whl/cpu" in dockerfile
+    users = [line.split()[1] for line in dockerfile.splitlines() if line.startswith("USER ")]
+    assert users and users[-1] not in ("root", "0")
+    cmd = next(line for line in dockerfile.splitlines() if line.startswith("CMD "))
+    assert yaml.safe_load(cmd[4:]) == SERVICES["api"]["command"]
+
+
+def test_readme_describes_the_compose_file():
+    readme = (ROOT / "README.md").read_text()
+    assert "docker compose up" in readme
+    assert "8000" in readme and "/readyz" in readme
+
+
+def test_the_commands_compose_runs_work_here(database_url, tmp_path):
+    env = dict(os.environ, XRL_DATABASE_URL=database_url, XRL_API_KEYS="compose-test-key",
+               PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
+    migrate = subprocess.run(SERVICES["migrate"]["command"], cwd=ROOT, env=env,
+                             capture_output=True, text=True, timeout=120)
+    assert migrate.returncode == 0, migrate.stderr
+    engine = db.make_engine(database_url)
+    assert db.current_revision(engine) == db.head_revision(database_url)
+    engine.dispose()
+
+    port = str(free_port())
+    api_cmd = [port if part == "8000" else part for part in SERVICES["api"]["command"]]
+    health_cmd = [part.replace("8000", port) for part in SERVICES["api"]["healthcheck"]["test"]]
+    assert health_cmd[0] == "CMD"
+    log = open(tmp_path / "api.log", "w")  # noqa: SIM115
+    api = subprocess.Popen(api_cmd, cwd=tmp_path, env=env, stdout=log, stderr=subprocess.STDOUT)
+    try:
+        deadline = time.monotonic() + 90
+        while True:
+            check = subprocess.run(health_cmd[1:], env=env, capture_output=True, timeout=10)
+            if check.returncode == 0:
+                break
+            assert api.poll() is None, (tmp_path / "api.log").read_text()
+            assert time.monotonic() < deadline, (tmp_path / "api.log").read_text()
+            time.sleep(0.5)
+        workers = subprocess.run(["pgrep", "-P", str(api.pid)], capture_output=True, text=True)
+        expected = int(api_cmd[api_cmd.index("--workers") + 1])
+        assert len(workers.stdout.split()) >= expected
+        # Writes need the key from the environment.
+        url = f"http://127.0.0.1:{port}"
+        body = {"name": "compose-check", "actions": [{"id": "a", "phrase": "do a"}],
+                "goal": "finishing", "observation": {"kind": "discrete", "n": 2}, "r_t": 1.0}
+        assert httpx.post(f"{url}/v1/agents", json=body, timeout=10).status_code == 401
+    finally:
+        api.terminate()
+        api.wait(timeout=30)
+        log.close()
