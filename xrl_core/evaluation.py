@@ -25,18 +25,22 @@ def exact_success(
     """
     batched = policy.ndim == 3
     pi = policy if batched else policy[None]
-    transient = ~terminal
-    m_sa = transitions[transient][:, :, transient]  # (St, A, St)
-    b_sa = transitions[transient][:, :, goal].sum(axis=2)  # (St, A)
+    n_s, n_a = transitions.shape[:2]
+    transient = np.flatnonzero(~terminal)
     pt = pi[:, transient]  # (N, St, A)
-    m = np.einsum("nsa,sat->nst", pt, m_sa)
-    b = np.einsum("nsa,sa->ns", pt, b_sa)
-    eye = np.eye(m.shape[1])
+    # M[n, s, t] = sum_a pi[n, s, a] T[s, a, t] and b[n, s] = sum_a pi[n, s, a] T[s, a, goal],
+    # one small matrix product per transient state.
+    m = np.stack([pt[:, j] @ transitions[s][:, transient] for j, s in enumerate(transient)], 1)
+    b = np.stack([pt[:, j] @ transitions[s][:, goal].sum(axis=1)
+                  for j, s in enumerate(transient)], 1)
+    eye = np.eye(len(transient))
     h_t = np.linalg.solve(eye[None] - m, b[..., None])[..., 0]  # (N, St)
-    h = np.zeros((pi.shape[0], transitions.shape[0]))
+    h = np.zeros((pi.shape[0], n_s))
     h[:, transient] = h_t
     h[:, goal] = 1.0
-    g = np.einsum("sat,nt->nsa", transitions, h)
+    # A contiguous right-hand side: BLAS is many times slower on the transposed view.
+    t_flat = np.ascontiguousarray(transitions.reshape(n_s * n_a, n_s).T)
+    g = (h @ t_flat).reshape(-1, n_s, n_a)
     g[:, terminal] = 0.0
     return g if batched else g[0]
 

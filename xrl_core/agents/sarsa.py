@@ -76,10 +76,17 @@ class TabularModel:
 
 def softmax_policy(q: NDArray[np.float64], tau: float) -> NDArray[np.float64]:
     """pi(a|s) = exp(Q(s,a)/tau) / sum_b exp(Q(s,b)/tau) over the last axis."""
-    z = q / tau
-    z = z - z.max(axis=-1, keepdims=True)
-    e = np.exp(z)
-    return e / e.sum(axis=-1, keepdims=True)
+    z = np.asarray(q, dtype=np.float64) / tau
+    # Column by column: numpy reduces a short last axis row by row, which is slow for
+    # the millions of rows an experiment's snapshots have.
+    top = z[..., 0].copy()
+    for j in range(1, z.shape[-1]):
+        np.maximum(top, z[..., j], out=top)
+    e = np.exp(z - top[..., None])
+    total = e[..., 0].copy()
+    for j in range(1, z.shape[-1]):
+        total += e[..., j]
+    return e / total[..., None]
 
 
 def sample_rows(probs: NDArray[np.float64], rng: np.random.Generator) -> NDArray[np.int64]:
@@ -137,6 +144,22 @@ class VectorSarsa:
         """Each agent's softmax action probabilities in its own state."""
         return softmax_policy(self.q[np.arange(self.n_agents), states], self.config.tau)
 
+    def _select(self, rows: NDArray[np.int64], gumbel: NDArray[np.float64]) -> NDArray[np.int64]:
+        """Softmax action per agent by Gumbel-max: argmax_a Q(s, a) / tau + G_a.
+
+        `rows` are the flat offsets of each agent's Q(s, 0); one 1-D gather per action is much
+        cheaper in numpy than a 2-D gather and an argmax along a short axis.
+        """
+        qf, inv_tau = self.q.reshape(-1), 1.0 / self.config.tau
+        best = qf[rows] * inv_tau + gumbel[0]
+        choice = np.zeros(len(rows), dtype=np.int64)
+        for j in range(1, self.model.n_actions):
+            x = qf[rows + j] * inv_tau + gumbel[j]
+            better = x > best
+            choice[better] = j
+            np.maximum(best, x, out=best)
+        return choice
+
     def train(self, episodes: int, on_episode: EpisodeCallback | None = None) -> None:
         """Run every agent through `episodes` more learning episodes (Algorithms 1 and 2).
 
@@ -145,43 +168,47 @@ class VectorSarsa:
         """
         cfg, m = self.config, self.model
         n, n_s, n_a = self.n_agents, m.n_states, m.n_actions
-        agents = np.arange(n)
-        base = agents * n_s * n_a
+        base = np.arange(n) * n_s * n_a
+        start_rows = base + m.start * n_a
         qf, pf = self.q.reshape(-1), self.p.reshape(-1)
         tt, ep_counts = self.memory.t_total.reshape(-1), self.memory._episode.reshape(-1)
+        cum = [np.ascontiguousarray(self._cum[:, j]) for j in range(self._outcomes - 1)]
+        next_flat = self._next.reshape(-1)
+        n_next = self._next.shape[1]
         target = self.episodes_done + episodes
         steps = np.zeros(n, dtype=np.int64)
         returns = np.zeros(n)
         active = self.episodes_done < target
         k = _BLOCK
         s = np.full(n, m.start)
-        a = np.argmax(self.q[:, m.start] / cfg.tau + self.rng.gumbel(size=(n, n_a)), axis=1)
+        a = self._select(start_rows, self.rng.gumbel(size=(n_a, n)))
         while active.any():
             if k == _BLOCK:
                 uniform = self.rng.random((_BLOCK, n))
-                gumbel = self.rng.gumbel(size=(_BLOCK, 2, n, n_a))
+                # -log of a standard exponential is a standard Gumbel, at one log per draw.
+                gumbel = -np.log(self.rng.standard_exponential((_BLOCK, n_a, n)))
                 k = 0
             sa = s * n_a + a
             i = base + sa
             tt[i] += active
             ep_counts[i] += active
-            outcome = np.zeros(n, dtype=np.int64)
-            for j in range(self._outcomes - 1):
-                outcome += uniform[k] >= self._cum[sa, j]
-            s2 = self._next[sa, outcome]
+            outcome = sa * n_next
+            for c in cum:
+                outcome += uniform[k] >= c[sa]
+            s2 = next_flat[outcome]
             r, term, won = m.rewards[s2], m.terminal[s2], m.goal[s2]
             steps += active
-            returns += np.where(active, r, 0.0)
+            returns += r * active
             end = active & (term | (steps >= cfg.max_steps))
             # SARSA's next action in s2; an agent whose episode ended also picks its first
             # action of the next episode in the start state.
-            a2 = np.argmax(self.q[agents, s2] / cfg.tau + gumbel[k, 0], axis=1)
-            i2 = base + s2 * n_a + a2
-            q_next = np.where(term, 0.0, qf[i2])
-            p_next = np.where(term, 0.0, pf[i2])
+            rows2 = base + s2 * n_a
+            a2 = self._select(rows2, gumbel[k])
+            i2 = rows2 + a2
+            live = ~term
             # Eq. (SARSA) and Eq. (learning), only for agents still in their episodes.
-            qf[i] += np.where(active, cfg.alpha * (r + cfg.gamma * q_next - qf[i]), 0.0)
-            pf[i] += np.where(active, cfg.alpha * (won + p_next - pf[i]), 0.0)
+            qf[i] += active * (cfg.alpha * (r + cfg.gamma * qf[i2] * live - qf[i]))
+            pf[i] += active * (cfg.alpha * (won + pf[i2] * live - pf[i]))
             if end.any():
                 e = np.flatnonzero(end)
                 success = won[e]
@@ -194,9 +221,8 @@ class VectorSarsa:
                 steps[e] = 0
                 returns[e] = 0.0
                 active = self.episodes_done < target
-                s2 = np.where(end, m.start, s2)
-                start_a = np.argmax(self.q[:, m.start] / cfg.tau + gumbel[k, 1], axis=1)
-                a2 = np.where(end, start_a, a2)
+                s2[e] = m.start
+                a2[e] = self._select(start_rows[e], self.rng.gumbel(size=(n_a, len(e))))
             s, a = s2, a2
             k += 1
 

@@ -96,26 +96,52 @@ def run_navigation(sigma: float, agents: int, episodes: int,
     config = config or SarsaConfig()
     env = RoomNavigationEnv(sigma=sigma, max_steps=config.max_steps)
     model = TabularModel.from_gym(env.P, goal=GOAL, start=START)
-    shape = (episodes, agents, model.n_actions)
-    q, mem, learn = np.zeros(shape), np.zeros(shape), np.zeros(shape)
-    truth = np.zeros(shape) if exact else None
-    success = np.zeros((episodes, agents), dtype=bool)
+    # Snapshots are gathered as agents finish episodes and scattered into curves at the end.
+    # The exact solutions are batched a few thousand snapshots at a time: one call per episode
+    # end is call-bound, one call for the whole run allocates (and page-faults) gigabytes.
+    parts: dict[str, list[NDArray[Any]]] = {k: [] for k in ("e", "i", "q", "p", "tt", "ts", "ok")}
+    truths: list[NDArray[np.float64]] = []
+    pending: list[NDArray[np.float64]] = []
+
+    def solve_pending() -> None:
+        if pending:
+            pi = softmax_policy(np.concatenate(pending), config.tau)
+            truths.append(exact_success(model.transitions, model.goal, model.terminal,
+                                        pi)[:, START])
+            pending.clear()
 
     def record(ag: VectorSarsa, r: EpisodeResult) -> None:
-        e, i = r.episode, r.agents
-        success[e, i] = r.success
-        q[e, i] = ag.q[i, START]
-        learn[e, i] = ag.p[i, START]
-        t_tot = ag.memory.t_total[i, START]
-        mem[e, i] = np.divide(ag.memory.t_success[i, START], t_tot,
-                              out=np.zeros(t_tot.shape), where=t_tot > 0)
-        if truth is not None:
-            pi = softmax_policy(ag.q[i], config.tau)
-            truth[e, i] = exact_success(model.transitions, model.goal, model.terminal, pi)[:, START]
+        i = r.agents
+        parts["e"].append(r.episode)
+        parts["i"].append(i)
+        parts["q"].append(ag.q[i, START])
+        parts["p"].append(ag.p[i, START])
+        parts["tt"].append(ag.memory.t_total[i, START])
+        parts["ts"].append(ag.memory.t_success[i, START])
+        parts["ok"].append(r.success)
+        if exact:
+            pending.append(ag.q[i])
+            if sum(len(x) for x in pending) >= 4096:
+                solve_pending()
 
     start = time.perf_counter()
     agent = VectorSarsa(model, agents, config, seed=seed)
     agent.train(episodes, record)
+    solve_pending()
+    cat = {k: np.concatenate(v) for k, v in parts.items()}
+    e, i = cat["e"], cat["i"]
+    shape = (episodes, agents, model.n_actions)
+    q, mem, learn = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+    success = np.zeros((episodes, agents), dtype=bool)
+    q[e, i] = cat["q"]
+    learn[e, i] = cat["p"]
+    mem[e, i] = np.divide(cat["ts"], cat["tt"], out=np.zeros(cat["tt"].shape),
+                          where=cat["tt"] > 0)
+    success[e, i] = cat["ok"]
+    truth = None
+    if exact:
+        truth = np.zeros(shape)
+        truth[e, i] = np.concatenate(truths)
     elapsed = time.perf_counter() - start
     return NavigationRun(sigma, config, q, mem, learn, truth, success, elapsed, agent)
 
