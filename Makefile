@@ -24,7 +24,7 @@ serve: install
 test: install
 	$(BIN)/ruff check .
 	$(BIN)/pytest
-	scripts/with-postgres.sh $(BIN)/pytest tests/service tests/deploy
+	scripts/with-postgres.sh $(BIN)/pytest tests/service tests/deploy tests/load
 
 lint: install
 	$(BIN)/ruff check .
