@@ -116,8 +116,12 @@ def test_the_commands_compose_runs_work_here(database_url, tmp_path):
         # Writes need the key from the environment.
         url = f"http://127.0.0.1:{port}"
         body = {"name": "compose-check", "actions": [{"id": "a", "phrase": "do a"}],
-                "goal": "finishing", "observation": {"kind": "discrete", "n": 2}, "r_t": 1.0}
+                "goal": "finishing", "observation": {"type": "discrete", "n": 2},
+                "r_t": 1.0, "gamma": 0.9}
         assert httpx.post(f"{url}/v1/agents", json=body, timeout=10).status_code == 401
+        key = {"Authorization": "Bearer compose-test-key"}
+        assert httpx.post(f"{url}/v1/agents", json=body, headers=key,
+                          timeout=10).status_code == 201
     finally:
         api.terminate()
         api.wait(timeout=30)
