@@ -1,0 +1,128 @@
+"""Episodes ingested per second by the registry, next to a raw executemany of the same rows.
+
+The service path is `registry.record_episodes` (what `POST /v1/agents/{name}/episodes` runs:
+validation, the idempotency check, the rows, the memory counts, one transaction per batch).
+The baseline inserts the very same episode rows into the same table with the driver's
+`executemany`, one transaction per batch, and nothing else. Both run in the same process on
+the same database, SQLite always and PostgreSQL when `XRL_TEST_DATABASE_URL` points at one:
+
+    .venv/bin/python bench/ingest.py
+    scripts/with-postgres.sh .venv/bin/python bench/ingest.py
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import random
+import tempfile
+import time
+from datetime import UTC, datetime
+from pathlib import Path
+
+from sqlalchemy import delete, select
+
+from service import db, registry
+from service.models import Agent, Episode, Version
+from service.schemas import ActionSpec, AgentCreate, DiscreteObservation, EpisodeIn, VersionCreate
+
+N_STATES, ACTIONS = 50, ["left", "right", "stay"]
+
+
+def make_episodes(n: int, steps: int, prefix: str, seed: int) -> list[EpisodeIn]:
+    rng = random.Random(seed)
+    return [EpisodeIn(episode_id=f"{prefix}-{k}", success=rng.random() < 0.5,
+                      steps=[{"state": rng.randrange(N_STATES), "action": rng.choice(ACTIONS)}
+                             for _ in range(steps)])
+            for k in range(n)]
+
+
+def setup(url: str) -> None:
+    db.upgrade(url)
+    db.downgrade(url, "base")
+    db.upgrade(url)
+    engine = db.make_engine(url)
+    with db.session_factory(engine)() as session:
+        registry.create_agent(session, AgentCreate(
+            name="bench", goal="finishing", r_t=1.0, gamma=0.9,
+            observation=DiscreteObservation(n=N_STATES),
+            actions=[ActionSpec(id=a, phrase=f"go {a}") for a in ACTIONS]))
+        session.commit()
+        registry.add_tabular_version(session, "bench", VersionCreate(
+            q_table=[[0.0] * len(ACTIONS)] * N_STATES, aliases=["production"]))
+        session.commit()
+    engine.dispose()
+
+
+def service_path(url: str, episodes: list[EpisodeIn], batch: int) -> float:
+    engine = db.make_engine(url)
+    factory = db.session_factory(engine)
+    start = time.perf_counter()
+    for i in range(0, len(episodes), batch):
+        with factory() as session:
+            registry.record_episodes(session, "bench", episodes[i:i + batch])
+    elapsed = time.perf_counter() - start
+    engine.dispose()
+    return elapsed
+
+
+def raw_path(url: str, episodes: list[EpisodeIn], batch: int) -> float:
+    engine = db.make_engine(url)
+    with db.session_factory(engine)() as session:
+        agent_id = session.scalars(select(Agent.id).where(Agent.name == "bench")).one()
+        version_id = session.scalars(select(Version.id).where(Version.agent_id == agent_id)).one()
+    actions = {a: i for i, a in enumerate(ACTIONS)}
+    now = datetime.now(UTC)
+    rows = []
+    for ep in episodes:
+        pairs = [[s.state, actions[s.action]] for s in ep.steps]
+        rows.append((agent_id, version_id, ep.episode_id, ep.success, len(pairs),
+                     json.dumps(pairs), registry.sha256(json.dumps([pairs, ep.success]).encode()),
+                     now, now))
+    mark = "?" if url.startswith("sqlite") else "%s"
+    sql = ("INSERT INTO episodes (agent_id, version_id, episode_id, success, n_steps, pairs, "
+           f"content_sha256, created_at, updated_at) VALUES ({', '.join([mark] * 9)})")
+    conn = engine.raw_connection()
+    start = time.perf_counter()
+    for i in range(0, len(rows), batch):
+        cur = conn.cursor()
+        cur.executemany(sql, rows[i:i + batch])
+        conn.commit()
+    elapsed = time.perf_counter() - start
+    conn.close()
+    engine.dispose()
+    return elapsed
+
+
+def clear_episodes(url: str) -> None:
+    engine = db.make_engine(url)
+    with engine.begin() as conn:
+        conn.execute(delete(Episode))
+    engine.dispose()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--episodes", type=int, default=3000)
+    parser.add_argument("--steps", type=int, default=20)
+    parser.add_argument("--batch", type=int, nargs="+", default=[1, 100])
+    args = parser.parse_args()
+    urls = {"sqlite": f"sqlite:///{Path(tempfile.mkdtemp()) / 'ingest.db'}"}
+    if os.environ.get("XRL_TEST_DATABASE_URL", "").startswith("postgresql"):
+        urls["postgresql"] = os.environ["XRL_TEST_DATABASE_URL"]
+    print(f"{args.episodes} episodes of {args.steps} steps")
+    print(f"{'database':>10} {'batch':>6} {'service ep/s':>13} {'raw ep/s':>10} {'ratio':>7}")
+    for name, url in urls.items():
+        for batch in args.batch:
+            n = args.episodes if batch > 1 else min(args.episodes, 500)
+            setup(url)
+            t_service = service_path(url, make_episodes(n, args.steps, "s", 1), batch)
+            clear_episodes(url)
+            t_raw = raw_path(url, make_episodes(n, args.steps, "r", 1), batch)
+            print(f"{name:>10} {batch:>6} {n / t_service:>13.0f} {n / t_raw:>10.0f} "
+                  f"{t_raw / t_service:>6.0%}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
