@@ -1,0 +1,139 @@
+"""HTTP load on POST /explain from a separate process (wrk), next to a same-run ceiling.
+
+The server runs with several uvicorn workers; the ceiling is an endpoint of the same server
+that returns a fixed body of the same size as the real answer (bench/load_server.py). Both
+are driven by `wrk` with the same connections and duration, one after the other. Targets
+(issue #5): /explain reaches at least 70% of the ceiling's throughput, and its p99 stays
+under 20 ms at 32 concurrent clients.
+
+    .venv/bin/python bench/http_load.py                              # SQLite
+    scripts/with-postgres.sh .venv/bin/python bench/http_load.py     # and PostgreSQL
+
+Needs `wrk` (Debian: apt-get install wrk).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import httpx
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from service import db  # noqa: E402
+from service.demo import register_navigation  # noqa: E402
+from service.main import create_app  # noqa: E402
+from service.settings import Settings  # noqa: E402
+
+AGENT = "navigation-stochastic"
+BODY = {"agent": AGENT, "state": "room 0", "chosen_action": "right"}
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def prepare(url: str, tmp: Path) -> Path:
+    """A fresh database with the demo agent; a real /explain answer saved for the ceiling."""
+    db.upgrade(url)
+    db.downgrade(url, "base")
+    db.upgrade(url)
+    from fastapi.testclient import TestClient
+
+    app = create_app(Settings(database_url=url))
+    with TestClient(app) as client:
+        with app.state.sessions() as session:
+            register_navigation(session, AGENT, 0.1)
+        answer = client.post("/explain", json=BODY)
+        assert answer.status_code == 200, answer.text
+    path = tmp / "fixed.json"
+    path.write_bytes(answer.content)
+    return path
+
+
+def wrk(url: str, connections: int, duration: int, threads: int, tmp: Path) -> dict:
+    script = tmp / "post.lua"
+    script.write_text('wrk.method = "POST"\nwrk.headers["Content-Type"] = "application/json"\n'
+                      f"wrk.body = {json.dumps(json.dumps(BODY))}\n")
+    out = subprocess.run(["wrk", f"-t{threads}", f"-c{connections}", f"-d{duration}s",
+                          "--latency", "-s", str(script), url],
+                         capture_output=True, text=True, check=True).stdout
+    rps = float(re.search(r"Requests/sec:\s+([\d.]+)", out).group(1))
+
+    def pct(p: str) -> float:
+        m = re.search(rf"^\s+{p}%\s+([\d.]+)(us|ms|s)\s*$", out, re.M)
+        value, unit = float(m.group(1)), m.group(2)
+        return value / 1000 if unit == "us" else value * 1000 if unit == "s" else value
+
+    errors = re.search(r"Non-2xx or 3xx responses: (\d+)", out)
+    return {"rps": rps, "p50": pct("50"), "p99": pct("99"),
+            "non_2xx": int(errors.group(1)) if errors else 0}
+
+
+def run(name: str, url: str, args: argparse.Namespace) -> None:
+    tmp = Path(tempfile.mkdtemp())
+    fixed = prepare(url, tmp)
+    port = free_port()
+    env = {**os.environ, "XRL_DATABASE_URL": url, "XRL_BENCH_FIXED_BODY": str(fixed)}
+    server = subprocess.Popen(
+        [sys.executable, "-m", "uvicorn", "--factory", "--app-dir", str(ROOT / "bench"),
+         "load_server:create", "--port", str(port), "--workers", str(args.workers),
+         "--no-access-log", "--log-level", "warning"],
+        cwd=ROOT, env=env)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        for _ in range(300):
+            try:
+                if httpx.get(f"{base}/readyz", timeout=1).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                time.sleep(0.2)
+        wrk(f"{base}/explain", args.connections, 2, args.threads, tmp)  # warm every worker
+        results = {}
+        for label, path in (("ceiling", "/bench/fixed"), ("explain", "/explain")):
+            results[label] = wrk(f"{base}{path}", args.connections, args.duration,
+                                 args.threads, tmp)
+        for label, r in results.items():
+            ratio = r["rps"] / results["ceiling"]["rps"]
+            print(f"{name:>10} {label:>8} {r['rps']:>9.0f} {r['p50']:>8.2f} {r['p99']:>8.2f} "
+                  f"{ratio:>6.0%} {r['non_2xx']:>7}", flush=True)
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--connections", type=int, default=32)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--duration", type=int, default=10)
+    args = parser.parse_args()
+    if shutil.which("wrk") is None:
+        sys.exit("bench/http_load.py needs wrk: apt-get install wrk")
+    urls = {"sqlite": f"sqlite:///{Path(tempfile.mkdtemp()) / 'load.db'}"}
+    if os.environ.get("XRL_TEST_DATABASE_URL", "").startswith("postgresql"):
+        urls["postgresql"] = os.environ["XRL_TEST_DATABASE_URL"]
+    print(f"{args.workers} workers, {args.connections} connections, {args.duration} s each")
+    print(f"{'database':>10} {'endpoint':>8} {'req/s':>9} {'p50 ms':>8} {'p99 ms':>8} "
+          f"{'ratio':>6} {'non-2xx':>7}")
+    for name, url in urls.items():
+        run(name, url, args)
+
+
+if __name__ == "__main__":
+    main()
