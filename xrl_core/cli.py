@@ -72,7 +72,18 @@ def serve(
         typer.echo(f"refusing to serve on {host} without API keys: set XRL_API_KEYS "
                    "(comma-separated) or serve on 127.0.0.1 (local mode)", err=True)
         raise typer.Exit(2)
-    logging.basicConfig(level=logging.INFO, format="%(levelname)s: %(message)s")
+    if settings.log_format == "json":
+        from service.observability import configure_logging
+
+        configure_logging("json")
+    else:
+        logging.basicConfig(level=logging.INFO, format="%(levelname)s: %(message)s")
+        logging.getLogger("xrl.access").setLevel(logging.WARNING)  # uvicorn's access log says it
+    if workers > 1 and not os.environ.get("PROMETHEUS_MULTIPROC_DIR"):
+        import tempfile
+
+        # Each worker writes its metrics here; /metrics sums them (service.observability).
+        os.environ["PROMETHEUS_MULTIPROC_DIR"] = tempfile.mkdtemp(prefix="xrl-metrics-")
     if demo:
         from service import db
         from service.demo import ensure_demo_agents
@@ -84,6 +95,17 @@ def serve(
         engine.dispose()
         typer.echo(f"demo agents registered: {', '.join(added)}" if added
                    else "demo agents already registered")
+    elif not settings.auto_migrate:
+        from service import db
+
+        engine = db.make_engine(settings.database_url)
+        try:
+            db.check_migrated(engine, db.head_revision(settings.database_url))
+        except db.DatabaseBehind as e:
+            typer.echo(f"not starting: {e}", err=True)
+            raise typer.Exit(1) from e
+        finally:
+            engine.dispose()
     if settings.local_mode:
         typer.echo(f"local mode: no API keys configured, serving on {host} only")
     typer.echo(f"xrl-explain on http://{host}:{port} (docs at http://{host}:{port}/docs), "
@@ -173,6 +195,86 @@ def register_navigation_agent(
     with db.session_factory(engine)() as session:
         number = register_navigation(session, name, sigma, episodes, seed, loaded)
     typer.echo(f"registered {name} version {number} (alias production) in {url}")
+
+
+
+# --- The sorting task (issue #4): train and reproduce. Imports stay inside the functions. ---
+
+
+@train_app.command("sorting")
+def train_sorting_agents(
+    agents: int = typer.Option(1, min=1, help="Independent agents to train."),
+    episodes: int = typer.Option(300, min=1, help="Learning episodes per agent."),
+    seed: int = typer.Option(0, help="Seed of the whole run."),
+    head: str = typer.Option("softmax", help="Q head: softmax (the paper's) or linear."),
+    warmup: int = typer.Option(1000, min=0, help="Random actions filling the replay memory."),
+    max_steps: int = typer.Option(100, min=18, help="Episode step cap."),
+    memory: int = typer.Option(128, min=1, help="Replay memory size (the paper's 128)."),
+    epsilon_min: float = typer.Option(0.0, min=0.0, max=1.0, help="Floor of epsilon."),
+    target_sync: int = typer.Option(0, min=0, help="Target-network sync period; 0: none."),
+    train_every: int = typer.Option(8, min=1, help="Environment steps per gradient step."),
+    out: Path = typer.Option(Path("out/sorting-agents"), help="Folder, one subfolder per agent."),  # noqa: B008
+) -> None:
+    """Train DQN agents on xrl/ObjectSorting-v0; save agent.json + weights.safetensors each."""
+    from xrl_core.agents.dqn import DQNConfig
+    from xrl_core.experiments.sorting import RichReporter, agent_folder, train_agents
+
+    config = DQNConfig(head=head, warmup_steps=warmup, max_steps=max_steps, memory_size=memory,
+                       epsilon_min=epsilon_min, target_sync=target_sync,
+                       train_every=train_every)
+    with RichReporter(agents) as reporter:
+        results = train_agents(agents, episodes, seed, out, config, reporter)
+    for r in results:
+        last = r["history"][-max(1, episodes // 10):]
+        rate = sum(h["success"] for h in last) / len(last)
+        typer.echo(f"agent {r['index']}: {r['elapsed_s']:.0f} s, {r['env_steps']} env steps, "
+                   f"success rate over the last {len(last)} episodes {rate:.2f} "
+                   f"-> {agent_folder(out, r['index'], nested=False)}")
+
+
+@reproduce_app.command("sorting")
+def reproduce_sorting(
+    agents: int = typer.Option(10, min=1, help="Independent agents averaged over."),
+    episodes: int = typer.Option(300, min=1, help="Learning episodes per agent."),
+    seed: int = typer.Option(0, help="Seed of the whole run."),
+    checkpoint_every: int = typer.Option(50, min=0, help="Episodes between rollout checks."),
+    eval_states: int = typer.Option(3, min=0, help="Start states checked by rollouts."),
+    rollouts: int = typer.Option(10, min=1, help="Monte-Carlo rollouts per state and action."),
+    rollout_epsilon: float = typer.Option(0.05, min=0.0, max=1.0,
+                                          help="Exploration of the rolled-out policy."),
+    r_t: float = typer.Option(3.0, help="R_T of the introspection estimate."),
+    head: str = typer.Option("softmax", help="Q head: softmax (the paper's) or linear."),
+    warmup: int = typer.Option(1000, min=0, help="Random actions filling the replay memory."),
+    memory: int = typer.Option(128, min=1, help="Replay memory size (the paper's 128)."),
+    epsilon_min: float = typer.Option(0.0, min=0.0, max=1.0, help="Floor of epsilon."),
+    target_sync: int = typer.Option(0, min=0, help="Target-network sync period; 0: none."),
+    train_every: int = typer.Option(8, min=1, help="Environment steps per gradient step."),
+    out: Path = typer.Option(Path("out/sorting"), help="Folder for JSON, PNGs and agents."),  # noqa: B008
+    plots: bool = typer.Option(True, help="Write the PNG figures."),
+) -> None:
+    """Run (or resume) the sorting experiment; quick: --agents 2 --episodes 20."""
+    from xrl_core.agents.dqn import DQNConfig
+    from xrl_core.experiments.sorting import RichReporter, SortingSettings, reproduce
+
+    settings = SortingSettings(episodes=episodes, checkpoint_every=checkpoint_every,
+                               eval_states=eval_states, rollouts=rollouts,
+                               rollout_epsilon=rollout_epsilon, r_t=r_t,
+                               dqn=DQNConfig(head=head, warmup_steps=warmup, r_t=r_t,
+                                             memory_size=memory, epsilon_min=epsilon_min,
+                                             target_sync=target_sync,
+                                             train_every=train_every))
+    with RichReporter(agents) as reporter:
+        summary = reproduce(agents=agents, episodes=episodes, seed=seed, out=out,
+                            settings=settings, reporter=reporter, plots=plots)
+    s = summary["summary"]
+    typer.echo(f"{agents} agents x {episodes} episodes: {s['elapsed_s']:.0f} s "
+               f"({s['rollout_s']:.0f} s of rollouts), {s['env_steps']} env steps")
+    typer.echo("final P (introspection) from the initial state: " + ", ".join(
+        f"{a} {p:.2f}" for a, p in s["p_introspection_final"].items()))
+    cal = summary["calibration"]["final"]
+    typer.echo("final MSE against rollouts: " + ", ".join(
+        f"{m} {c['mse']:.3f}" for m, c in cal.items() if c["mse"] is not None))
+    typer.echo(f"wrote {out / 'sorting_results.json'}")
 
 
 if __name__ == "__main__":

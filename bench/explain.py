@@ -1,0 +1,217 @@
+"""Benchmark of /explain and /explain/batch for a tabular agent, next to same-run baselines.
+
+    .venv/bin/python bench/explain.py [--repeats 300] [--batch 10000]
+
+Targets (issue #3): under 1 ms of server time per explanation, and a batch of 10,000 states
+under 50 ms. Server time is the service's own `Server-Timing` header: from the request's
+arrival to the response's start (routing, parsing, the stamp query, the work, serialising).
+Baselines, measured in the same run on the same server:
+- the bare estimator calls in-process (memory, learning, introspection and the distance n);
+- an endpoint over the same server that reads the request body and returns a fixed JSON
+  body of the same size as the real answer (the cost of HTTP and the framework alone).
+The navigation agents have 7 states, so their batches repeat states (and the service words
+each distinct question once); the wide agent shows the worst case, every state distinct.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import httpx
+import numpy as np
+import uvicorn
+from fastapi import Request, Response
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from service import db, inference, registry  # noqa: E402
+from service.demo import navigation_agent, register_navigation  # noqa: E402
+from service.main import create_app  # noqa: E402
+from service.schemas import DiscreteObservation, VersionCreate  # noqa: E402
+from service.settings import Settings  # noqa: E402
+from xrl_core.success import (  # noqa: E402
+    IntrospectionEstimator,
+    LearningEstimator,
+    MemoryEstimator,
+    estimated_distance,
+)
+
+AGENT = "navigation-stochastic"
+WIDE = "wide-tabular"
+"""A tabular agent with as many states as the batch: every state distinct, the worst case."""
+
+
+def timed(fn, repeats: int) -> list[float]:
+    out = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        out.append((time.perf_counter() - t) * 1000.0)
+    return out
+
+
+def http_times(client: httpx.Client, path: str, body: dict, repeats: int) -> tuple[list, list]:
+    server, wall = [], []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        r = client.post(path, json=body)
+        wall.append((time.perf_counter() - t) * 1000.0)
+        assert r.status_code == 200, r.text[:300]
+        server.append(float(r.headers["server-timing"].split("dur=")[1]))
+    return server, wall
+
+
+def med(xs: list[float]) -> float:
+    return statistics.median(xs)
+
+
+def p95(xs: list[float]) -> float:
+    return float(np.percentile(xs, 95))
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeats", type=int, default=300, help="Single requests per figure.")
+    ap.add_argument("--batch", type=int, default=10_000, help="States per batch.")
+    ap.add_argument("--batch-repeats", type=int, default=20)
+    args = ap.parse_args()
+
+    tmp = tempfile.TemporaryDirectory()
+    url = f"sqlite:///{Path(tmp.name) / 'bench.db'}"
+    db.upgrade(url)
+    app = create_app(Settings(database_url=url, max_body_bytes=64 * 1024 * 1024))
+    with app.state.sessions() as s:
+        register_navigation(s, AGENT, 0.1)
+        wide = navigation_agent(WIDE, 0.1).model_copy(
+            update={"observation": DiscreteObservation(n=args.batch)})
+        registry.create_agent(s, wide)
+        rng0 = np.random.default_rng(1)
+        tries = rng0.integers(0, 60, (args.batch, 3))
+        registry.add_tabular_version(s, WIDE, VersionCreate(
+            q_table=(rng0.random((args.batch, 3)) * 1.5 - 0.5).tolist(),
+            p_table=rng0.random((args.batch, 3)).tolist(),
+            t_total=tries.tolist(), t_success=(tries // 2).tolist()))
+
+    rng = np.random.default_rng(0)
+    batch_states = rng.integers(0, 7, size=args.batch).tolist()
+    single = {"agent": AGENT, "state": "room 0", "chosen_action": "right"}
+    batch = {"agent": AGENT, "states": batch_states}
+    distinct = {"agent": WIDE, "states": list(range(args.batch))}
+
+    d, lv = app.state.cache.get(AGENT, None, None)
+    single_body = inference.explain(d, lv, ["room 0"], None, ["right"], None, "probability",
+                                    False)
+    batch_body = inference.explain(d, lv, batch_states, None, None, None, "probability", True)
+
+    async def fixed_single(request: Request) -> Response:
+        await request.body()
+        return Response(single_body, media_type="application/json")
+
+    async def fixed_batch(request: Request) -> Response:
+        await request.body()
+        return Response(batch_body, media_type="application/json")
+
+    app.add_api_route("/bench/fixed-single", fixed_single, methods=["POST"])
+    app.add_api_route("/bench/fixed-batch", fixed_batch, methods=["POST"])
+
+    # The bare estimator calls, in-process: what /explain adds everything else to.
+    q, p = lv.q_table, lv.learning.p.table  # type: ignore[union-attr]
+    mem = MemoryEstimator(lv.memory.t_total, lv.memory.t_success)  # type: ignore[union-attr]
+    learn, intro = LearningEstimator(p), IntrospectionEstimator(q, 1.0, 0.1)
+
+    def bare(states):
+        mem.estimate(states)
+        learn.estimate(states)
+        intro.estimate(states)
+        estimated_distance(q[states], 1.0, 0.9)
+
+    one, many = np.array([0]), np.asarray(batch_states)
+    bare_single = timed(lambda: bare(one), args.repeats)
+    bare_batch = timed(lambda: bare(many), args.batch_repeats)
+    inproc_single = timed(lambda: inference.explain(d, lv, ["room 0"], None, ["right"], None,
+                                                    "probability", False), args.repeats)
+    inproc_batch = timed(lambda: inference.explain(d, lv, batch_states, None, None, None,
+                                                   "probability", True), args.batch_repeats)
+
+    port = _free_port()
+    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning",
+                                           lifespan="on"))
+    thread = threading.Thread(target=server.run, daemon=True)
+    thread.start()
+    while not server.started:
+        time.sleep(0.02)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        with httpx.Client(base_url=base, timeout=60) as c:
+            for path, body in (("/explain", single), ("/bench/fixed-single", single),
+                               ("/explain/batch", batch), ("/bench/fixed-batch", batch)):
+                for _ in range(5):  # warm-up
+                    c.post(path, json=body)
+            ex_s, ex_w = http_times(c, "/explain", single, args.repeats)
+            fx_s, fx_w = http_times(c, "/bench/fixed-single", single, args.repeats)
+            bx_s, bx_w = http_times(c, "/explain/batch", batch, args.batch_repeats)
+            bf_s, bf_w = http_times(c, "/bench/fixed-batch", batch, args.batch_repeats)
+            for _ in range(3):
+                c.post("/explain/batch", json=distinct)
+            dx_s, dx_w = http_times(c, "/explain/batch", distinct, args.batch_repeats)
+    finally:
+        server.should_exit = True
+        thread.join(timeout=10)
+        app.state.engine.dispose()
+        tmp.cleanup()
+
+    print(f"xrl-explain /explain benchmark: tabular agent {AGENT!r}, "
+          f"single state 'room 0'; batch of {args.batch} states (7 distinct); and a tabular "
+          f"agent with {args.batch} states asked about each once")
+    print(f"response sizes: single {len(single_body)} B, batch {len(batch_body) / 1e6:.1f} MB")
+    print()
+    print(f"{'figure':<52}{'median ms':>11}{'p95 ms':>9}")
+    rows = [
+        ("bare estimator calls, 1 state (in-process)", bare_single),
+        ("inference.explain, 1 state (in-process, no HTTP)", inproc_single),
+        ("/explain server time", ex_s),
+        ("fixed-body endpoint server time (same size)", fx_s),
+        ("/explain round trip", ex_w),
+        ("fixed-body endpoint round trip", fx_w),
+        (f"bare estimator calls, {args.batch} states", bare_batch),
+        (f"inference.explain, {args.batch} states (no HTTP)", inproc_batch),
+        (f"/explain/batch server time, {args.batch} states", bx_s),
+        ("fixed-body batch endpoint server time (same size)", bf_s),
+        ("/explain/batch round trip", bx_w),
+        ("fixed-body batch endpoint round trip", bf_w),
+        (f"/explain/batch server time, {args.batch} distinct states", dx_s),
+        (f"/explain/batch round trip, {args.batch} distinct states", dx_w),
+    ]
+    for name, xs in rows:
+        print(f"{name:<52}{med(xs):>11.3f}{p95(xs):>9.3f}")
+    print()
+    print(f"/explain server time / fixed-body server time: {med(ex_s) / med(fx_s):.2f}x; "
+          f"/ bare estimators: {med(ex_s) / med(bare_single):.1f}x")
+    print(f"/explain/batch server time / fixed-body server time: {med(bx_s) / med(bf_s):.2f}x; "
+          f"/ bare estimators: {med(bx_s) / med(bare_batch):.1f}x")
+    ok_single, ok_batch, ok_wide = med(ex_s) < 1.0, med(bx_s) < 50.0, med(dx_s) < 50.0
+    print(f"target: /explain server time < 1 ms: {'met' if ok_single else 'NOT met'} "
+          f"({med(ex_s):.3f} ms median)")
+    print(f"target: batch of {args.batch} states < 50 ms server time: "
+          f"{'met' if ok_batch else 'NOT met'} ({med(bx_s):.1f} ms median)")
+    print(f"target: batch of {args.batch} distinct states (agent with {args.batch} states) "
+          f"< 50 ms server time: {'met' if ok_wide else 'NOT met'} ({med(dx_s):.1f} ms median)")
+    return 0
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

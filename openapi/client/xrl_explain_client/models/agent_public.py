@@ -1,0 +1,303 @@
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, TypeVar, BinaryIO, TextIO, TYPE_CHECKING, Generator
+
+from attrs import define as _attrs_define
+from attrs import field as _attrs_field
+
+from ..types import UNSET, Unset
+
+from ..models.agent_public_default_method import AgentPublicDefaultMethod
+from ..types import UNSET, Unset
+from typing import cast
+import datetime
+
+if TYPE_CHECKING:
+  from ..models.action_spec import ActionSpec
+  from ..models.agent_public_aliases import AgentPublicAliases
+  from ..models.box_observation import BoxObservation
+  from ..models.discrete_observation import DiscreteObservation
+
+
+
+
+
+T = TypeVar("T", bound="AgentPublic")
+
+
+
+@_attrs_define
+class AgentPublic:
+    """ 
+        Attributes:
+            goal (str): What success means, e.g. `reaching the table`.
+            actions (list[ActionSpec]):
+            observation (BoxObservation | DiscreteObservation):
+            r_t (float): R_T, the reward on reaching the goal.
+            gamma (float): Discount factor.
+            name (str):
+            created_at (datetime.datetime):
+            updated_at (datetime.datetime):
+            versions (int): Number of versions.
+            aliases (AgentPublicAliases): Alias -> version number (`latest` included).
+            description (str | Unset):  Default: ''.
+            sigma (float | Unset): Transition stochasticity. Default: 0.0.
+            temperature (float | None | Unset): Softmax temperature, where the agent uses one.
+            r_min (float | None | Unset): Worst return, for normalised introspection on tasks with negative Q-values.
+            default_method (AgentPublicDefaultMethod | Unset): Method the sentences use unless asked otherwise. Default:
+                AgentPublicDefaultMethod.INTROSPECTION.
+            min_evidence (int | Unset): Below this many tries of an action in a state, sentences say the evidence is thin.
+                Default: 10.
+     """
+
+    goal: str
+    actions: list[ActionSpec]
+    observation: BoxObservation | DiscreteObservation
+    r_t: float
+    gamma: float
+    name: str
+    created_at: datetime.datetime
+    updated_at: datetime.datetime
+    versions: int
+    aliases: AgentPublicAliases
+    description: str | Unset = ''
+    sigma: float | Unset = 0.0
+    temperature: float | None | Unset = UNSET
+    r_min: float | None | Unset = UNSET
+    default_method: AgentPublicDefaultMethod | Unset = AgentPublicDefaultMethod.INTROSPECTION
+    min_evidence: int | Unset = 10
+    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
+
+
+
+
+
+    def to_dict(self) -> dict[str, Any]:
+        from ..models.action_spec import ActionSpec # noqa: PLC0415
+        from ..models.agent_public_aliases import AgentPublicAliases # noqa: PLC0415
+        from ..models.box_observation import BoxObservation # noqa: PLC0415
+        from ..models.discrete_observation import DiscreteObservation # noqa: PLC0415
+        goal = self.goal
+
+        actions = []
+        for actions_item_data in self.actions:
+            actions_item = actions_item_data.to_dict()
+            actions.append(actions_item)
+
+
+
+        observation: dict[str, Any]
+        if isinstance(self.observation, DiscreteObservation):
+            observation = self.observation.to_dict()
+        else:
+            observation = self.observation.to_dict()
+
+
+        r_t = self.r_t
+
+        gamma = self.gamma
+
+        name = self.name
+
+        created_at = self.created_at.isoformat()
+
+        updated_at = self.updated_at.isoformat()
+
+        versions = self.versions
+
+        aliases = self.aliases.to_dict()
+
+        description = self.description
+
+        sigma = self.sigma
+
+        temperature: float | None | Unset
+        if isinstance(self.temperature, Unset):
+            temperature = UNSET
+        else:
+            temperature = self.temperature
+
+        r_min: float | None | Unset
+        if isinstance(self.r_min, Unset):
+            r_min = UNSET
+        else:
+            r_min = self.r_min
+
+        default_method: str | Unset = UNSET
+        if not isinstance(self.default_method, Unset):
+            default_method = self.default_method.value
+
+
+        min_evidence = self.min_evidence
+
+
+        field_dict: dict[str, Any] = {}
+        field_dict.update(self.additional_properties)
+        field_dict.update({
+            "goal": goal,
+            "actions": actions,
+            "observation": observation,
+            "r_t": r_t,
+            "gamma": gamma,
+            "name": name,
+            "created_at": created_at,
+            "updated_at": updated_at,
+            "versions": versions,
+            "aliases": aliases,
+        })
+        if description is not UNSET:
+            field_dict["description"] = description
+        if sigma is not UNSET:
+            field_dict["sigma"] = sigma
+        if temperature is not UNSET:
+            field_dict["temperature"] = temperature
+        if r_min is not UNSET:
+            field_dict["r_min"] = r_min
+        if default_method is not UNSET:
+            field_dict["default_method"] = default_method
+        if min_evidence is not UNSET:
+            field_dict["min_evidence"] = min_evidence
+
+        return field_dict
+
+
+
+    @classmethod
+    def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
+        from ..models.action_spec import ActionSpec # noqa: PLC0415
+        from ..models.agent_public_aliases import AgentPublicAliases # noqa: PLC0415
+        from ..models.box_observation import BoxObservation # noqa: PLC0415
+        from ..models.discrete_observation import DiscreteObservation # noqa: PLC0415
+        d = dict(src_dict)
+        goal = d.pop("goal")
+
+        actions = []
+        _actions = d.pop("actions")
+        for actions_item_data in (_actions):
+            actions_item = ActionSpec.from_dict(actions_item_data)
+
+
+
+            actions.append(actions_item)
+
+
+        def _parse_observation(data: object) -> BoxObservation | DiscreteObservation:
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                observation_type_0 = DiscreteObservation.from_dict(data)
+
+
+
+                return observation_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            if not isinstance(data, dict):
+                raise TypeError()
+            observation_type_1 = BoxObservation.from_dict(data)
+
+
+
+            return observation_type_1
+
+        observation = _parse_observation(d.pop("observation"))
+
+
+        r_t = d.pop("r_t")
+
+        gamma = d.pop("gamma")
+
+        name = d.pop("name")
+
+        created_at = datetime.datetime.fromisoformat(d.pop("created_at"))
+
+
+
+
+        updated_at = datetime.datetime.fromisoformat(d.pop("updated_at"))
+
+
+
+
+        versions = d.pop("versions")
+
+        aliases = AgentPublicAliases.from_dict(d.pop("aliases"))
+
+
+
+
+        description = d.pop("description", UNSET)
+
+        sigma = d.pop("sigma", UNSET)
+
+        def _parse_temperature(data: object) -> float | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(float | None | Unset, data)
+
+        temperature = _parse_temperature(d.pop("temperature", UNSET))
+
+
+        def _parse_r_min(data: object) -> float | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(float | None | Unset, data)
+
+        r_min = _parse_r_min(d.pop("r_min", UNSET))
+
+
+        _default_method = d.pop("default_method", UNSET)
+        default_method: AgentPublicDefaultMethod | Unset
+        if isinstance(_default_method,  Unset):
+            default_method = UNSET
+        else:
+            default_method = AgentPublicDefaultMethod(_default_method)
+
+
+
+
+        min_evidence = d.pop("min_evidence", UNSET)
+
+        agent_public = cls(
+            goal=goal,
+            actions=actions,
+            observation=observation,
+            r_t=r_t,
+            gamma=gamma,
+            name=name,
+            created_at=created_at,
+            updated_at=updated_at,
+            versions=versions,
+            aliases=aliases,
+            description=description,
+            sigma=sigma,
+            temperature=temperature,
+            r_min=r_min,
+            default_method=default_method,
+            min_evidence=min_evidence,
+        )
+
+
+        agent_public.additional_properties = d
+        return agent_public
+
+    @property
+    def additional_keys(self) -> list[str]:
+        return list(self.additional_properties.keys())
+
+    def __getitem__(self, key: str) -> Any:
+        return self.additional_properties[key]
+
+    def __setitem__(self, key: str, value: Any) -> None:
+        self.additional_properties[key] = value
+
+    def __delitem__(self, key: str) -> None:
+        del self.additional_properties[key]
+
+    def __contains__(self, key: str) -> bool:
+        return key in self.additional_properties

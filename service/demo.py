@@ -1,0 +1,69 @@
+"""The demo agents: the reproduction's navigation agents, trained and registered on demand."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from service import registry
+from service.models import Agent
+from service.schemas import ActionSpec, AgentCreate, DiscreteObservation, VersionCreate
+
+NAVIGATION_PHRASES = {"left": "move to the left", "right": "move to the right",
+                      "stay": "stay in the same room"}
+DEMO_AGENTS = {"navigation-deterministic": 0.0, "navigation-stochastic": 0.1}
+
+
+def train_navigation(sigma: float, episodes: int = 300, seed: int = 0) -> dict[str, Any]:
+    """One SARSA agent on the six-room task (about a second): its four tables as arrays."""
+    from xrl_core.agents.sarsa import SarsaConfig, TabularModel, VectorSarsa
+    from xrl_core.envs.navigation import GOAL, RoomNavigationEnv
+
+    agent = VectorSarsa(TabularModel.from_gym(RoomNavigationEnv(sigma).P, goal=GOAL), 1,
+                        SarsaConfig(), seed=seed)
+    for _ in range(episodes):
+        agent.run_episode()
+    return agent.agent_tables(0)
+
+
+def navigation_agent(name: str, sigma: float) -> AgentCreate:
+    from xrl_core.agents.sarsa import SarsaConfig
+    from xrl_core.envs.navigation import ACTIONS, STATE_LABELS
+
+    cfg = SarsaConfig()
+    kind = "deterministic" if sigma == 0 else f"stochastic (sigma = {sigma})"
+    return AgentCreate(
+        name=name,
+        description=f"SARSA robot in the paper's six-room navigation task, {kind} transitions.",
+        goal="reaching the table",
+        actions=[ActionSpec(id=a, phrase=NAVIGATION_PHRASES[a]) for a in ACTIONS],
+        observation=DiscreteObservation(n=len(STATE_LABELS), labels=list(STATE_LABELS)),
+        r_t=1.0, sigma=sigma, gamma=cfg.gamma, temperature=cfg.tau,
+    )
+
+
+def register_navigation(session: Session, name: str, sigma: float, episodes: int = 300,
+                        seed: int = 0, tables: dict[str, Any] | None = None) -> int:
+    """Create the agent if absent, add a trained version, point `production` at it."""
+    if session.scalar(select(Agent.id).where(Agent.name == name)) is None:
+        registry.create_agent(session, navigation_agent(name, sigma))
+    t = tables if tables is not None else train_navigation(sigma, episodes, seed)
+    version = registry.add_tabular_version(session, name, VersionCreate(
+        description=f"SARSA, {episodes} episodes, seed {seed}",
+        q_table=t["q_table"].tolist(), p_table=t["p_table"].tolist(),
+        t_total=t["t_total"].tolist(), t_success=t["t_success"].tolist(),
+        aliases=["production"],
+    ))
+    return version.number
+
+
+def ensure_demo_agents(session: Session) -> list[str]:
+    """Train and register the demo agents that are missing; the names it registered."""
+    added = []
+    for name, sigma in DEMO_AGENTS.items():
+        if session.scalar(select(Agent.id).where(Agent.name == name)) is None:
+            register_navigation(session, name, sigma)
+            added.append(name)
+    return added

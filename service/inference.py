@@ -1,0 +1,598 @@
+"""Loaded agents, their cache, and the vectorised explanation of a batch of states.
+
+/explain never reads or deserialises artifacts per request: a loaded agent stays in an
+in-process cache until the agent's `stamp` (versions, aliases) changes, which every request
+checks with one tiny query, so several worker processes stay correct. Memory counts, which
+every episode upload changes, have their own `memory_stamp`: a change reloads only the counts.
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from sqlalchemy import Engine, bindparam, select
+from sqlalchemy.orm import Session
+
+from service import errors, fastjson
+from service.models import Agent, Alias, Artifact, Version
+from service.networks import decode_png, to_input
+from service.observability import CACHE
+from service.registry import (
+    LATEST,
+    MEMORY_KINDS,
+    ArtifactCorrupt,
+    default_version,
+    npy_to_array,
+    sha256,
+)
+from xrl_core.agents.sarsa import softmax_policy
+from xrl_core.explain import Style, Templates, explain_rows, sentence_pieces
+from xrl_core.success import (
+    METHODS,
+    IntrospectionEstimator,
+    LearningEstimator,
+    MemoryEstimator,
+    estimated_distance,
+)
+
+
+@dataclass
+class AgentDef:
+    """What an agent's explanations need from its definition, read once per stamp."""
+
+    id: int
+    name: str
+    action_ids: list[str]
+    phrases: list[str]
+    templates: Templates
+    observation: dict[str, Any]
+    labels: list[str] | None
+    label_index: dict[str, int]
+    r_t: float
+    sigma: float
+    gamma: float
+    temperature: float | None
+    r_min: float | None
+    default_method: str
+    min_evidence: int
+
+    def __post_init__(self) -> None:
+        esc = fastjson.escape
+        t = self.templates
+        self.json_templates = Templates(esc(t.goal), tuple(esc(x) for x in t.phrases),
+                                        tuple(esc(x) for x in t.gerunds))
+        """The same templates with JSON-escaped words, for sentences written into JSON."""
+        self._json_labels: NDArray[np.object_] | None = None
+        self._json_places: NDArray[np.object_] | None = None
+
+    def json_labels(self) -> NDArray[np.object_]:
+        if self._json_labels is None:
+            self._json_labels = _objects(
+                [fastjson.js(x).encode() for x in self.labels or []])
+        return self._json_labels
+
+    def json_places(self) -> NDArray[np.object_]:
+        if self._json_places is None:
+            self._json_places = _objects(
+                [fastjson.escape("from " + x).encode() for x in self.labels or []])
+        return self._json_places
+
+    @property
+    def discrete(self) -> bool:
+        return bool(self.observation["type"] == "discrete")
+
+    @property
+    def n_states(self) -> int:
+        return int(self.observation.get("n", 0))
+
+
+@dataclass
+class LoadedVersion:
+    """A version's artifacts, deserialised and checked against their sha256 once."""
+
+    id: int
+    number: int
+    kind: str
+    introspection: IntrospectionEstimator
+    q_table: NDArray[np.float64] | None = None
+    learning: LearningEstimator | None = None
+    net: Any = None
+    architecture: str | None = None
+    success_head: bool = False
+    memory: MemoryEstimator | None = None
+    memory_stamp: int = -1
+
+    @property
+    def methods(self) -> list[str]:
+        out = ["introspection"]
+        if self.learning is not None or self.success_head:
+            out.insert(0, "learning")
+        if self.memory is not None:
+            out.insert(0, "memory")
+        return out
+
+
+@dataclass
+class AgentEntry:
+    definition: AgentDef
+    stamp: int
+    aliases: dict[str, int]
+    version_ids: dict[int, int]
+    versions: dict[int, LoadedVersion] = field(default_factory=dict)
+
+
+_STAMP = (select(Agent.id, Agent.stamp, Agent.memory_stamp)
+          .where(Agent.name == bindparam("name")))
+
+
+class AgentCache:
+    """In-process cache of loaded agents keyed by name, then version number."""
+
+    def __init__(self, engine: Engine):
+        self.engine = engine
+        self._entries: dict[str, AgentEntry] = {}
+        self._lock = threading.Lock()
+        self.loads = 0
+        """How many times artifacts were read from the database (tests watch it)."""
+
+    def clear(self) -> None:
+        self._entries.clear()
+
+    def get(self, name: str, version: int | None,
+            alias: str | None) -> tuple[AgentDef, LoadedVersion]:
+        with self.engine.connect() as conn:
+            row = conn.execute(_STAMP, {"name": name}).first()
+        if row is None:
+            self._entries.pop(name, None)
+            raise errors.UnknownAgent(name)
+        agent_id, stamp, memory_stamp = row
+        entry = self._entries.get(name)
+        if entry is None or entry.definition.id != agent_id or entry.stamp != stamp:
+            CACHE.labels("miss").inc()
+            with self._lock:
+                entry = self._load_entry(agent_id, stamp)
+                self._entries[name] = entry
+        else:
+            CACHE.labels("hit").inc()
+        if version is not None:
+            number = version
+            if number not in entry.version_ids:
+                raise errors.UnknownVersion(name, number)
+            if alias is not None and entry.aliases.get(alias) != number:
+                if alias not in entry.aliases:
+                    raise errors.UnknownAlias(name, alias)
+                raise errors.Conflict(f"alias {alias!r} of agent {name!r} points to version "
+                                      f"{entry.aliases[alias]}, not {number}")
+        elif alias is not None:
+            if alias not in entry.aliases:
+                if not entry.aliases:
+                    raise errors.NoVersion(name)
+                raise errors.UnknownAlias(name, alias)
+            number = entry.aliases[alias]
+        else:
+            number = default_version(entry.aliases, name)
+        lv = entry.versions.get(number)
+        if lv is None:
+            with self._lock:
+                lv = self._load_version(entry, number)
+                entry.versions[number] = lv
+        if lv.memory_stamp != memory_stamp and entry.definition.discrete:
+            with self._lock:
+                self._load_memory(entry.definition, lv, memory_stamp)
+        return entry.definition, lv
+
+    def _load_entry(self, agent_id: int, stamp: int) -> AgentEntry:
+        with Session(self.engine) as s:
+            a = s.get_one(Agent, agent_id)
+            versions = dict(s.execute(select(Version.number, Version.id)
+                                      .where(Version.agent_id == agent_id)).all())
+            aliases = dict(s.execute(select(Alias.name, Version.number)
+                                     .join(Version, Alias.version_id == Version.id)
+                                     .where(Alias.agent_id == agent_id)).all())
+        if versions:
+            aliases[LATEST] = max(versions)
+        labels = a.observation.get("labels")
+        templates = Templates.from_phrases(a.goal, [x["phrase"] for x in a.actions],
+                                           [x.get("gerund") for x in a.actions])
+        d = AgentDef(
+            id=a.id, name=a.name, action_ids=[x["id"] for x in a.actions],
+            phrases=[x["phrase"] for x in a.actions], templates=templates,
+            observation=a.observation, labels=labels,
+            label_index={lab: i for i, lab in enumerate(labels or [])}, r_t=a.r_t,
+            sigma=a.sigma, gamma=a.gamma, temperature=a.temperature, r_min=a.r_min,
+            default_method=a.default_method, min_evidence=a.min_evidence,
+        )
+        return AgentEntry(d, stamp, aliases, versions)
+
+    def _load_version(self, entry: AgentEntry, number: int) -> LoadedVersion:
+        self.loads += 1
+        d = entry.definition
+        vid = entry.version_ids[number]
+        with Session(self.engine) as s:
+            kind = s.scalar(select(Version.kind).where(Version.id == vid))
+            arts = {a.kind: a for a in s.scalars(select(Artifact).where(
+                Artifact.version_id == vid, Artifact.kind.not_in(MEMORY_KINDS)))}
+        if kind is None:  # deleted since the stamp was read: the next request reloads
+            raise errors.UnknownVersion(d.name, number)
+
+        def table(k: str) -> NDArray[np.float64] | None:
+            a = arts.get(k)
+            if a is None:
+                return None
+            return npy_to_array(a.data, a.sha256, f"{k} of {d.name} v{number}").astype(np.float64)
+
+        if kind == "tabular":
+            q = table("q_table")
+            assert q is not None
+            p = table("p_table")
+            lv = LoadedVersion(vid, number, kind, IntrospectionEstimator(q, d.r_t, d.sigma,
+                                                                         d.r_min), q_table=q)
+            lv.learning = LearningEstimator(p) if p is not None else None
+            return lv
+        from xrl_core.agents.networks import build_network, load_weights
+
+        art = arts["q_network"]
+        if sha256(art.data) != art.sha256:
+            raise ArtifactCorrupt(f"q_network of {d.name} v{number}")
+        net = load_weights(build_network(art.meta["architecture"], art.meta["spec"]), art.data)
+        return LoadedVersion(vid, number, kind,
+                             IntrospectionEstimator(lambda x: x, d.r_t, d.sigma, d.r_min),
+                             net=net, architecture=art.meta["architecture"],
+                             success_head=bool(art.meta.get("success_head")))
+
+    def _load_memory(self, d: AgentDef, lv: LoadedVersion, memory_stamp: int) -> None:
+        with Session(self.engine) as s:
+            arts = {a.kind: a for a in s.scalars(select(Artifact).where(
+                Artifact.version_id == lv.id, Artifact.kind.in_(MEMORY_KINDS)))}
+        if len(arts) == 2:
+            t = {k: npy_to_array(a.data, a.sha256, f"{k} of {d.name} v{lv.number}")
+                 for k, a in arts.items()}
+            lv.memory = MemoryEstimator(t["t_total"], t["t_success"])
+        lv.memory_stamp = memory_stamp
+
+
+class _StateNames:
+    """Stands in for labels of discrete agents without any: "state 3"."""
+
+    def __getitem__(self, i: int) -> str:
+        return f"state {i}"
+
+    def __len__(self) -> int:
+        return 0
+
+
+def _field(batch: bool, name: str, i: int) -> list[str | int] | str:
+    return [name + "s", i] if batch else name
+
+
+def parse_states(d: AgentDef, states: list[Any], batch: bool) -> NDArray[Any]:
+    """State ids (N,) for discrete agents, observations (N, *shape) for box agents."""
+    if d.discrete:
+        n = d.n_states
+        if all(type(s) is int for s in states):
+            try:
+                idx = np.array(states, dtype=np.int64)
+            except OverflowError:
+                idx = np.array([s if -1 < s < n else -1 for s in states], dtype=np.int64)
+            bad = np.flatnonzero((idx < 0) | (idx >= n))
+            if bad.size:
+                i = int(bad[0])
+                raise errors.StateOutOfRange(states[i], n, d.labels, _field(batch, "state", i))
+            return idx
+        out = np.empty(len(states), dtype=np.int64)
+        for i, s in enumerate(states):
+            if type(s) is int and 0 <= s < n:
+                out[i] = s
+            elif isinstance(s, str) and s in d.label_index:
+                out[i] = d.label_index[s]
+            elif isinstance(s, int | str):
+                raise errors.StateOutOfRange(s, n, d.labels, _field(batch, "state", i))
+            else:
+                raise errors.BadShape(_field(batch, "state", i), "this agent has discrete "
+                                      "states: expected a state id or label, not an array")
+        return out
+    shape = list(d.observation["shape"])
+    dtype = d.observation["dtype"]
+    obs = np.empty([len(states), *shape], dtype=np.float64)
+    for i, s in enumerate(states):
+        f = _field(batch, "state", i)
+        if isinstance(s, str):
+            obs[i] = decode_png(s, shape, f)
+            continue
+        if not isinstance(s, list):
+            raise errors.BadShape(f, f"expected an array of shape {shape} or a base64 PNG")
+        try:
+            a = np.asarray(s, dtype=np.float64)
+        except (ValueError, TypeError) as e:
+            raise errors.BadShape(f, f"expected a numeric array of shape {shape}") from e
+        if list(a.shape) != shape:
+            raise errors.BadShape(f, f"has shape {list(a.shape)}; expected {shape}")
+        if not np.isfinite(a).all():
+            raise errors.NonFinite(f)
+        if dtype == "uint8" and ((a < 0) | (a > 255) | (a != np.round(a))).any():
+            raise errors.BadShape(f, "expected integers from 0 to 255 (dtype uint8)")
+        obs[i] = a
+    return obs
+
+
+def _action_indices(d: AgentDef, ids: list[str], name: str, batch: bool) -> list[int]:
+    index = {a: i for i, a in enumerate(d.action_ids)}
+    out = []
+    for i, a in enumerate(ids):
+        if a not in index:
+            raise errors.UnknownAction(a, d.action_ids, [name, i] if batch else name)
+        out.append(index[a])
+    return out
+
+
+def _methods(d: AgentDef, lv: LoadedVersion,
+             methods: Sequence[str] | None) -> tuple[list[str], str]:
+    available = lv.methods
+    if methods is None:
+        chosen: list[str] = [m for m in METHODS if m in available]
+        lead = d.default_method if d.default_method in available else "introspection"
+        return chosen, lead
+    for i, m in enumerate(methods):
+        if m not in available:
+            why = {"memory": "it has no memory counts (upload t_total and t_success, or report "
+                             "episodes)",
+                   "learning": "it has no P-table or success head"}[m]
+            raise errors.MethodUnavailable(["methods", i], f"method {m!r} is not available for "
+                                           f"version {lv.number} of agent {d.name!r}: {why}")
+    return list(dict.fromkeys(methods)), methods[0]
+
+
+def explain(d: AgentDef, lv: LoadedVersion, states: list[Any], actions: list[str] | None,
+            chosen_actions: list[str] | None, methods: Sequence[str] | None, style: Style,
+            batch: bool) -> bytes:
+    """The JSON body of /explain (batch=False, one state) or /explain/batch."""
+    methods_out, lead = _methods(d, lv, methods)
+    n_actions = len(d.action_ids)
+    compared_set = set(_action_indices(d, actions, "actions", True) if actions
+                       else range(n_actions))
+    chosen_given: NDArray[np.int64] | None = None
+    if chosen_actions is not None:
+        if batch and len(chosen_actions) != len(states):
+            raise errors.BadShape("chosen_actions", f"has {len(chosen_actions)} entries; "
+                                  f"expected one per state ({len(states)})")
+        chosen_given = np.asarray(_action_indices(
+            d, chosen_actions, "chosen_actions" if batch else "chosen_action", batch),
+            dtype=np.int64)
+        compared_set.update(chosen_given.tolist())
+    compared = sorted(compared_set)
+    x = parse_states(d, states, batch)
+
+    # Rows that are the same question (same state, same chosen action) are answered once.
+    if d.discrete and len(x) > 1:
+        key = x * (n_actions + 1) + (0 if chosen_given is None else chosen_given + 1)
+        _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
+        inverse = inverse.reshape(-1)
+        ux = x[first]
+    else:
+        first = np.arange(len(states))
+        inverse = first
+        ux = x
+
+    numbers = _numbers(d, lv, ux, methods_out)
+    q_full = numbers["q"]
+    cols = np.asarray(compared)
+    if chosen_given is not None:
+        chosen = chosen_given[first]
+    else:
+        chosen = cols[np.argmax(q_full[:, cols], axis=1)]
+    values = (q_full if style == "q_value" else numbers[lead])[:, cols]
+    evidence = lv.memory.t_total[ux][:, cols] if (lv.memory is not None and d.discrete) else None
+    head = json.dumps({"agent": d.name, "version": lv.number, "method": lead, "style": style,
+                       "count": len(states)})[:-1] + ', "results": ['
+    if batch and FAST_BATCH and fastjson.fits(*[numbers[k] for k in ("q", "distance")]):
+        return _fast_batch(d, ux, chosen, compared, numbers, methods_out, values, evidence,
+                           style, inverse, head)
+    places: Any = (d.labels or _StateNames()) if d.discrete else None
+    explanations, counterfactuals = explain_rows(
+        d.templates, chosen, compared, values, style, evidence, d.min_evidence,
+        places, ux if d.discrete else None)
+    rows = _rows(d, ux, chosen, compared, numbers, methods_out, explanations, counterfactuals)
+    try:
+        if not batch:
+            body = {"agent": d.name, "version": lv.number, "method": lead, "style": style,
+                    **rows[0]}
+            return json.dumps(body, allow_nan=False).encode()
+        frags = [json.dumps(r, allow_nan=False) for r in rows]
+    except ValueError as e:
+        raise errors.InvalidInput("state" if not batch else "states", "the agent's Q-network "
+                                  "gives non-finite values for this input") from e
+    encoded = [f.encode() for f in frags]
+    parts = [encoded[i] for i in inverse.tolist()]
+    parts[0] = head.encode() + parts[0]  # one join, so the (large) body is copied once
+    parts[-1] = parts[-1] + b"]}"
+    return b", ".join(parts)
+
+
+FAST_BATCH = True
+"""Batches go through `_fast_batch` (tests turn it off to compare with the plain encoder)."""
+
+
+def _fast_batch(d: AgentDef, ux: NDArray[Any], chosen: NDArray[np.int64], compared: list[int],
+                numbers: dict[str, Any], methods: list[str], values: NDArray[np.float64],
+                evidence: NDArray[np.int64] | None, style: Style, inverse: NDArray[np.int64],
+                head: str) -> bytes:
+    """The batch body from byte matrices and sentence pieces: the same JSON, far faster."""
+    fj = fastjson
+    n, k = len(ux), len(compared)
+    # The numbers of each row: ', "state": S, "actions": [...], "explanation": "', as byte
+    # matrices. Every float goes through one fixed-point pass, every integer through another.
+    dist = numbers["distance"]
+    floats: list[NDArray[np.float64]] = []
+    nulls: list[NDArray[np.bool_]] = []
+    ints: list[NDArray[Any]] = [ux if d.discrete else np.zeros(n)]
+
+    def add_float(col: NDArray[np.float64], null: NDArray[np.bool_] | None = None) -> int:
+        floats.append(col)
+        nulls.append(np.zeros(n, dtype=bool) if null is None else null)
+        return len(floats) - 1
+
+    def add_int(col: NDArray[Any]) -> int:
+        ints.append(col)
+        return len(ints) - 1
+
+    layout: list[str | tuple[str, int]] = [', "state": ', ("i", 0) if d.discrete else "null",
+                                           ', "actions": [']
+    for j, a in enumerate(compared):
+        layout += [(", " if j else "") + f'{{"action": {fj.js(d.action_ids[a])}, "phrase": '
+                   f'{fj.js(d.phrases[a])}, "q_value": ', ("f", add_float(numbers["q"][:, a])),
+                   ', "distance": ', ("f", add_float(dist[:, a], ~np.isfinite(dist[:, a]))),
+                   ', "policy_probability": ',
+                   ("f", add_float(numbers["policy"][:, a])) if numbers["policy"] is not None
+                   else "null", ', "probabilities": {']
+        for k_m, m in enumerate(methods):
+            sep = ", " if k_m else ""
+            if m == "memory":
+                e = numbers["memory_est"]
+                layout += [f'{sep}"memory": {{"p": ', ("f", add_float(e.p[:, a])),
+                           ', "low": ', ("f", add_float(e.low[:, a])),
+                           ', "high": ', ("f", add_float(e.high[:, a])),
+                           ', "evidence": ', ("i", add_int(e.evidence[:, a])), "}"]
+            else:
+                layout += [f'{sep}"{m}": {{"p": ', ("f", add_float(numbers[m][:, a])), "}"]
+        layout.append("}}")
+    layout.append('], "explanation": "')
+    float_cells = fj.columns(np.column_stack(floats), 6, np.column_stack(nulls))
+    int_cells = fj.columns(np.column_stack(ints).astype(np.float64), 0)
+    blocks: list[str | NDArray[np.uint8]] = [
+        item if isinstance(item, str)
+        else (float_cells if item[0] == "f" else int_cells)[:, item[1], :] for item in layout]
+    middle = fj.rows_of(blocks, n, as_bytes=True)
+
+    if d.discrete:
+        places = (d.json_places()[ux] if d.labels
+                  else _objects([b"from state %d" % i for i in ux.tolist()]))
+        labels = d.json_labels()[ux] if d.labels else np.full(n, b"null", dtype=object)
+    else:
+        places, labels = None, np.full(n, b"null", dtype=object)
+    expl, cf = sentence_pieces(d.json_templates, chosen, compared, values, style,
+                               evidence, d.min_evidence, places, as_bytes=True)
+    ids = _objects([fj.js(a).encode() for a in d.action_ids])
+    n_pieces = 5 + 5 + 1 + (k - 1) * 8 + (1 if k == 1 else 0) + 1
+    parts = np.empty((n, n_pieces), dtype=object)
+    parts[:, 0] = b'{"state_label": '
+    parts[:, 1] = labels
+    parts[:, 2] = b', "chosen_action": '
+    parts[:, 3] = ids[chosen]
+    parts[:, 4] = _objects(middle)
+    parts[:, 5:10] = expl
+    c = 10
+    if k == 1:
+        parts[:, c] = b'", "counterfactuals": []}'
+        c += 1
+    else:
+        parts[:, c] = b'", "counterfactuals": ["'
+        c += 1
+        for i in range(k - 1):
+            parts[:, c:c + 7] = cf[:, i, :]
+            parts[:, c + 7] = b'", "' if i < k - 2 else b'"]}'
+            c += 8
+    if len(inverse) == n and bool((inverse == np.arange(n)).all()):  # each row once
+        parts[:, -1] = b", "
+        parts[-1, -1] = b"]}"
+        parts[0, 0] = head.encode() + parts[0, 0]  # no copy of the whole body for its ends
+        return b"".join(parts.ravel().tolist())
+    # Repeated questions: each distinct row is joined once, then placed wherever it is asked.
+    distinct = [b"".join(r) for r in parts[:, :-1].tolist()]
+    seq = [distinct[i] for i in inverse.tolist()]
+    seq[0] = head.encode() + seq[0]
+    seq[-1] = seq[-1] + b"]}"
+    return b", ".join(seq)
+
+
+def _objects(items: list[Any]) -> NDArray[np.object_]:
+    """A 1-D object array of `items` (str or bytes), for lookups by index arrays."""
+    out = np.empty(len(items), dtype=object)
+    out[:] = items
+    return out
+
+
+def _numbers(d: AgentDef, lv: LoadedVersion, ux: NDArray[Any],
+             methods: list[str]) -> dict[str, Any]:
+    """Q, distance, policy and every requested method's estimate, for all rows at once."""
+    out: dict[str, Any] = {}
+    if lv.kind == "tabular":
+        assert lv.q_table is not None
+        q = lv.q_table[ux]
+        if "introspection" in methods:
+            out["introspection"] = lv.introspection.estimate(ux).p
+        if "learning" in methods and lv.learning is not None:
+            out["learning"] = lv.learning.estimate(ux).p
+    else:
+        import torch
+
+        with torch.inference_mode():
+            qt, pt = lv.net.forward_both(to_input(ux, lv.architecture or "",
+                                                  d.observation["dtype"]))
+        q = qt.double().numpy()
+        if not np.isfinite(q).all():
+            raise errors.InvalidInput("state", "the agent's Q-network gives non-finite "
+                                               "Q-values for this input")
+        if "introspection" in methods:
+            out["introspection"] = lv.introspection.from_q(q).p
+        if "learning" in methods and pt is not None:
+            p = np.nan_to_num(pt.double().numpy(), nan=0.0)
+            out["learning"] = LearningEstimator(lambda _s: p).estimate(None).p
+    if "memory" in methods and lv.memory is not None:
+        out["memory_est"] = lv.memory.estimate(ux)
+        out["memory"] = out["memory_est"].p
+    out["q"] = q
+    out["distance"] = estimated_distance(q, d.r_t, d.gamma)
+    out["policy"] = softmax_policy(q, d.temperature) if d.temperature else None
+    return out
+
+
+def _rows(d: AgentDef, ux: NDArray[Any], chosen: NDArray[np.int64], compared: list[int],
+          numbers: dict[str, Any], methods: list[str], explanations: list[str],
+          counterfactuals: list[list[str]]) -> list[dict[str, Any]]:
+    cols = np.asarray(compared)
+
+    def r(a: NDArray[Any]) -> list[Any]:  # 6 decimals: shorter JSON, nothing a reader needs
+        return np.round(a[:, cols], 6).tolist()  # type: ignore[no-any-return,unused-ignore]
+
+    q = r(numbers["q"])
+    dist = numbers["distance"]
+    dist_l = r(np.where(np.isfinite(dist), dist, np.nan))
+    pol = r(numbers["policy"]) if numbers["policy"] is not None else None
+    per: dict[str, Any] = {}
+    for m in methods:
+        if m == "memory":
+            e = numbers["memory_est"]
+            per[m] = (r(e.p), r(e.low), r(e.high), e.evidence[:, cols].tolist())
+        else:
+            per[m] = r(numbers[m])
+    ids = [d.action_ids[a] for a in compared]
+    phrases = [d.phrases[a] for a in compared]
+    states = ux.tolist() if d.discrete else [None] * len(ux)
+    labels = d.labels
+    chosen_l = chosen.tolist()
+    rows = []
+    for i, s in enumerate(states):
+        acts = []
+        for j in range(len(compared)):
+            probs: dict[str, Any] = {}
+            for m, v in per.items():
+                if m == "memory":
+                    probs[m] = {"p": v[0][i][j], "low": v[1][i][j], "high": v[2][i][j],
+                                "evidence": v[3][i][j]}
+                else:
+                    probs[m] = {"p": v[i][j]}
+            dj = dist_l[i][j]
+            acts.append({"action": ids[j], "phrase": phrases[j], "q_value": q[i][j],
+                         "distance": None if dj != dj else dj,
+                         "policy_probability": None if pol is None else pol[i][j],
+                         "probabilities": probs})
+        rows.append({"state": s, "state_label": labels[s] if (labels and s is not None) else None,
+                     "chosen_action": d.action_ids[chosen_l[i]], "actions": acts,
+                     "explanation": explanations[i], "counterfactuals": counterfactuals[i]})
+    return rows

@@ -1,0 +1,105 @@
+"""ASGI middleware: body size limit and idle timeout (before any parsing), Server-Timing."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import time
+from typing import Any
+
+from fastapi import HTTPException
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+
+def _message(limit: int) -> str:
+    return f"request body is larger than the limit of {limit} bytes (setting XRL_MAX_BODY_BYTES)"
+
+
+class _TooLarge(HTTPException):
+    """Raised from `receive`: FastAPI re-raises HTTPExceptions from body parsing as they are."""
+
+    def __init__(self, limit: int):
+        super().__init__(status_code=413, detail=_message(limit))
+
+
+class _SlowBody(HTTPException):
+    def __init__(self, idle: float):
+        super().__init__(status_code=408, headers={"Connection": "close"},
+                         detail=f"the request body stopped arriving for {idle:g} s "
+                                "(setting XRL_BODY_IDLE_TIMEOUT_S)")
+
+
+class LimitsAndTiming:
+    """Refuse bodies over `max_body_bytes` with 413 and stalled ones with 408; report server
+    time as `Server-Timing`.
+
+    The limit is checked on Content-Length first and then on the bytes actually received,
+    so a chunked upload cannot get round it; a client that stops sending its body cannot
+    hold a worker longer than `body_idle_timeout_s`. Server time runs from the request's
+    arrival to the response's start: routing, parsing, the work, and serialising the body.
+    """
+
+    def __init__(self, app: ASGIApp, max_body_bytes: int, body_idle_timeout_s: float = 10.0):
+        self.app = app
+        self.limit = max_body_bytes
+        self.idle = body_idle_timeout_s
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        start = time.perf_counter()
+        limit = self.limit
+        for name, value in scope["headers"]:
+            if name == b"content-length":
+                try:
+                    too_big = int(value) > limit
+                except ValueError:
+                    too_big = False
+                if too_big:
+                    await self._refuse(send)
+                    return
+        received = 0
+        started = False
+        body_done = False
+        idle = self.idle
+
+        async def limited_receive() -> Message:
+            nonlocal received, body_done
+            if body_done:  # later calls wait for a disconnect: no deadline on those
+                return await receive()
+            try:
+                async with asyncio.timeout(idle):
+                    message = await receive()
+            except TimeoutError:
+                raise _SlowBody(idle) from None
+            if message["type"] == "http.request":
+                received += len(message.get("body", b""))
+                if received > limit:
+                    raise _TooLarge(limit)
+                body_done = not message.get("more_body", False)
+            return message
+
+        async def timed_send(message: Message) -> None:
+            nonlocal started
+            if message["type"] == "http.response.start":
+                started = True
+                ms = (time.perf_counter() - start) * 1000.0
+                headers = list(message.get("headers", []))
+                headers.append((b"server-timing", f"app;dur={ms:.3f}".encode()))
+                message = {**message, "headers": headers}
+            await send(message)
+
+        try:
+            await self.app(scope, limited_receive, timed_send)
+        except _TooLarge:
+            if not started:
+                await self._refuse(send)
+
+    async def _refuse(self, send: Send) -> None:
+        body = json.dumps({"detail": _message(self.limit)}).encode()
+        headers: list[Any] = [(b"content-type", b"application/json"),
+                              (b"content-length", str(len(body)).encode()),
+                              (b"connection", b"close")]
+        await send({"type": "http.response.start", "status": 413, "headers": headers})
+        await send({"type": "http.response.body", "body": body})

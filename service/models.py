@@ -1,0 +1,147 @@
+"""The registry's ORM models (SQLAlchemy 2.0, portable to SQLite and PostgreSQL).
+
+Relationships are `lazy="raise"`: every query says what it loads, nothing loads by surprise.
+"""
+
+from __future__ import annotations
+
+from datetime import UTC, datetime
+from typing import Any
+
+from sqlalchemy import (
+    JSON,
+    Boolean,
+    DateTime,
+    Float,
+    ForeignKey,
+    Integer,
+    LargeBinary,
+    MetaData,
+    String,
+    Text,
+    UniqueConstraint,
+)
+from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
+
+NAMING_CONVENTION = {
+    "ix": "ix_%(column_0_label)s",
+    "uq": "uq_%(table_name)s_%(column_0_N_name)s",
+    "ck": "ck_%(table_name)s_%(constraint_name)s",
+    "fk": "fk_%(table_name)s_%(column_0_name)s_%(referred_table_name)s",
+    "pk": "pk_%(table_name)s",
+}
+
+
+def utcnow() -> datetime:
+    return datetime.now(UTC)
+
+
+class Base(DeclarativeBase):
+    metadata = MetaData(naming_convention=NAMING_CONVENTION)
+
+
+class RecordModel(Base):
+    """Base of every table: an integer id and created/updated timestamps."""
+
+    __abstract__ = True
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
+    created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
+    updated_at: Mapped[datetime] = mapped_column(
+        DateTime(timezone=True), default=utcnow, onupdate=utcnow
+    )
+
+
+class Agent(RecordModel):
+    """A trained agent and the words its explanations are made of."""
+
+    __tablename__ = "agents"
+
+    name: Mapped[str] = mapped_column(String(64), unique=True)
+    description: Mapped[str] = mapped_column(Text, default="")
+    goal: Mapped[str] = mapped_column(String(200))
+    actions: Mapped[list[dict[str, Any]]] = mapped_column(JSON)
+    """[{"id": "right", "phrase": "move to the right", "gerund": null}, ...], in index order."""
+    observation: Mapped[dict[str, Any]] = mapped_column(JSON)
+    """{"type": "discrete", "n": 7, "labels": [...]} or {"type": "box", "shape": [...], ...}."""
+    r_t: Mapped[float] = mapped_column(Float)
+    sigma: Mapped[float] = mapped_column(Float, default=0.0)
+    gamma: Mapped[float] = mapped_column(Float)
+    temperature: Mapped[float | None] = mapped_column(Float, nullable=True)
+    r_min: Mapped[float | None] = mapped_column(Float, nullable=True)
+    default_method: Mapped[str] = mapped_column(String(16), default="introspection")
+    min_evidence: Mapped[int] = mapped_column(Integer, default=10)
+    stamp: Mapped[int] = mapped_column(Integer, default=1)
+    """Bumped on every version or alias change: caches compare it to know they are stale."""
+    memory_stamp: Mapped[int] = mapped_column(Integer, default=1)
+    """Bumped on every episode upload that changes memory counts."""
+
+    versions: Mapped[list[Version]] = relationship(
+        back_populates="agent", lazy="raise", cascade="all, delete-orphan", passive_deletes=True
+    )
+
+
+class Version(RecordModel):
+    """A numbered version of an agent: its artifacts (tables or a Q-network)."""
+
+    __tablename__ = "versions"
+    __table_args__ = (UniqueConstraint("agent_id", "number"),)
+
+    agent_id: Mapped[int] = mapped_column(ForeignKey("agents.id", ondelete="CASCADE"), index=True)
+    number: Mapped[int] = mapped_column(Integer)
+    kind: Mapped[str] = mapped_column(String(16))
+    """"tabular" or "network"."""
+    description: Mapped[str] = mapped_column(Text, default="")
+
+    agent: Mapped[Agent] = relationship(back_populates="versions", lazy="raise")
+    artifacts: Mapped[list[Artifact]] = relationship(
+        back_populates="version", lazy="raise", cascade="all, delete-orphan", passive_deletes=True
+    )
+
+
+class Artifact(RecordModel):
+    """One stored array or weights file of a version, with the sha256 checked on load."""
+
+    __tablename__ = "artifacts"
+    __table_args__ = (UniqueConstraint("version_id", "kind"),)
+
+    version_id: Mapped[int] = mapped_column(
+        ForeignKey("versions.id", ondelete="CASCADE"), index=True
+    )
+    kind: Mapped[str] = mapped_column(String(32))
+    """q_table, p_table, t_total, t_success (.npy bytes) or q_network (safetensors bytes)."""
+    format: Mapped[str] = mapped_column(String(16))
+    data: Mapped[bytes] = mapped_column(LargeBinary)
+    sha256: Mapped[str] = mapped_column(String(64))
+    meta: Mapped[dict[str, Any]] = mapped_column(JSON, default=dict)
+
+    version: Mapped[Version] = relationship(back_populates="artifacts", lazy="raise")
+
+
+class Alias(RecordModel):
+    """A named pointer to a version (`production`, `staging`, ...); `latest` is implicit."""
+
+    __tablename__ = "aliases"
+    __table_args__ = (UniqueConstraint("agent_id", "name"),)
+
+    agent_id: Mapped[int] = mapped_column(ForeignKey("agents.id", ondelete="CASCADE"), index=True)
+    name: Mapped[str] = mapped_column(String(64))
+    version_id: Mapped[int] = mapped_column(ForeignKey("versions.id", ondelete="CASCADE"))
+
+
+class Episode(RecordModel):
+    """A transition log a robot reported; counted once into one version's memory."""
+
+    __tablename__ = "episodes"
+    __table_args__ = (UniqueConstraint("agent_id", "episode_id"),)
+
+    agent_id: Mapped[int] = mapped_column(ForeignKey("agents.id", ondelete="CASCADE"), index=True)
+    version_id: Mapped[int] = mapped_column(
+        ForeignKey("versions.id", ondelete="CASCADE"), index=True
+    )
+    episode_id: Mapped[str] = mapped_column(String(128))
+    success: Mapped[bool] = mapped_column(Boolean)
+    n_steps: Mapped[int] = mapped_column(Integer)
+    pairs: Mapped[list[list[int]]] = mapped_column(JSON)
+    """[[state, action], ...] as indices."""
+    content_sha256: Mapped[str] = mapped_column(String(64))

@@ -1,0 +1,112 @@
+"""Q-networks of box-observation agents: validation of uploads and observation conversion.
+
+Only the architectures of `xrl_core.agents.networks` can be built, from a JSON spec; weights
+come as safetensors. Nothing a client sends is unpickled or executed.
+"""
+
+from __future__ import annotations
+
+import base64
+import binascii
+import io
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from service import errors
+
+
+def count_parameters(architecture: str, spec: dict[str, Any]) -> int:
+    """Parameters of the network the spec describes, built on the meta device (no memory)."""
+    import torch
+
+    from xrl_core.agents.networks import UnknownArchitecture, build_network
+
+    try:
+        with torch.device("meta"):
+            net = build_network(architecture, spec)
+    except UnknownArchitecture as e:
+        raise errors.InvalidInput("architecture", str(e)) from e
+    except ValueError as e:
+        raise errors.InvalidInput("spec", str(e)) from e
+    except Exception as e:  # noqa: BLE001 - whatever a bad spec makes torch raise
+        raise errors.InvalidInput("spec", f"bad spec for architecture {architecture!r}: "
+                                          f"{e}") from e
+    return sum(p.numel() for p in net.parameters())
+
+
+def to_input(obs: NDArray[Any], architecture: str, dtype: str) -> Any:
+    """A batch of observations (N, *shape) as the network's input tensor.
+
+    uint8 observations are scaled to [0, 1]; the paper's CNN takes channels first, so its
+    (N, H, W, C) images are transposed to (N, C, H, W).
+    """
+    import torch
+
+    x = torch.from_numpy(np.ascontiguousarray(obs, dtype=np.float32))
+    if dtype == "uint8":
+        x = x / 255.0
+    if architecture == "paper-cnn" and x.ndim == 4:
+        x = x.permute(0, 3, 1, 2)
+    return x
+
+
+def validate_network(architecture: str, spec: dict[str, Any], weights: bytes,
+                     observation: dict[str, Any], n_actions: int,
+                     max_parameters: int) -> dict[str, Any]:
+    """Check that the upload builds, loads and maps one observation onto n_actions Q-values."""
+    import torch
+
+    from xrl_core.agents.networks import build_network, load_weights
+
+    n = count_parameters(architecture, spec)
+    if n > max_parameters:
+        raise errors.InvalidInput("spec", f"the network has {n} parameters, more than the limit "
+                                          f"of {max_parameters}")
+    net: Any = build_network(architecture, spec)
+    try:
+        load_weights(net, weights)
+    except ValueError as e:
+        raise errors.BadArtifact("weights", str(e)) from e
+    shape = observation["shape"]
+    x = to_input(np.zeros([1, *shape]), architecture, observation["dtype"])
+    try:
+        with torch.inference_mode():
+            q, p = net.forward_both(x)
+    except Exception as e:  # noqa: BLE001 - shape errors come as several torch types
+        raise errors.InvalidInput("spec", f"the network does not accept observations of shape "
+                                          f"{shape}: {e}") from e
+    if tuple(q.shape) != (1, n_actions):
+        raise errors.InvalidInput("spec", f"the network gives {tuple(q.shape)[1:]} outputs per "
+                                          f"observation; the agent has {n_actions} actions")
+    return {"architecture": architecture, "spec": spec, "parameters": n,
+            "success_head": p is not None}
+
+
+def decode_png(text: str, shape: list[int], field: Any) -> NDArray[np.uint8]:
+    """A base64 PNG (optionally a data: URL) as an (H, W[, C]) uint8 array of `shape`."""
+    from PIL import Image, UnidentifiedImageError
+
+    if text.startswith("data:"):
+        text = text.partition(",")[2]
+    try:
+        raw = base64.b64decode(text, validate=True)
+    except (binascii.Error, ValueError) as e:
+        raise errors.BadShape(field, "expected an array or a base64-encoded PNG image") from e
+    try:
+        img = Image.open(io.BytesIO(raw))
+        if img.format != "PNG":
+            raise errors.BadShape(field, f"expected a PNG image, got {img.format}")
+        h, w = shape[0], shape[1] if len(shape) > 1 else 1
+        if img.size != (w, h):
+            raise errors.BadShape(field, f"image is {img.size[0]}x{img.size[1]}; expected "
+                                         f"{w}x{h} (shape {shape})")
+        channels = shape[2] if len(shape) == 3 else 1
+        mode = {1: "L", 3: "RGB", 4: "RGBA"}.get(channels)
+        if mode is None:
+            raise errors.BadShape(field, f"images need 1, 3 or 4 channels, not shape {shape}")
+        arr = np.asarray(img.convert(mode), dtype=np.uint8)
+    except (UnidentifiedImageError, OSError, Image.DecompressionBombError) as e:
+        raise errors.BadShape(field, f"not a readable PNG image: {e}") from e
+    return arr.reshape(shape)

@@ -1,0 +1,142 @@
+"""Prometheus metrics, request ids and structured JSON logs.
+
+Metrics are process-wide. With several workers, `xrl serve` points PROMETHEUS_MULTIPROC_DIR
+at a fresh folder before they start, and `/metrics` then sums every worker's values.
+"""
+
+from __future__ import annotations
+
+import contextvars
+import json
+import logging
+import os
+import re
+import time
+import uuid
+from typing import Any
+
+from prometheus_client import (
+    CONTENT_TYPE_LATEST,
+    CollectorRegistry,
+    Counter,
+    Histogram,
+    generate_latest,
+    multiprocess,
+)
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+REQUEST_ID_HEADER = "X-Request-ID"
+_VALID_ID = re.compile(r"^[A-Za-z0-9._:-]{1,128}$")
+request_id: contextvars.ContextVar[str] = contextvars.ContextVar("request_id", default="-")
+
+_LATENCY_BUCKETS = (0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0,
+                    2.5, 5.0, 10.0)
+REQUESTS = Counter("xrl_http_requests", "HTTP requests by route and status.",
+                   ["method", "route", "status"])
+REQUEST_SECONDS = Histogram("xrl_http_request_duration_seconds",
+                            "Server time per HTTP request, by route.", ["method", "route"],
+                            buckets=_LATENCY_BUCKETS)
+EXPLAIN_SECONDS = Histogram("xrl_explain_duration_seconds",
+                            "Time to compute explanations, by the method the sentences used.",
+                            ["method"], buckets=_LATENCY_BUCKETS)
+CACHE = Counter("xrl_agent_cache", "Loaded-agent cache lookups.", ["result"])
+EPISODES = Counter("xrl_episodes_ingested", "Episodes reported, by outcome.", ["status"])
+
+
+def metrics_body() -> tuple[bytes, str]:
+    """The Prometheus exposition of this process, or of all workers in multiprocess mode."""
+    if os.environ.get("PROMETHEUS_MULTIPROC_DIR"):
+        registry = CollectorRegistry()
+        multiprocess.MultiProcessCollector(registry)
+        return generate_latest(registry), CONTENT_TYPE_LATEST
+    return generate_latest(), CONTENT_TYPE_LATEST
+
+
+class JsonFormatter(logging.Formatter):
+    """One JSON object per line, with the request id of the request being served."""
+
+    def format(self, record: logging.LogRecord) -> str:
+        entry: dict[str, Any] = {
+            "ts": time.strftime("%Y-%m-%dT%H:%M:%S", time.gmtime(record.created))
+            + f".{int(record.msecs):03d}Z",
+            "level": record.levelname.lower(),
+            "logger": record.name,
+            "msg": record.getMessage(),
+            "request_id": getattr(record, "request_id", None) or request_id.get(),
+        }
+        for key in ("method", "path", "route", "status", "duration_ms", "client"):
+            if hasattr(record, key):
+                entry[key] = getattr(record, key)
+        if record.exc_info:
+            entry["exc"] = self.formatException(record.exc_info)
+        return json.dumps(entry, separators=(",", ":"))
+
+
+def configure_logging(fmt: str = "json", level: str = "info") -> None:
+    """Send the service's, uvicorn's and SQLAlchemy's logs through one handler."""
+    handler = logging.StreamHandler()
+    handler.setFormatter(JsonFormatter() if fmt == "json" else logging.Formatter(
+        "%(asctime)s %(levelname)s %(name)s: %(message)s"))
+    root = logging.getLogger()
+    root.handlers = [handler]
+    root.setLevel(level.upper())
+    for name in ("uvicorn", "uvicorn.error"):
+        logging.getLogger(name).handlers = []
+        logging.getLogger(name).propagate = True
+    # Our access log below replaces uvicorn's, which has no request id.
+    logging.getLogger("uvicorn.access").disabled = True
+
+
+access_log = logging.getLogger("xrl.access")
+
+
+class RequestContext:
+    """A request id on every request and response, a metric and a JSON access-log line each.
+
+    A client's own `X-Request-ID` is kept when it is a sane token (so ids can follow a request
+    through a robot's logs and ours); otherwise a new one is made.
+    """
+
+    def __init__(self, app: ASGIApp):
+        self.app = app
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        rid = ""
+        for name, value in scope["headers"]:
+            if name == b"x-request-id":
+                candidate = value.decode("latin-1")
+                if _VALID_ID.match(candidate):
+                    rid = candidate
+                break
+        rid = rid or uuid.uuid4().hex
+        token = request_id.set(rid)
+        start = time.perf_counter()
+        status = 500
+
+        async def send_with_id(message: Message) -> None:
+            nonlocal status
+            if message["type"] == "http.response.start":
+                status = message["status"]
+                headers = list(message.get("headers", []))
+                headers.append((b"x-request-id", rid.encode()))
+                message = {**message, "headers": headers}
+            await send(message)
+
+        try:
+            await self.app(scope, receive, send_with_id)
+        finally:
+            elapsed = time.perf_counter() - start
+            route = scope.get("route")
+            template = getattr(route, "path", None) or "unmatched"
+            method = scope["method"]
+            REQUESTS.labels(method, template, str(status)).inc()
+            REQUEST_SECONDS.labels(method, template).observe(elapsed)
+            client = scope.get("client")
+            access_log.info("request", extra={
+                "request_id": rid, "method": method, "path": scope["path"], "route": template,
+                "status": status, "duration_ms": round(elapsed * 1000, 3),
+                "client": client[0] if client else None})
+            request_id.reset(token)

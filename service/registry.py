@@ -1,0 +1,436 @@
+"""The registry: agents, versions and their artifacts, aliases, and transition logs.
+
+Every write runs in one transaction and validates everything before it commits, so a bad
+request never leaves a half-written agent or version behind. Writes that change what
+/explain answers bump the agent's `stamp` (versions, aliases) or `memory_stamp` (episodes);
+the first statement of such a transaction is that UPDATE, which also serialises concurrent
+writers of one agent on SQLite and PostgreSQL alike.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from sqlalchemy import delete, func, select, update
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session
+
+from service import errors
+from service.models import Agent, Alias, Artifact, Episode, Version
+from service.schemas import (
+    AgentCreate,
+    AgentPublic,
+    ArtifactPublic,
+    EpisodeIn,
+    EpisodeResult,
+    VersionCreate,
+    VersionPublic,
+)
+
+LATEST = "latest"
+PRODUCTION = "production"
+TABLE_KINDS = ("q_table", "p_table", "t_total", "t_success")
+MEMORY_KINDS = ("t_total", "t_success")
+
+
+def sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def array_to_npy(a: NDArray[Any]) -> bytes:
+    buf = io.BytesIO()
+    np.save(buf, np.ascontiguousarray(a), allow_pickle=False)
+    return buf.getvalue()
+
+
+def npy_to_array(data: bytes, expected_sha: str, what: str) -> NDArray[Any]:
+    """Load .npy bytes (never pickles) after checking their sha256."""
+    if sha256(data) != expected_sha:
+        raise ArtifactCorrupt(what)
+    return np.load(io.BytesIO(data), allow_pickle=False)
+
+
+class ArtifactCorrupt(RuntimeError):
+    def __init__(self, what: str):
+        super().__init__(f"artifact {what} does not match its sha256: the stored bytes changed")
+
+
+def get_agent(session: Session, name: str) -> Agent:
+    agent = session.scalar(select(Agent).where(Agent.name == name))
+    if agent is None:
+        raise errors.UnknownAgent(name)
+    return agent
+
+
+def _bump(session: Session, agent: Agent, memory: bool = False) -> None:
+    col = Agent.memory_stamp if memory else Agent.stamp
+    session.execute(update(Agent).where(Agent.id == agent.id).values({col: col + 1}))
+
+
+def aliases_of(session: Session, agent_id: int) -> dict[str, int]:
+    """Alias -> version number, `latest` included (the newest version)."""
+    rows = session.execute(
+        select(Alias.name, Version.number).join(Version, Alias.version_id == Version.id)
+        .where(Alias.agent_id == agent_id)
+    ).all()
+    out = {name: number for name, number in rows}
+    latest = session.scalar(select(func.max(Version.number)).where(Version.agent_id == agent_id))
+    if latest is not None:
+        out[LATEST] = latest
+    return dict(sorted(out.items()))
+
+
+def agent_public(session: Session, agent: Agent) -> AgentPublic:
+    n = session.scalar(select(func.count()).select_from(Version)
+                       .where(Version.agent_id == agent.id)) or 0
+    return AgentPublic.model_validate({
+        "name": agent.name, "description": agent.description, "goal": agent.goal,
+        "actions": agent.actions, "observation": agent.observation, "r_t": agent.r_t,
+        "sigma": agent.sigma, "gamma": agent.gamma, "temperature": agent.temperature,
+        "r_min": agent.r_min, "default_method": agent.default_method,
+        "min_evidence": agent.min_evidence, "created_at": agent.created_at,
+        "updated_at": agent.updated_at, "versions": n, "aliases": aliases_of(session, agent.id),
+    })
+
+
+def create_agent(session: Session, body: AgentCreate) -> Agent:
+    if session.scalar(select(Agent.id).where(Agent.name == body.name)) is not None:
+        raise errors.AgentExists(body.name)
+    agent = Agent(
+        name=body.name, description=body.description, goal=body.goal,
+        actions=[a.model_dump() for a in body.actions], observation=body.observation.model_dump(),
+        r_t=body.r_t, sigma=body.sigma, gamma=body.gamma, temperature=body.temperature,
+        r_min=body.r_min, default_method=body.default_method, min_evidence=body.min_evidence,
+        stamp=1, memory_stamp=1,
+    )
+    session.add(agent)
+    try:
+        session.commit()
+    except IntegrityError as e:  # a concurrent create of the same name
+        session.rollback()
+        raise errors.AgentExists(body.name) from e
+    return agent
+
+
+def list_agents(session: Session, skip: int, limit: int) -> tuple[list[Agent], int]:
+    count = session.scalar(select(func.count()).select_from(Agent)) or 0
+    agents = session.scalars(select(Agent).order_by(Agent.name).offset(skip).limit(limit)).all()
+    return list(agents), count
+
+
+def delete_agent(session: Session, name: str) -> None:
+    agent = get_agent(session, name)
+    # Children first, so the delete needs no ON DELETE support from the database.
+    session.execute(delete(Episode).where(Episode.agent_id == agent.id))
+    session.execute(delete(Alias).where(Alias.agent_id == agent.id))
+    version_ids = select(Version.id).where(Version.agent_id == agent.id)
+    session.execute(delete(Artifact).where(Artifact.version_id.in_(version_ids)))
+    session.execute(delete(Version).where(Version.agent_id == agent.id))
+    session.execute(delete(Agent).where(Agent.id == agent.id))
+    session.commit()
+
+
+def _table(field: str, rows: Sequence[Sequence[float]] | None, n: int, k: int,
+           integer: bool = False) -> NDArray[Any] | None:
+    if rows is None:
+        return None
+    try:
+        a = np.asarray(rows, dtype=np.int64 if integer else np.float64)
+    except (ValueError, OverflowError) as e:
+        raise errors.BadShape(field, f"expected a rectangular array of shape ({n}, {k})") from e
+    if a.shape != (n, k):
+        raise errors.BadShape(field, f"has shape {list(a.shape)}; expected ({n}, {k}): one row "
+                                     f"per state and one column per action")
+    if not integer and not np.isfinite(a).all():
+        raise errors.NonFinite(field)
+    if integer and (a < 0).any():
+        raise errors.BadShape(field, "counts must be non-negative integers")
+    return a
+
+
+def _new_version(session: Session, agent: Agent, kind: str, description: str) -> Version:
+    _bump(session, agent)  # takes the agent's write lock before reading the numbers
+    number = (session.scalar(select(func.max(Version.number))
+                             .where(Version.agent_id == agent.id)) or 0) + 1
+    version = Version(agent_id=agent.id, number=number, kind=kind, description=description)
+    session.add(version)
+    session.flush()
+    return version
+
+
+def _add_artifact(session: Session, version: Version, kind: str, fmt: str, data: bytes,
+                  meta: dict[str, Any] | None = None) -> None:
+    session.add(Artifact(version_id=version.id, kind=kind, format=fmt, data=data,
+                         sha256=sha256(data), meta=meta or {}))
+
+
+def _check_alias_names(names: Sequence[str]) -> None:
+    for i, a in enumerate(names):
+        if a == LATEST:
+            raise errors.InvalidInput(["aliases", i], "`latest` is maintained by the service "
+                                      "(it always points to the newest version)")
+
+
+def add_tabular_version(session: Session, name: str, body: VersionCreate) -> Version:
+    agent = get_agent(session, name)
+    obs = agent.observation
+    if obs["type"] != "discrete":
+        raise errors.InvalidInput("q_table", "this agent has box observations: add a Q-network "
+                                  "version (POST .../versions/network) instead of tables")
+    n, k = obs["n"], len(agent.actions)
+    _check_alias_names(body.aliases)
+    tables = {
+        "q_table": _table("q_table", body.q_table, n, k),
+        "p_table": _table("p_table", body.p_table, n, k),
+        "t_total": _table("t_total", body.t_total, n, k, integer=True),
+        "t_success": _table("t_success", body.t_success, n, k, integer=True),
+    }
+    if (tables["t_total"] is None) != (tables["t_success"] is None):
+        raise errors.InvalidInput("t_success", "give both memory counts t_total and t_success, "
+                                  "or neither")
+    if tables["t_total"] is not None and (tables["t_success"] > tables["t_total"]).any():
+        raise errors.InvalidInput("t_success", "T_s cannot exceed T_t for any state-action pair")
+    version = _new_version(session, agent, "tabular", body.description)
+    for kind, table in tables.items():
+        if table is not None:
+            _add_artifact(session, version, kind, "npy", array_to_npy(table))
+    _point_aliases(session, agent, version, body.aliases)
+    session.commit()
+    return version
+
+
+def add_network_version(session: Session, name: str, architecture: str, spec: dict[str, Any],
+                        weights: bytes, description: str, aliases: Sequence[str],
+                        max_parameters: int) -> Version:
+    from service.networks import validate_network
+
+    agent = get_agent(session, name)
+    if agent.observation["type"] != "box":
+        raise errors.InvalidInput("architecture", "this agent has discrete states: add a "
+                                  "tabular version (JSON tables) instead of a Q-network")
+    _check_alias_names(aliases)
+    meta = validate_network(architecture, spec, weights, agent.observation,
+                            len(agent.actions), max_parameters)
+    version = _new_version(session, agent, "network", description)
+    _add_artifact(session, version, "q_network", "safetensors", weights, meta)
+    _point_aliases(session, agent, version, aliases)
+    session.commit()
+    return version
+
+
+def _point_aliases(session: Session, agent: Agent, version: Version,
+                   names: Sequence[str]) -> None:
+    for alias in dict.fromkeys(names):
+        row = session.scalar(select(Alias).where(Alias.agent_id == agent.id, Alias.name == alias))
+        if row is None:
+            session.add(Alias(agent_id=agent.id, name=alias, version_id=version.id))
+        else:
+            row.version_id = version.id
+
+
+def get_version(session: Session, agent: Agent, number: int) -> Version:
+    v = session.scalar(select(Version).where(Version.agent_id == agent.id,
+                                             Version.number == number))
+    if v is None:
+        raise errors.UnknownVersion(agent.name, number)
+    return v
+
+
+def version_public(session: Session, agent: Agent, version: Version,
+                   aliases: dict[str, int] | None = None) -> VersionPublic:
+    aliases = aliases if aliases is not None else aliases_of(session, agent.id)
+    arts = session.execute(
+        select(Artifact.kind, Artifact.format, Artifact.sha256, func.length(Artifact.data),
+               Artifact.meta).where(Artifact.version_id == version.id).order_by(Artifact.kind)
+    ).all()
+    kinds = {a[0] for a in arts}
+    methods = ["introspection"]
+    if "p_table" in kinds or any(a[0] == "q_network" and a[4].get("success_head") for a in arts):
+        methods.insert(0, "learning")
+    if "t_total" in kinds:
+        methods.insert(0, "memory")
+    return VersionPublic(
+        agent=agent.name, number=version.number, kind=version.kind,  # type: ignore[arg-type]
+        description=version.description, created_at=version.created_at,
+        aliases=sorted(a for a, n in aliases.items() if n == version.number),
+        artifacts=[ArtifactPublic(kind=k, format=f, sha256=s, size=int(size or 0), meta=m)
+                   for k, f, s, size, m in arts],
+        methods=methods,  # type: ignore[arg-type]
+    )
+
+
+def list_versions(session: Session, agent: Agent, skip: int,
+                  limit: int) -> tuple[list[Version], int]:
+    count = session.scalar(select(func.count()).select_from(Version)
+                           .where(Version.agent_id == agent.id)) or 0
+    rows = session.scalars(select(Version).where(Version.agent_id == agent.id)
+                           .order_by(Version.number).offset(skip).limit(limit)).all()
+    return list(rows), count
+
+
+def set_alias(session: Session, name: str, alias: str, number: int) -> None:
+    agent = get_agent(session, name)
+    if alias == LATEST:
+        raise errors.InvalidInput("alias", "`latest` is maintained by the service (it always "
+                                  "points to the newest version) and cannot be set")
+    version = get_version(session, agent, number)
+    _bump(session, agent)
+    _point_aliases(session, agent, version, [alias])
+    session.commit()
+
+
+def delete_alias(session: Session, name: str, alias: str) -> None:
+    agent = get_agent(session, name)
+    row = session.scalar(select(Alias).where(Alias.agent_id == agent.id, Alias.name == alias))
+    if row is None:
+        raise errors.UnknownAlias(name, alias)
+    _bump(session, agent)
+    session.delete(row)
+    session.commit()
+
+
+def resolve(session: Session, agent: Agent, alias: str) -> int:
+    aliases = aliases_of(session, agent.id)
+    if alias not in aliases:
+        if not aliases:
+            raise errors.NoVersion(agent.name)
+        raise errors.UnknownAlias(agent.name, alias)
+    return aliases[alias]
+
+
+def default_version(aliases: dict[str, int], agent: str) -> int:
+    """The version used when a request names none: `production`, else `latest`."""
+    if PRODUCTION in aliases:
+        return aliases[PRODUCTION]
+    if LATEST in aliases:
+        return aliases[LATEST]
+    raise errors.NoVersion(agent)
+
+
+def _index_maps(agent: Agent) -> tuple[dict[str, int], dict[str, int]]:
+    labels = agent.observation.get("labels") or []
+    return {a["id"]: i for i, a in enumerate(agent.actions)}, {s: i for i, s in enumerate(labels)}
+
+
+def _pairs(agent: Agent, ep: EpisodeIn, e: int) -> list[list[int]]:
+    actions, labels = _index_maps(agent)
+    n = agent.observation["n"]
+    pairs = []
+    for t, step in enumerate(ep.steps):
+        s = step.state
+        if isinstance(s, str):
+            if s not in labels:
+                raise errors.StateOutOfRange(s, n, list(labels),
+                                             ["episodes", e, "steps", t, "state"])
+            s = labels[s]
+        elif not 0 <= s < n:
+            raise errors.StateOutOfRange(s, n, list(labels), ["episodes", e, "steps", t, "state"])
+        if step.action not in actions:
+            raise errors.UnknownAction(step.action, list(actions),
+                                       ["episodes", e, "steps", t, "action"])
+        pairs.append([s, actions[step.action]])
+    return pairs
+
+
+def record_episodes(session: Session, name: str,
+                    episodes: Sequence[EpisodeIn]) -> list[EpisodeResult]:
+    """Store the episodes and add them to memory counts (Algorithm 1), in one transaction.
+
+    An `episode_id` already recorded with the same content is answered "already recorded"
+    and changes nothing (robots retry); the same id with other content is a 409.
+    """
+    agent = get_agent(session, name)
+    if agent.observation["type"] != "discrete":
+        raise errors.InvalidInput("episodes", "memory counts (and so episode logs) are kept for "
+                                  "agents with discrete states only")
+    parsed = [(ep, _pairs(agent, ep, e)) for e, ep in enumerate(episodes)]
+    _bump(session, agent, memory=True)  # the agent's write lock, before reading anything
+    ids = [ep.episode_id for ep in episodes]
+    existing = {
+        eid: (sha, num) for eid, sha, num in session.execute(
+            select(Episode.episode_id, Episode.content_sha256, Version.number)
+            .join(Version, Episode.version_id == Version.id)
+            .where(Episode.agent_id == agent.id, Episode.episode_id.in_(ids))
+        ).all()
+    }
+    aliases = aliases_of(session, agent.id)
+    versions: dict[int, Version] = {}
+    # Per version: the pairs of every new episode, and of the successful ones (Algorithm 1).
+    deltas: dict[int, tuple[list[list[int]], list[list[int]]]] = {}
+    shape = (agent.observation["n"], len(agent.actions))
+    results: list[EpisodeResult] = []
+    for e, (ep, pairs) in enumerate(parsed):
+        digest = sha256(json.dumps([pairs, ep.success]).encode())
+        if ep.episode_id in existing:
+            sha, num = existing[ep.episode_id]
+            if sha != digest:
+                raise errors.Conflict(f"episode_id {ep.episode_id!r} was already recorded with "
+                                      "different steps or outcome; use a new episode_id")
+            results.append(EpisodeResult(episode_id=ep.episode_id, status="already recorded",
+                                         version=num))
+            continue
+        number = ep.version if ep.version is not None else default_version(aliases, name)
+        if number not in versions:
+            try:
+                versions[number] = get_version(session, agent, number)
+            except errors.UnknownVersion as err:
+                raise errors.InvalidInput(["episodes", e, "version"], err.message) from err
+        version = versions[number]
+        tried, succeeded = deltas.setdefault(number, ([], []))
+        tried.extend(pairs)
+        if ep.success:
+            succeeded.extend(pairs)
+        session.add(Episode(agent_id=agent.id, version_id=version.id, episode_id=ep.episode_id,
+                            success=ep.success, n_steps=len(pairs), pairs=pairs,
+                            content_sha256=digest))
+        existing[ep.episode_id] = (digest, number)
+        results.append(EpisodeResult(episode_id=ep.episode_id, status="recorded", version=number))
+    if not deltas:
+        session.rollback()  # only retries: not even the stamp moves
+        return results
+    for number, (tried, succeeded) in deltas.items():
+        _add_memory(session, versions[number], shape, _counts(tried, shape),
+                    _counts(succeeded, shape))
+    session.commit()
+    return results
+
+
+def _counts(pairs: list[list[int]], shape: tuple[int, int]) -> NDArray[np.int64]:
+    out = np.zeros(shape, np.int64)
+    if pairs:
+        idx = np.asarray(pairs, dtype=np.int64)
+        np.add.at(out, (idx[:, 0], idx[:, 1]), 1)
+    return out
+
+
+def _add_memory(session: Session, version: Version, shape: tuple[int, int],
+                total: NDArray[np.int64], success: NDArray[np.int64]) -> None:
+    rows = {a.kind: a for a in session.scalars(
+        select(Artifact).where(Artifact.version_id == version.id,
+                               Artifact.kind.in_(MEMORY_KINDS)))}
+    for kind, delta in (("t_total", total), ("t_success", success)):
+        row = rows.get(kind)
+        current = (np.zeros(shape, np.int64) if row is None
+                   else npy_to_array(row.data, row.sha256, f"{kind} of version {version.number}"))
+        data = array_to_npy(current.astype(np.int64) + delta)
+        if row is None:
+            _add_artifact(session, version, kind, "npy", data)
+        else:
+            row.data, row.sha256 = data, sha256(data)
+
+
+def list_episodes(session: Session, agent: Agent, skip: int,
+                  limit: int) -> tuple[list[tuple[Episode, int]], int]:
+    count = session.scalar(select(func.count()).select_from(Episode)
+                           .where(Episode.agent_id == agent.id)) or 0
+    rows = session.execute(
+        select(Episode, Version.number).join(Version, Episode.version_id == Version.id)
+        .where(Episode.agent_id == agent.id).order_by(Episode.id).offset(skip).limit(limit)
+    ).all()
+    return [(ep, num) for ep, num in rows], count

@@ -1,0 +1,357 @@
+"""Request and response schemas (pydantic), separate from the ORM models."""
+
+from __future__ import annotations
+
+from datetime import UTC, datetime
+from typing import Annotated, Any, Literal
+
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    model_validator,
+)
+
+from xrl_core.explain import Style
+
+NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$"
+Name = Annotated[str, Field(pattern=NAME_PATTERN, description="URL-safe: letters, digits, . _ -")]
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Method = Literal["memory", "learning", "introspection"]
+MAX_INT = 2**31 - 1
+"""Integers a client sends fit a 32-bit column on every database."""
+
+
+def _integral(v: Any) -> Any:
+    """JSON Schema's integers: 3 and 3.0, but not true or "3"."""
+    if isinstance(v, float) and v.is_integer():
+        return int(v)
+    return v
+
+
+Int = Annotated[int, BeforeValidator(_integral)]
+"""An integer field; constrained ones put Field(...) before the validator, so the JSON
+Schema shows minimum/maximum: Annotated[int, Field(ge=1), BeforeValidator(_integral)]."""
+VersionNumber = Annotated[int, Field(ge=1, le=MAX_INT), BeforeValidator(_integral)]
+MAX_BOX_ELEMENTS = 10_000_000
+Timestamp = Annotated[datetime, AfterValidator(
+    lambda d: d if d.tzinfo is not None else d.replace(tzinfo=UTC))]
+"""A UTC timestamp with its offset (SQLite hands datetimes back without one)."""
+State = Int | str | list[Any]
+"""A state id or label (discrete agents), or an array / base64 PNG (box agents)."""
+
+
+class Input(BaseModel):
+    """Request bodies are read strictly, as their JSON Schema says: no "3" for 3, no true for 1."""
+
+    model_config = ConfigDict(strict=True)
+
+
+class ActionSpec(Input):
+    id: Name = Field(description="How clients name the action, e.g. `right`.")
+    phrase: str = Field(min_length=1, max_length=200,
+                        description="Infinitive phrase for sentences, e.g. `move to the right`.")
+    gerund: str | None = Field(default=None, max_length=200,
+                               description="Gerund phrase (`moving to the right`); derived "
+                                           "from the phrase when omitted.")
+
+
+def _type_required(schema: dict[str, Any]) -> None:
+    # The tag picks the observation kind, so the wire format needs it; Python callers may
+    # leave it to its default.
+    schema["required"] = ["type", *[r for r in schema.get("required", []) if r != "type"]]
+
+
+class DiscreteObservation(Input):
+    model_config = ConfigDict(strict=True, json_schema_extra=_type_required)
+
+    type: Literal["discrete"] = "discrete"
+    n: Annotated[int, Field(ge=1, le=10_000_000), BeforeValidator(_integral)] = Field(
+        description="Number of states.")
+    labels: list[str] | None = Field(default=None,
+                                     description="Optional state labels such as `room 0`.")
+
+    @model_validator(mode="after")
+    def _labels_fit(self) -> DiscreteObservation:
+        if self.labels is not None:
+            if len(self.labels) != self.n:
+                raise ValueError(f"labels must have n = {self.n} entries, got {len(self.labels)}")
+            if len(set(self.labels)) != len(self.labels):
+                raise ValueError("labels must be unique")
+        return self
+
+
+class BoxObservation(Input):
+    model_config = ConfigDict(strict=True, json_schema_extra=_type_required)
+
+    type: Literal["box"] = "box"
+    shape: list[Annotated[int, Field(ge=1), BeforeValidator(_integral)]] = Field(
+        min_length=1, max_length=4)
+    dtype: Literal["uint8", "float32"] = "float32"
+
+    @model_validator(mode="after")
+    def _not_too_large(self) -> BoxObservation:
+        size = 1
+        for d in self.shape:
+            size *= d
+        if size > MAX_BOX_ELEMENTS:
+            raise ValueError(f"an observation of shape {self.shape} has {size} numbers; at "
+                             f"most {MAX_BOX_ELEMENTS}")
+        return self
+
+
+Observation = Annotated[DiscreteObservation | BoxObservation, Field(discriminator="type")]
+
+
+class AgentBase(Input):
+    description: str = Field(default="", max_length=10_000)
+    goal: str = Field(min_length=1, max_length=200,
+                      description="What success means, e.g. `reaching the table`.")
+    actions: list[ActionSpec] = Field(min_length=1, max_length=1000)
+    observation: Observation
+    r_t: Finite = Field(gt=0, description="R_T, the reward on reaching the goal.")
+    sigma: Finite = Field(default=0.0, ge=0, le=1, description="Transition stochasticity.")
+    gamma: Finite = Field(gt=0, lt=1, description="Discount factor.")
+    temperature: Finite | None = Field(default=None, gt=0,
+                                       description="Softmax temperature, where the agent uses one.")
+    r_min: Finite | None = Field(default=None, description="Worst return, for normalised "
+                                 "introspection on tasks with negative Q-values.")
+    default_method: Method = Field(default="introspection",
+                                   description="Method the sentences use unless asked otherwise.")
+    min_evidence: Annotated[int, Field(ge=0, le=MAX_INT), BeforeValidator(_integral)] = Field(
+                              default=10,
+                              description="Below this many tries of an action in a state, "
+                                          "sentences say the evidence is thin.")
+
+
+class AgentCreate(AgentBase):
+    name: Name
+
+    @model_validator(mode="after")
+    def _unique_actions(self) -> AgentCreate:
+        ids = [a.id for a in self.actions]
+        if len(set(ids)) != len(ids):
+            raise ValueError("action ids must be unique")
+        if self.r_min is not None and not self.r_min < self.r_t:
+            raise ValueError("r_min must be below r_t")
+        return self
+
+
+class AgentPublic(AgentBase):
+    model_config = ConfigDict(from_attributes=True)
+
+    name: str
+    created_at: Timestamp
+    updated_at: Timestamp
+    versions: int = Field(description="Number of versions.")
+    aliases: dict[str, int] = Field(description="Alias -> version number (`latest` included).")
+
+
+class AgentsPublic(BaseModel):
+    data: list[AgentPublic]
+    count: int
+
+
+class VersionCreate(Input):
+    """A tabular version: tables as JSON arrays of shape (n_states, n_actions)."""
+
+    description: str = Field(default="", max_length=10_000)
+    q_table: list[list[float]]
+    p_table: list[list[float]] | None = None
+    t_total: list[list[Int]] | None = Field(default=None, description="Memory counts T_t.")
+    t_success: list[list[Int]] | None = Field(default=None, description="Memory counts T_s.")
+    aliases: list[Name] = Field(default_factory=list, description="Aliases to point here.")
+
+
+class ArtifactPublic(BaseModel):
+    kind: str
+    format: str
+    sha256: str
+    size: int
+    meta: dict[str, Any]
+
+
+class VersionPublic(BaseModel):
+    agent: str
+    number: int
+    kind: Literal["tabular", "network"]
+    description: str
+    created_at: Timestamp
+    aliases: list[str]
+    artifacts: list[ArtifactPublic]
+    methods: list[Method] = Field(description="Estimators this version can answer with.")
+
+
+class VersionsPublic(BaseModel):
+    data: list[VersionPublic]
+    count: int
+
+
+class AliasSet(Input):
+    version: VersionNumber
+
+
+class AliasPublic(BaseModel):
+    agent: str
+    alias: str
+    version: int
+
+
+class StepIn(Input):
+    state: Int | str = Field(description="State id or label.")
+    action: str = Field(description="Action id.")
+
+
+class EpisodeIn(Input):
+    episode_id: str = Field(min_length=1, max_length=128,
+                            description="Chosen by the client; re-sending it changes nothing.")
+    steps: list[StepIn] = Field(max_length=1_000_000,
+                                description="The state-action pairs, in order.")
+    success: bool = Field(description="Whether the episode reached the goal.")
+    version: VersionNumber | None = Field(
+        default=None, description="Version whose memory counts the episode updates; default "
+                                  "the `production` alias, else the latest version.")
+
+
+class EpisodesIn(Input):
+    episodes: list[EpisodeIn] = Field(min_length=1, max_length=10_000)
+
+
+class EpisodeResult(BaseModel):
+    episode_id: str
+    status: Literal["recorded", "already recorded"]
+    version: int
+
+
+class EpisodesResult(BaseModel):
+    data: list[EpisodeResult]
+    recorded: int
+    already_recorded: int
+
+
+class EpisodePublic(BaseModel):
+    episode_id: str
+    version: int
+    success: bool
+    n_steps: int
+    created_at: Timestamp
+
+
+class EpisodesPublic(BaseModel):
+    data: list[EpisodePublic]
+    count: int
+
+
+class ExplainBase(Input):
+    agent: str
+    version: VersionNumber | None = None
+    alias: str | None = Field(default=None, description="Default `production`, else `latest`. "
+                              "With `version` too, the alias must point at that version.")
+    actions: list[str] | None = Field(default=None, min_length=1,
+                                      description="Actions to compare (default all).")
+    methods: list[Method] | None = Field(default=None, min_length=1, description="Estimators "
+                                         "to report; the first one words the sentences.")
+    style: Style = Field(default="probability",
+                         description="`q_value` gives the paper's baseline wording.")
+
+
+
+class ExplainRequest(ExplainBase):
+    state: State
+    chosen_action: str | None = Field(default=None,
+                                      description="Default: the action the policy prefers.")
+
+
+class ExplainBatchRequest(ExplainBase):
+    states: list[State] = Field(min_length=1)
+    chosen_actions: list[str] | None = Field(default=None,
+                                             description="One per state; default the policy's.")
+
+
+class MemoryProbability(BaseModel):
+    p: float
+    low: float
+    high: float
+    evidence: int = Field(description="T_t: how many times the pair was tried.")
+
+
+class Probability(BaseModel):
+    p: float
+
+
+class Probabilities(BaseModel):
+    memory: MemoryProbability | None = None
+    learning: Probability | None = None
+    introspection: Probability | None = None
+
+
+class ActionExplanation(BaseModel):
+    action: str
+    phrase: str
+    q_value: float
+    distance: float | None = Field(description="Estimated actions to the goal, "
+                                   "log_gamma(Q / R_T); null where Q <= 0.")
+    policy_probability: float | None = Field(default=None,
+                                             description="Softmax policy, with a temperature.")
+    probabilities: Probabilities
+
+
+class ExplainResult(BaseModel):
+    state: int | None = Field(description="State id (discrete agents).")
+    state_label: str | None
+    chosen_action: str
+    actions: list[ActionExplanation]
+    explanation: str
+    counterfactuals: list[str]
+
+
+class ExplainResponse(ExplainResult):
+    agent: str
+    version: int
+    method: Method = Field(description="The method the sentences used.")
+    style: Style
+
+
+class ExplainBatchResponse(BaseModel):
+    agent: str
+    version: int
+    method: Method
+    style: Style
+    count: int
+    results: list[ExplainResult]
+
+
+class Health(BaseModel):
+    status: str
+
+
+class Ready(BaseModel):
+    status: str
+    revision: str | None
+
+
+class AliasesPublic(BaseModel):
+    data: list[AliasPublic]
+    count: int
+
+
+class ErrorPublic(BaseModel):
+    """Every error other than invalid input (422): what went wrong, in words."""
+
+    detail: str
+
+
+def error_responses(*codes: int) -> dict[int | str, dict[str, Any]]:
+    """OpenAPI entries for the error statuses a route can answer."""
+    words = {
+        401: "Missing or invalid API key.",
+        404: "Unknown agent, version or alias.",
+        408: "The request body stopped arriving.",
+        409: "Conflict: the name exists, or the episode_id was sent with other content.",
+        413: "Request body over the size limit.",
+        500: "A stored artifact failed its sha256 check.",
+        503: "The database is unavailable; retry after Retry-After seconds.",
+    }
+    return {c: {"model": ErrorPublic, "description": words[c]} for c in codes}

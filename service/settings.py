@@ -1,0 +1,55 @@
+"""Service settings, from the environment (prefix XRL_), read through a cached `get_settings()`."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+LOOPBACK = ("127.0.0.1", "localhost", "::1")
+
+
+def default_database_url() -> str:
+    return f"sqlite:///{Path('data') / 'xrl.db'}"
+
+
+class Settings(BaseSettings):
+    """Everything the service reads from its environment."""
+
+    model_config = SettingsConfigDict(env_prefix="XRL_", extra="ignore")
+
+    database_url: str = Field(default_factory=default_database_url)
+    """SQLAlchemy URL; a SQLite file under data/ by default (WAL mode), PostgreSQL works too."""
+    api_keys: str = ""
+    """Comma-separated bearer keys for write endpoints. Empty: local mode, 127.0.0.1 only."""
+    read_requires_key: bool = False
+    """Also require a key for reading and /explain (open by default)."""
+    max_body_bytes: int = 16 * 1024 * 1024
+    """Requests with a larger body are refused with 413 before they are parsed."""
+    body_idle_timeout_s: float = 10.0
+    """A request whose body stops arriving for this long is answered 408 and closed."""
+    max_batch_states: int = 100_000
+    """Most states one /explain/batch call may ask about."""
+    max_network_parameters: int = 50_000_000
+    """Largest Q-network (in parameters) a version may declare."""
+    auto_migrate: bool = False
+    """Upgrade the database to the newest schema at start-up (the demo does)."""
+    rate_limit_per_minute: float = 0.0
+    """Requests a minute per API key (or address without one); 0 turns the limit off."""
+    log_format: str = "text"
+    """`xrl serve`'s logs: "text", or "json" (one object a line, with request ids)."""
+
+    @property
+    def keys(self) -> tuple[str, ...]:
+        return tuple(k.strip() for k in self.api_keys.split(",") if k.strip())
+
+    @property
+    def local_mode(self) -> bool:
+        return not self.keys
+
+
+@lru_cache
+def get_settings() -> Settings:
+    return Settings()

@@ -1,0 +1,109 @@
+"""Fixtures of the service tests: a freshly migrated database per test, the app, demo agents.
+
+`XRL_TEST_DATABASE_URL` points the suite at another database (e.g. PostgreSQL); each test
+then migrates it down to nothing and up to head again, so every test starts empty.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import httpx
+import numpy as np
+import pytest
+from fastapi.testclient import TestClient
+from service_helpers import free_port
+
+from service import db
+from service.demo import DEMO_AGENTS, register_navigation, train_navigation
+from service.main import create_app
+from service.settings import Settings
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture
+def database_url(tmp_path: Path) -> str:
+    url = os.environ.get("XRL_TEST_DATABASE_URL")
+    if url:
+        db.downgrade(url, "base")
+    else:
+        url = f"sqlite:///{tmp_path / 'data' / 'xrl.db'}"
+    db.upgrade(url)
+    return url
+
+
+@pytest.fixture
+def settings(database_url: str) -> Settings:
+    return Settings(database_url=database_url, max_body_bytes=2_000_000)
+
+
+@pytest.fixture
+def app(settings: Settings) -> Any:
+    return create_app(settings)
+
+
+@pytest.fixture
+def client(app: Any) -> Iterator[TestClient]:
+    with TestClient(app) as c:
+        yield c
+
+
+@pytest.fixture(scope="session")
+def nav_tables() -> dict[str, dict[str, np.ndarray]]:
+    return {name: train_navigation(sigma) for name, sigma in DEMO_AGENTS.items()}
+
+
+@pytest.fixture
+def demo(app: Any, client: TestClient, nav_tables: dict[str, Any]) -> dict[str, Any]:
+    """Both navigation agents registered (version 1, alias production); their tables."""
+    with app.state.sessions() as session:
+        for name, sigma in DEMO_AGENTS.items():
+            register_navigation(session, name, sigma, tables=nav_tables[name])
+    return nav_tables
+
+
+@pytest.fixture(scope="module")
+def live_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
+    """`xrl serve --demo` in a subprocess on a free port: the real thing, over HTTP."""
+    url = os.environ.get("XRL_TEST_DATABASE_URL")
+    if url:
+        db.downgrade(url, "base")
+    else:
+        url = f"sqlite:///{tmp_path_factory.mktemp('live') / 'xrl.db'}"
+    port = free_port()
+    env = {**os.environ, "XRL_DATABASE_URL": url, "XRL_API_KEYS": ""}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "xrl_core.cli", "serve", "--demo", "--port", str(port)],
+        cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )
+    base = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 60
+        while True:
+            if proc.poll() is not None:
+                raise RuntimeError(f"server exited: {proc.stdout.read() if proc.stdout else ''}")
+            try:
+                if httpx.get(f"{base}/readyz", timeout=1).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                pass
+            if time.monotonic() > deadline:
+                raise RuntimeError("server did not become ready in 60 s")
+            time.sleep(0.1)
+        yield base
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+        if proc.stdout:
+            proc.stdout.close()

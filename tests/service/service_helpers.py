@@ -1,0 +1,45 @@
+"""Request bodies the service tests share."""
+
+from __future__ import annotations
+
+import socket
+from typing import Any
+
+import numpy as np
+
+NAV_ACTIONS = [{"id": "left", "phrase": "move to the left"},
+               {"id": "right", "phrase": "move to the right"},
+               {"id": "stay", "phrase": "stay in the same room"}]
+
+
+def tabular_agent(name: str = "nav", n: int = 7, **kw: Any) -> dict[str, Any]:
+    body = {"name": name, "goal": "reaching the table", "actions": NAV_ACTIONS,
+            "observation": {"type": "discrete", "n": n,
+                            "labels": [f"room {i}" for i in range(n)]},
+            "r_t": 1.0, "sigma": 0.0, "gamma": 0.9, "temperature": 0.25}
+    body.update(kw)
+    return body
+
+
+def tables(tables: dict[str, np.ndarray], **kw: Any) -> dict[str, Any]:
+    body: dict[str, Any] = {k: v.tolist() for k, v in tables.items()}
+    body.update(kw)
+    return body
+
+
+def messages(response: Any) -> str:
+    """Every message of an error response, joined (for asserting on the words)."""
+    detail = response.json()["detail"]
+    if isinstance(detail, str):
+        return detail
+    return " | ".join(d["msg"] for d in detail)
+
+
+def locs(response: Any) -> list[list[Any]]:
+    return [d["loc"] for d in response.json()["detail"]]
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])

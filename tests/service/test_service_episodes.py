@@ -1,0 +1,167 @@
+import numpy as np
+from service_helpers import messages, tables, tabular_agent
+
+EPISODE = {"episode_id": "run-1", "success": True,
+           "steps": [{"state": "room 0", "action": "right"}, {"state": 2, "action": "left"},
+                     {"state": "room 4", "action": "left"}]}
+
+
+def memory(client, agent="nav", version=1):
+    r = client.post("/explain", json={"agent": agent, "version": version, "state": 0,
+                                      "methods": ["memory"]})
+    assert r.status_code == 200, r.text
+    return {a["action"]: a["probabilities"]["memory"] for a in r.json()["actions"]}
+
+
+def setup_agent(client, nav_tables, **version):
+    client.post("/v1/agents", json=tabular_agent())
+    t = {k: v for k, v in nav_tables["navigation-deterministic"].items()}
+    r = client.post("/v1/agents/nav/versions", json=tables(t, **version))
+    assert r.status_code == 201
+    return t
+
+
+def test_an_episode_updates_memory_counts_once(client, nav_tables):
+    t = setup_agent(client, nav_tables)
+    before = memory(client)
+    assert before["right"]["evidence"] == t["t_total"][0, 1]
+    r = client.post("/v1/agents/nav/episodes", json=EPISODE)
+    assert r.status_code == 200, r.text
+    assert r.json() == {"data": [{"episode_id": "run-1", "status": "recorded", "version": 1}],
+                        "recorded": 1, "already_recorded": 0}
+    after = memory(client)  # /explain sees the fresh counts at once
+    assert after["right"]["evidence"] == before["right"]["evidence"] + 1
+    assert after["right"]["p"] == round((t["t_success"][0, 1] + 1) / (t["t_total"][0, 1] + 1), 6)
+    assert after["left"] == before["left"]
+    # A robot retrying: same episode_id, nothing changes.
+    for _ in range(3):
+        r = client.post("/v1/agents/nav/episodes", json=EPISODE)
+        assert r.status_code == 200
+        assert r.json()["data"][0]["status"] == "already recorded"
+        assert r.json()["recorded"] == 0 and r.json()["already_recorded"] == 1
+    assert memory(client) == after
+    listing = client.get("/v1/agents/nav/episodes").json()
+    assert listing["count"] == 1 and listing["data"][0]["n_steps"] == 3
+
+
+def test_a_failed_episode_adds_tries_but_not_successes(client, nav_tables):
+    t = setup_agent(client, nav_tables)
+    ep = {"episode_id": "fail-1", "success": False,
+          "steps": [{"state": 0, "action": "stay"}, {"state": 0, "action": "stay"}]}
+    client.post("/v1/agents/nav/episodes", json=ep)
+    stay = memory(client)["stay"]
+    assert stay["evidence"] == t["t_total"][0, 2] + 2
+    assert stay["p"] == round(t["t_success"][0, 2] / (t["t_total"][0, 2] + 2), 6)
+
+
+def test_many_episodes_at_once_and_duplicates_inside_a_call(client, nav_tables):
+    t = setup_agent(client, nav_tables)
+    eps = [{"episode_id": f"e{i}", "success": True,
+            "steps": [{"state": 0, "action": "left"}]} for i in range(5)]
+    eps.append(eps[0])
+    r = client.post("/v1/agents/nav/episodes", json={"episodes": eps})
+    assert r.status_code == 200, r.text
+    assert r.json()["recorded"] == 5 and r.json()["already_recorded"] == 1
+    assert memory(client)["left"]["evidence"] == t["t_total"][0, 0] + 5
+
+
+def test_same_id_with_other_content_is_a_conflict(client, nav_tables):
+    setup_agent(client, nav_tables)
+    client.post("/v1/agents/nav/episodes", json=EPISODE)
+    r = client.post("/v1/agents/nav/episodes", json={**EPISODE, "success": False})
+    assert r.status_code == 409 and "different steps or outcome" in r.json()["detail"]
+
+
+def test_a_bad_episode_records_nothing(client, nav_tables):
+    setup_agent(client, nav_tables)
+    before = memory(client)
+    good = {"episode_id": "ok", "success": True, "steps": [{"state": 0, "action": "left"}]}
+    for bad, field, words in [
+        ({"state": 0, "action": "jump"}, "episodes.1.steps.0.action", "unknown action 'jump'"),
+        ({"state": 9, "action": "left"}, "episodes.1.steps.0.state", "out of range"),
+        ({"state": "kitchen", "action": "left"}, "episodes.1.steps.0.state", "room 0"),
+    ]:
+        r = client.post("/v1/agents/nav/episodes", json={"episodes": [
+            good, {"episode_id": "bad", "success": True, "steps": [bad]}]})
+        assert r.status_code == 422, r.text
+        assert field in messages(r) and words in messages(r)
+    r = client.post("/v1/agents/nav/episodes", json={**EPISODE, "version": 5})
+    assert r.status_code == 422 and "no version 5" in messages(r)
+    r = client.post("/v1/agents/nav/episodes", json={"episodes": []})
+    assert r.status_code == 422
+    assert client.get("/v1/agents/nav/episodes").json()["count"] == 0
+    assert memory(client) == before
+    assert client.post("/v1/agents/ghost/episodes", json=EPISODE).status_code == 404
+
+
+def test_episodes_count_into_production_and_can_start_memory(client, nav_tables):
+    """Default: the version `production` points at; a version without counts gets them."""
+    setup_agent(client, nav_tables)
+    q = nav_tables["navigation-deterministic"]["q_table"]
+    client.post("/v1/agents/nav/versions", json={"q_table": q.tolist(), "aliases": ["production"]})
+    r = client.post("/explain", json={"agent": "nav", "state": 0, "methods": ["memory"]})
+    assert r.status_code == 422 and "no memory counts" in messages(r)
+    r = client.post("/v1/agents/nav/episodes", json=EPISODE)
+    assert r.json()["data"][0]["version"] == 2
+    mem = memory(client, version=2)
+    assert mem["right"] == {"p": 1.0, "low": mem["right"]["low"], "high": 1.0, "evidence": 1}
+    assert mem["left"]["evidence"] == 0
+    # Version 1's own counts did not move.
+    v1 = memory(client, version=1)
+    assert v1["right"]["evidence"] == nav_tables["navigation-deterministic"]["t_total"][0, 1]
+    # An explicit version wins.
+    r = client.post("/v1/agents/nav/episodes", json={**EPISODE, "episode_id": "x", "version": 1})
+    assert r.json()["data"][0]["version"] == 1
+    assert memory(client, version=1)["right"]["evidence"] == v1["right"]["evidence"] + 1
+
+
+def test_episodes_of_box_agents_are_refused(client):
+    client.post("/v1/agents", json={
+        "name": "img", "goal": "g", "actions": [{"id": "a", "phrase": "act"}],
+        "observation": {"type": "box", "shape": [2], "dtype": "float32"}, "r_t": 1, "gamma": 0.9})
+    r = client.post("/v1/agents/img/episodes", json=EPISODE)
+    assert r.status_code == 422 and "discrete states only" in messages(r)
+
+
+def test_memory_counts_stay_integers(client, nav_tables, app):
+    setup_agent(client, nav_tables)
+    client.post("/v1/agents/nav/episodes", json=EPISODE)
+    from sqlalchemy import select
+
+    from service.models import Artifact
+    from service.registry import npy_to_array
+
+    with app.state.sessions() as s:
+        art = s.scalars(select(Artifact).where(Artifact.kind == "t_total")).one()
+        arr = npy_to_array(art.data, art.sha256, "t_total")
+    assert arr.dtype == np.int64 and arr[0, 1] == nav_tables["navigation-deterministic"][
+        "t_total"][0, 1] + 1
+
+
+def test_concurrent_uploads_count_every_episode_once(client, nav_tables, settings):
+    """Robots retrying at the same time, through two apps (workers): no lost or double count."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from fastapi.testclient import TestClient
+
+    from service.main import create_app
+
+    t = setup_agent(client, nav_tables)
+    before = memory(client)["left"]["evidence"]
+    ids = [f"c{i}" for i in range(12)]
+    with TestClient(create_app(settings)) as other:
+        clients = [client, other]
+
+        def send(k):
+            eid = ids[k % len(ids)]  # every id is sent three times
+            r = clients[k % 2].post("/v1/agents/nav/episodes", json={
+                "episode_id": eid, "success": True, "steps": [{"state": 0, "action": "left"}]})
+            return r.status_code, r.json()["data"][0]["status"]
+
+        with ThreadPoolExecutor(max_workers=6) as pool:
+            results = list(pool.map(send, range(36)))
+    assert all(code == 200 for code, _ in results)
+    assert sum(status == "recorded" for _, status in results) == len(ids)
+    assert memory(client)["left"]["evidence"] == before + len(ids)
+    assert client.get("/v1/agents/nav/episodes").json()["count"] == len(ids)
+    assert t["t_total"][0, 0] == before

@@ -1,0 +1,37 @@
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "openapi"))
+
+import generate  # noqa: E402
+
+from service.main import openapi_document  # noqa: E402
+from service.openapi import openapi_text  # noqa: E402
+
+
+def test_openapi_json_is_current():
+    assert (ROOT / "openapi" / "openapi.json").read_text() == openapi_text(), (
+        "openapi/openapi.json is stale: run .venv/bin/python openapi/generate.py")
+
+
+def test_generated_sdk_is_current():
+    with tempfile.TemporaryDirectory() as tmp:
+        spec = Path(tmp) / "openapi.json"
+        spec.write_text(openapi_text())
+        generate.generate_client(spec, Path(tmp) / "client")
+        stale = generate.diff_trees(Path(tmp) / "client", ROOT / "openapi" / "client")
+    assert stale == [], f"openapi/client is stale ({stale[:5]}): run openapi/generate.py"
+
+
+def test_operation_ids_are_clean_and_unique():
+    doc = openapi_document()
+    ids = [op["operationId"] for path in doc["paths"].values() for op in path.values()]
+    assert len(ids) == len(set(ids))
+    assert all(i.isidentifier() and i.islower() for i in ids)
+    assert {"create_agent", "explain", "explain_batch", "report_episodes", "set_alias",
+            "resolve_alias", "add_network_version", "healthz", "readyz"} <= set(ids)
+    assert "/explain" in doc["paths"] and "/v1/agents/{name}/episodes" in doc["paths"]
+    json.dumps(doc)
