@@ -24,7 +24,7 @@ serve: install
 test: install
 	$(BIN)/ruff check .
 	$(BIN)/pytest
-	scripts/with-postgres.sh $(BIN)/pytest tests/service tests/deploy tests/load
+	scripts/with-postgres.sh $(BIN)/pytest tests/service tests/deploy tests/load tests/fuzz
 
 lint: install
 	$(BIN)/ruff check .
