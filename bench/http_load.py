@@ -37,7 +37,9 @@ from service.main import create_app  # noqa: E402
 from service.settings import Settings  # noqa: E402
 
 AGENT = "navigation-stochastic"
-BODY = {"agent": AGENT, "state": "room 0", "chosen_action": "right"}
+# wrk cycles through every room and chosen action, as a fleet of robots would ask.
+BODIES = [{"agent": AGENT, "state": f"room {s}", "chosen_action": a}
+          for s in range(5) for a in ("left", "right", "stay")]
 
 
 def free_port() -> int:
@@ -57,7 +59,7 @@ def prepare(url: str, tmp: Path) -> Path:
     with TestClient(app) as client:
         with app.state.sessions() as session:
             register_navigation(session, AGENT, 0.1)
-        answer = client.post("/explain", json=BODY)
+        answer = client.post("/explain", json=BODIES[0])
         assert answer.status_code == 200, answer.text
     path = tmp / "fixed.json"
     path.write_bytes(answer.content)
@@ -66,8 +68,12 @@ def prepare(url: str, tmp: Path) -> Path:
 
 def wrk(url: str, connections: int, duration: int, threads: int, tmp: Path) -> dict:
     script = tmp / "post.lua"
-    script.write_text('wrk.method = "POST"\nwrk.headers["Content-Type"] = "application/json"\n'
-                      f"wrk.body = {json.dumps(json.dumps(BODY))}\n")
+    bodies = ", ".join(json.dumps(json.dumps(b)) for b in BODIES)
+    script.write_text(
+        f"bodies = {{{bodies}}}\ni = 0\n"
+        "request = function()\n  i = i % #bodies + 1\n"
+        '  return wrk.format("POST", nil, {["Content-Type"] = "application/json"}, bodies[i])\n'
+        "end\n")
     out = subprocess.run(["wrk", f"-t{threads}", f"-c{connections}", f"-d{duration}s",
                           "--latency", "-s", str(script), url],
                          capture_output=True, text=True, check=True).stdout
@@ -83,37 +89,47 @@ def wrk(url: str, connections: int, duration: int, threads: int, tmp: Path) -> d
             "non_2xx": int(errors.group(1)) if errors else 0}
 
 
-def run(name: str, url: str, args: argparse.Namespace) -> None:
-    tmp = Path(tempfile.mkdtemp())
-    fixed = prepare(url, tmp)
+def serve(url: str, fixed: Path, workers: int, cache_size: int) -> tuple[subprocess.Popen, str]:
     port = free_port()
-    env = {**os.environ, "XRL_DATABASE_URL": url, "XRL_BENCH_FIXED_BODY": str(fixed)}
+    env = {**os.environ, "XRL_DATABASE_URL": url, "XRL_BENCH_FIXED_BODY": str(fixed),
+           "XRL_EXPLAIN_CACHE_SIZE": str(cache_size)}
     server = subprocess.Popen(
         [sys.executable, "-m", "uvicorn", "--factory", "--app-dir", str(ROOT / "bench"),
-         "load_server:create", "--port", str(port), "--workers", str(args.workers),
+         "load_server:create", "--port", str(port), "--workers", str(workers),
          "--no-access-log", "--log-level", "warning"],
         cwd=ROOT, env=env)
     base = f"http://127.0.0.1:{port}"
-    try:
-        for _ in range(300):
-            try:
-                if httpx.get(f"{base}/readyz", timeout=1).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                time.sleep(0.2)
-        wrk(f"{base}/explain", args.connections, 2, args.threads, tmp)  # warm every worker
-        results = {}
-        for label, path in (("ceiling", "/bench/fixed"), ("explain", "/explain")):
-            results[label] = wrk(f"{base}{path}", args.connections, args.duration,
-                                 args.threads, tmp)
-        for label, r in results.items():
-            ratio = r["rps"] / results["ceiling"]["rps"]
-            print(f"{name:>10} {label:>8} {r['rps']:>9.0f} {r['p50']:>8.2f} {r['p99']:>8.2f} "
-                  f"{ratio:>6.0%} {r['non_2xx']:>7}", flush=True)
-    finally:
-        server.terminate()
-        server.wait(timeout=30)
-        shutil.rmtree(tmp, ignore_errors=True)
+    for _ in range(300):
+        try:
+            if httpx.get(f"{base}/readyz", timeout=1).status_code == 200:
+                break
+        except httpx.HTTPError:
+            time.sleep(0.2)
+    return server, base
+
+
+def run(name: str, url: str, args: argparse.Namespace) -> None:
+    tmp = Path(tempfile.mkdtemp())
+    fixed = prepare(url, tmp)
+    results = {}
+    # The ceiling and /explain as served (answer cache on), then /explain with every answer
+    # computed afresh (XRL_EXPLAIN_CACHE_SIZE=0).
+    for cache_size, runs in ((10_000, (("ceiling", "/bench/fixed"), ("explain", "/explain"))),
+                             (0, (("explain, no answer cache", "/explain"),))):
+        server, base = serve(url, fixed, args.workers, cache_size)
+        try:
+            wrk(f"{base}/explain", args.connections, 2, args.threads, tmp)  # warm every worker
+            for label, path in runs:
+                results[label] = wrk(f"{base}{path}", args.connections, args.duration,
+                                     args.threads, tmp)
+        finally:
+            server.terminate()
+            server.wait(timeout=30)
+    for label, r in results.items():
+        ratio = r["rps"] / results["ceiling"]["rps"]
+        print(f"{name:>10} {label:>25} {r['rps']:>9.0f} {r['p50']:>8.2f} {r['p99']:>8.2f} "
+              f"{ratio:>6.0%} {r['non_2xx']:>7}", flush=True)
+    shutil.rmtree(tmp, ignore_errors=True)
 
 
 def main() -> None:
@@ -129,7 +145,7 @@ def main() -> None:
     if os.environ.get("XRL_TEST_DATABASE_URL", "").startswith("postgresql"):
         urls["postgresql"] = os.environ["XRL_TEST_DATABASE_URL"]
     print(f"{args.workers} workers, {args.connections} connections, {args.duration} s each")
-    print(f"{'database':>10} {'endpoint':>8} {'req/s':>9} {'p50 ms':>8} {'p99 ms':>8} "
+    print(f"{'database':>10} {'endpoint':>25} {'req/s':>9} {'p50 ms':>8} {'p99 ms':>8} "
           f"{'ratio':>6} {'non-2xx':>7}")
     for name, url in urls.items():
         run(name, url, args)

@@ -8,8 +8,12 @@ every episode upload changes, have their own `memory_stamp`: a change reloads on
 
 from __future__ import annotations
 
+import asyncio
+import itertools
 import json
+import os
 import threading
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -107,6 +111,8 @@ class LoadedVersion:
     success_head: bool = False
     memory: MemoryEstimator | None = None
     memory_stamp: int = -1
+    token: int = field(default_factory=lambda: next(_LOADS))
+    """Unique to this load in this process: answers made from it are keyed by it."""
 
     @property
     def methods(self) -> list[str]:
@@ -125,10 +131,40 @@ class AgentEntry:
     aliases: dict[str, int]
     version_ids: dict[int, int]
     versions: dict[int, LoadedVersion] = field(default_factory=dict)
+    created: Any = None
 
 
-_STAMP = (select(Agent.id, Agent.stamp, Agent.memory_stamp)
+# created_at tells a deleted agent from a new one of the same name: SQLite reuses row ids.
+_STAMP = (select(Agent.id, Agent.stamp, Agent.memory_stamp, Agent.created_at)
           .where(Agent.name == bindparam("name")))
+_LOADS = itertools.count()
+
+
+class AnswerCache:
+    """The last `size` answers of /explain, least recently used out.
+
+    An answer is a pure function of the version's tables, the memory counts and the request,
+    so the key holds the agent's id, the version number and the memory stamp (checked on every
+    request) beside the request's own fields: a new version, alias or episode is never hidden.
+    Robots ask about the same few states again and again; this spares recomputing them.
+    """
+
+    def __init__(self, size: int):
+        self.size = size
+        self._answers: OrderedDict[tuple[Any, ...], bytes] = OrderedDict()
+
+    def get(self, key: tuple[Any, ...]) -> bytes | None:
+        answer = self._answers.get(key)
+        if answer is not None:
+            self._answers.move_to_end(key)
+        return answer
+
+    def put(self, key: tuple[Any, ...], answer: bytes) -> None:
+        if self.size <= 0:
+            return
+        self._answers[key] = answer
+        if len(self._answers) > self.size:
+            self._answers.popitem(last=False)
 
 
 class AgentCache:
@@ -138,25 +174,68 @@ class AgentCache:
         self.engine = engine
         self._entries: dict[str, AgentEntry] = {}
         self._lock = threading.Lock()
+        self._local = threading.local()
         self.loads = 0
         """How many times artifacts were read from the database (tests watch it)."""
+
+    def _stamps(self, name: str) -> Any:
+        """(id, stamp, memory_stamp) of an agent, on a connection each thread keeps open.
+
+        The stamp query runs on every request, so it skips the pool: no checkout, and no
+        ROLLBACK round trip on return, since the connection runs in autocommit and holds no
+        transaction (so it never reads an old snapshot). A failed query drops the connection;
+        the error goes on to the 503 handler and the next request connects afresh. Only the
+        event loop's thread keeps one (the async /explain); threads of the pool that runs
+        sync routes check a connection out as usual, so their number does not multiply the
+        database's connections.
+        """
+        try:
+            asyncio.get_running_loop()
+        except RuntimeError:
+            with self.engine.connect() as pooled:
+                return pooled.execute(_STAMP, {"name": name}).first()
+        conn = getattr(self._local, "conn", None)
+        if conn is not None and not self._still_there(conn):
+            conn = None
+        if conn is None:
+            conn = self.engine.connect().execution_options(isolation_level="AUTOCOMMIT")
+            self._local.conn = conn
+        try:
+            return conn.execute(_STAMP, {"name": name}).first()
+        except Exception:
+            self._local.conn = None
+            conn.invalidate()
+            raise
+
+    def _still_there(self, conn: Any) -> bool:
+        # The pool's checkout check (service.db) sees a vanished SQLite file only on
+        # checkout; a kept connection would go on reading the unlinked file.
+        path = self.engine.url.database
+        if self.engine.url.get_backend_name() != "sqlite" or not path or path == ":memory:":
+            return True
+        if os.path.exists(path):
+            return True
+        self._local.conn = None
+        conn.invalidate()
+        return False
 
     def clear(self) -> None:
         self._entries.clear()
 
     def get(self, name: str, version: int | None,
             alias: str | None) -> tuple[AgentDef, LoadedVersion]:
-        with self.engine.connect() as conn:
-            row = conn.execute(_STAMP, {"name": name}).first()
+        row = self._stamps(name)
         if row is None:
             self._entries.pop(name, None)
             raise errors.UnknownAgent(name)
-        agent_id, stamp, memory_stamp = row
+        agent_id, stamp, memory_stamp, created = row
         entry = self._entries.get(name)
-        if entry is None or entry.definition.id != agent_id or entry.stamp != stamp:
+        if (entry is None or entry.definition.id != agent_id or entry.stamp != stamp
+                or entry.created != created):
             CACHE.labels("miss").inc()
             with self._lock:
                 entry = self._load_entry(agent_id, stamp)
+                entry.created = created
                 self._entries[name] = entry
         else:
             CACHE.labels("hit").inc()

@@ -20,7 +20,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from service import db, errors
 from service.api.main import ROUTERS, api_router
-from service.inference import AgentCache
+from service.inference import AgentCache, AnswerCache
 from service.middleware import LimitsAndTiming
 from service.observability import RequestContext, metrics_body
 from service.ratelimit import RateLimit
@@ -71,6 +71,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.head = head
     app.state.sessions = db.session_factory(engine)
     app.state.cache = AgentCache(engine)
+    app.state.answers = AnswerCache(settings.explain_cache_size)
     app.include_router(api_router)
     # Outermost last: Server-Timing covers request ids, metrics and the rate limit too.
     if settings.rate_limit_per_minute > 0:

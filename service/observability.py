@@ -40,6 +40,8 @@ EXPLAIN_SECONDS = Histogram("xrl_explain_duration_seconds",
                             "Time to compute explanations, by the method the sentences used.",
                             ["method"], buckets=_LATENCY_BUCKETS)
 CACHE = Counter("xrl_agent_cache", "Loaded-agent cache lookups.", ["result"])
+ANSWERS = Counter("xrl_explain_answer_cache", "/explain answers found already made, or not.",
+                  ["result"])
 EPISODES = Counter("xrl_episodes_ingested", "Episodes reported, by outcome.", ["status"])
 
 

@@ -9,20 +9,39 @@ writers of one agent on SQLite and PostgreSQL alike.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import io
-import json
+import itertools
 from collections.abc import Sequence
-from typing import Any
+from dataclasses import dataclass, field
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
-from sqlalchemy import delete, func, select, update
+from sqlalchemy import (
+    JSON,
+    Insert,
+    Integer,
+    Select,
+    Table,
+    Text,
+    and_,
+    bindparam,
+    cast,
+    delete,
+    false,
+    func,
+    insert,
+    or_,
+    select,
+    update,
+)
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from service import errors
-from service.models import Agent, Alias, Artifact, Episode, Version
+from service.models import Agent, Alias, Artifact, Base, Episode, Version
 from service.schemas import (
     AgentCreate,
     AgentPublic,
@@ -37,6 +56,20 @@ LATEST = "latest"
 PRODUCTION = "production"
 TABLE_KINDS = ("q_table", "p_table", "t_total", "t_success")
 MEMORY_KINDS = ("t_total", "t_success")
+
+
+class _EpisodeAgent(Protocol):
+    """What record_episodes reads of an agent (a row of `_EPISODE_AGENT`)."""
+
+    id: int
+    observation: dict[str, Any]
+    actions: list[dict[str, Any]]
+
+
+def _core_table(model: type[Base]) -> Table:
+    table = model.__table__
+    assert isinstance(table, Table)
+    return table
 
 
 def sha256(data: bytes) -> str:
@@ -313,13 +346,14 @@ def default_version(aliases: dict[str, int], agent: str) -> int:
     raise errors.NoVersion(agent)
 
 
-def _index_maps(agent: Agent) -> tuple[dict[str, int], dict[str, int]]:
+def _index_maps(agent: _EpisodeAgent) -> tuple[dict[str, int], dict[str, int]]:
     labels = agent.observation.get("labels") or []
     return {a["id"]: i for i, a in enumerate(agent.actions)}, {s: i for i, s in enumerate(labels)}
 
 
-def _pairs(agent: Agent, ep: EpisodeIn, e: int) -> list[list[int]]:
-    actions, labels = _index_maps(agent)
+def _pairs(agent: _EpisodeAgent, ep: EpisodeIn, e: int, actions: dict[str, int],
+           labels: dict[str, int]) -> list[list[int]]:
+    """One episode's [state, action] indices, step by step: raises on its first bad step."""
     n = agent.observation["n"]
     pairs = []
     for t, step in enumerate(ep.steps):
@@ -338,6 +372,117 @@ def _pairs(agent: Agent, ep: EpisodeIn, e: int) -> list[list[int]]:
     return pairs
 
 
+def _steps(agent: _EpisodeAgent,
+           episodes: Sequence[EpisodeIn]) -> tuple[NDArray[np.int64], list[int]]:
+    """Every step as a flat state-action index (state * n_actions + action), the episodes end to
+    end, and the bounds of each episode in it (len(episodes) + 1 offsets).
+
+    The whole batch is checked at once; when something is wrong, `_pairs` goes through it step
+    by step to raise the first bad step's error, with its place in the request.
+    """
+    actions, labels = _index_maps(agent)
+    n, k = agent.observation["n"], len(actions)
+    steps = [step for ep in episodes for step in ep.steps]
+    bounds = [0, *itertools.accumulate(len(ep.steps) for ep in episodes)]
+    states = [step.state for step in steps]
+    try:
+        s = np.array(states, dtype=None if steps else np.int64)
+        if s.dtype != np.int64:  # labels (str), or integers beyond int64
+            s = np.array([labels[x] if isinstance(x, str) else x for x in states], dtype=np.int64)
+        a = np.array([actions[step.action] for step in steps], dtype=np.int64)
+        valid = not ((s < 0) | (s >= n)).any()
+    except (KeyError, OverflowError):  # an unknown label or action, an integer beyond int64
+        valid = False
+    if not valid:
+        pairs = [p for e, ep in enumerate(episodes) for p in _pairs(agent, ep, e, actions, labels)]
+        s, a = np.array(pairs, dtype=np.int64).reshape(-1, 2).T
+    return s * k + a, bounds
+
+
+def _pairs_json(flat: NDArray[np.int64], bounds: list[int], k: int) -> list[str]:
+    """Each episode's [[state, action], ...] as the very text json.dumps gives ("[[0, 1], [4, 2]]"),
+    joined from the text of each distinct pair (written once): several times faster than
+    json.dumps of every episode's list of lists."""
+    distinct, which = np.unique(flat, return_inverse=True)
+    pair_text = np.array([f"[{p // k}, {p % k}]" for p in distinct.tolist()], dtype=object)
+    text = pair_text[which].tolist()
+    return ["[" + ", ".join(text[i:j]) + "]" for i, j in itertools.pairwise(bounds)]
+
+
+# The statements of record_episodes, built once: Core, so that neither building them nor the
+# ORM's bookkeeping costs anything per batch (SQLAlchemy still caches their compiled form).
+_AGENTS, _VERSIONS, _ALIASES, _ARTIFACTS, _EPISODES = (
+    _core_table(m) for m in (Agent, Version, Alias, Artifact, Episode))
+_EPISODE_AGENT = select(_AGENTS.c.id, _AGENTS.c.observation, _AGENTS.c.actions).where(
+    _AGENTS.c.name == bindparam("name"))
+_MEMORY_LOCK = update(_AGENTS).where(_AGENTS.c.id == bindparam("agent_id")).values(
+    memory_stamp=_AGENTS.c.memory_stamp + 1)
+_KNOWN_EPISODES = (
+    select(_EPISODES.c.episode_id, _EPISODES.c.content_sha256, _VERSIONS.c.number)
+    .join(_VERSIONS, _EPISODES.c.version_id == _VERSIONS.c.id)
+    .where(_EPISODES.c.agent_id == bindparam("agent_id"),
+           _EPISODES.c.episode_id.in_(bindparam("ids", expanding=True))))
+_SET_ARTIFACT = (update(_ARTIFACTS).where(_ARTIFACTS.c.id == bindparam("artifact_id"))
+                 .values(data=bindparam("new_data"), sha256=bindparam("new_sha256")))
+
+
+@functools.cache
+def _memories_query(with_default: bool) -> Select[Any]:
+    """The versions named by `numbers` (and the default one, `production` else `latest` as
+    `default_version` picks it, when asked), each with its memory-count artifacts."""
+    agent_id = bindparam("agent_id", type_=Integer)
+    production = (select(_VERSIONS.c.number)
+                  .join(_ALIASES, _ALIASES.c.version_id == _VERSIONS.c.id)
+                  .where(_ALIASES.c.agent_id == agent_id, _ALIASES.c.name == PRODUCTION)
+                  .scalar_subquery())
+    latest = (select(func.max(_VERSIONS.c.number)).where(_VERSIONS.c.agent_id == agent_id)
+              .scalar_subquery())
+    is_default = _VERSIONS.c.number == func.coalesce(production, latest)
+    named = _VERSIONS.c.number.in_(bindparam("numbers", expanding=True))
+    return (select(_VERSIONS.c.id, _VERSIONS.c.number, is_default if with_default else false(),
+                   _ARTIFACTS.c.id, _ARTIFACTS.c.kind, _ARTIFACTS.c.data, _ARTIFACTS.c.sha256)
+            .outerjoin(_ARTIFACTS, and_(_ARTIFACTS.c.version_id == _VERSIONS.c.id,
+                                        _ARTIFACTS.c.kind.in_(MEMORY_KINDS)))
+            .where(_VERSIONS.c.agent_id == agent_id,
+                   or_(named, is_default) if with_default else named))
+
+
+@functools.cache
+def _episode_insert(dialect: str) -> Insert:
+    """INSERT of episode rows whose `pairs` come as JSON text (`pairs_json`), serialised once."""
+    text = bindparam("pairs_json", type_=Text)
+    # SQLite keeps a JSON column as that very text; PostgreSQL needs it cast to json.
+    return insert(_EPISODES).values(pairs=cast(text, JSON) if dialect == "postgresql" else text)
+
+
+@dataclass
+class _Memory:
+    """A version that new episodes count into, with its memory-count artifacts as stored."""
+
+    version_id: int
+    number: int
+    stored: dict[str, tuple[int, bytes, str]] = field(default_factory=dict)
+    """kind -> (artifact id, .npy bytes, sha256), for the kinds it has."""
+
+
+def _memories(session: Session, agent_id: int,
+              numbers: set[int | None]) -> tuple[dict[int, _Memory], int | None]:
+    """The versions `numbers` name (None: the default one) with their memory-count artifacts,
+    in one query; and the default version's number (None when not asked for or when the agent
+    has no version)."""
+    rows = session.execute(_memories_query(None in numbers), {
+        "agent_id": agent_id, "numbers": [n for n in numbers if n is not None]}).all()
+    memories: dict[int, _Memory] = {}
+    default = None
+    for version_id, number, is_default, artifact_id, kind, data, digest in rows:
+        memory = memories.setdefault(number, _Memory(version_id, number))
+        if is_default:
+            default = number
+        if kind is not None:
+            memory.stored[kind] = (artifact_id, data, digest)
+    return memories, default
+
+
 def record_episodes(session: Session, name: str,
                     episodes: Sequence[EpisodeIn]) -> list[EpisodeResult]:
     """Store the episodes and add them to memory counts (Algorithm 1), in one transaction.
@@ -345,84 +490,90 @@ def record_episodes(session: Session, name: str,
     An `episode_id` already recorded with the same content is answered "already recorded"
     and changes nothing (robots retry); the same id with other content is a 409.
     """
-    agent = get_agent(session, name)
+    agent = session.execute(_EPISODE_AGENT, {"name": name}).one_or_none()
+    if agent is None:
+        raise errors.UnknownAgent(name)
     if agent.observation["type"] != "discrete":
         raise errors.InvalidInput("episodes", "memory counts (and so episode logs) are kept for "
                                   "agents with discrete states only")
-    parsed = [(ep, _pairs(agent, ep, e)) for e, ep in enumerate(episodes)]
-    _bump(session, agent, memory=True)  # the agent's write lock, before reading anything
-    ids = [ep.episode_id for ep in episodes]
-    existing = {
-        eid: (sha, num) for eid, sha, num in session.execute(
-            select(Episode.episode_id, Episode.content_sha256, Version.number)
-            .join(Version, Episode.version_id == Version.id)
-            .where(Episode.agent_id == agent.id, Episode.episode_id.in_(ids))
-        ).all()
-    }
-    aliases = aliases_of(session, agent.id)
-    versions: dict[int, Version] = {}
-    # Per version: the pairs of every new episode, and of the successful ones (Algorithm 1).
-    deltas: dict[int, tuple[list[list[int]], list[list[int]]]] = {}
     shape = (agent.observation["n"], len(agent.actions))
+    flat, bounds = _steps(agent, episodes)
+    texts = _pairs_json(flat, bounds, shape[1])
+    # The agent's write lock (as _bump takes it), before reading anything.
+    session.execute(_MEMORY_LOCK, {"agent_id": agent.id})
+    known = {eid: (sha, num) for eid, sha, num in session.execute(_KNOWN_EPISODES, {
+        "agent_id": agent.id, "ids": [ep.episode_id for ep in episodes]})}
+    wanted = {ep.version for ep in episodes if ep.episode_id not in known}
+    memories, default = _memories(session, agent.id, wanted) if wanted else ({}, None)
+    rows: list[dict[str, Any]] = []
+    into = np.full(len(episodes), -1)  # per episode: the version it counts into, if recorded
     results: list[EpisodeResult] = []
-    for e, (ep, pairs) in enumerate(parsed):
-        digest = sha256(json.dumps([pairs, ep.success]).encode())
-        if ep.episode_id in existing:
-            sha, num = existing[ep.episode_id]
+    for e, (ep, text) in enumerate(zip(episodes, texts, strict=True)):
+        # The text json.dumps([pairs, success]) gives: the digest stored rows were made with.
+        digest = sha256(f"[{text}, {'true' if ep.success else 'false'}]".encode())
+        if ep.episode_id in known:
+            sha, num = known[ep.episode_id]
             if sha != digest:
                 raise errors.Conflict(f"episode_id {ep.episode_id!r} was already recorded with "
                                       "different steps or outcome; use a new episode_id")
             results.append(EpisodeResult(episode_id=ep.episode_id, status="already recorded",
                                          version=num))
             continue
-        number = ep.version if ep.version is not None else default_version(aliases, name)
-        if number not in versions:
-            try:
-                versions[number] = get_version(session, agent, number)
-            except errors.UnknownVersion as err:
-                raise errors.InvalidInput(["episodes", e, "version"], err.message) from err
-        version = versions[number]
-        tried, succeeded = deltas.setdefault(number, ([], []))
-        tried.extend(pairs)
-        if ep.success:
-            succeeded.extend(pairs)
-        session.add(Episode(agent_id=agent.id, version_id=version.id, episode_id=ep.episode_id,
-                            success=ep.success, n_steps=len(pairs), pairs=pairs,
-                            content_sha256=digest))
-        existing[ep.episode_id] = (digest, number)
+        number = ep.version if ep.version is not None else default
+        if number is None:
+            raise errors.NoVersion(name)
+        if number not in memories:
+            raise errors.InvalidInput(["episodes", e, "version"],
+                                      errors.UnknownVersion(name, number).message)
+        rows.append({"agent_id": agent.id, "version_id": memories[number].version_id,
+                     "episode_id": ep.episode_id, "success": ep.success,
+                     "n_steps": bounds[e + 1] - bounds[e], "pairs_json": text,
+                     "content_sha256": digest})
+        into[e] = number
+        known[ep.episode_id] = (digest, number)
         results.append(EpisodeResult(episode_id=ep.episode_id, status="recorded", version=number))
-    if not deltas:
+    if not rows:
         session.rollback()  # only retries: not even the stamp moves
         return results
-    for number, (tried, succeeded) in deltas.items():
-        _add_memory(session, versions[number], shape, _counts(tried, shape),
-                    _counts(succeeded, shape))
+    session.execute(_episode_insert(session.get_bind().dialect.name), rows)
+    # Per version: the pairs of every new episode, and of the successful ones (Algorithm 1).
+    lengths = np.diff(bounds)
+    step_into = np.repeat(into, lengths)
+    step_success = np.repeat([ep.success for ep in episodes], lengths).astype(bool)
+    _add_memory(session, shape, [
+        (memories[number], _counts(flat[step_into == number], shape),
+         _counts(flat[(step_into == number) & step_success], shape))
+        for number in np.unique(into[into >= 0]).tolist()])
     session.commit()
     return results
 
 
-def _counts(pairs: list[list[int]], shape: tuple[int, int]) -> NDArray[np.int64]:
-    out = np.zeros(shape, np.int64)
-    if pairs:
-        idx = np.asarray(pairs, dtype=np.int64)
-        np.add.at(out, (idx[:, 0], idx[:, 1]), 1)
-    return out
+def _counts(flat: NDArray[np.int64], shape: tuple[int, int]) -> NDArray[np.int64]:
+    return np.bincount(flat, minlength=shape[0] * shape[1]).astype(np.int64).reshape(shape)
 
 
-def _add_memory(session: Session, version: Version, shape: tuple[int, int],
-                total: NDArray[np.int64], success: NDArray[np.int64]) -> None:
-    rows = {a.kind: a for a in session.scalars(
-        select(Artifact).where(Artifact.version_id == version.id,
-                               Artifact.kind.in_(MEMORY_KINDS)))}
-    for kind, delta in (("t_total", total), ("t_success", success)):
-        row = rows.get(kind)
-        current = (np.zeros(shape, np.int64) if row is None
-                   else npy_to_array(row.data, row.sha256, f"{kind} of version {version.number}"))
-        data = array_to_npy(current.astype(np.int64) + delta)
-        if row is None:
-            _add_artifact(session, version, kind, "npy", data)
-        else:
-            row.data, row.sha256 = data, sha256(data)
+def _add_memory(session: Session, shape: tuple[int, int],
+                counts: list[tuple[_Memory, NDArray[np.int64], NDArray[np.int64]]]) -> None:
+    """Add (total, success) counts to each version's t_total and t_success, making the missing
+    ones: one UPDATE for all the stored artifacts, one INSERT for any new ones."""
+    updates: list[dict[str, Any]] = []
+    inserts: list[dict[str, Any]] = []
+    for memory, total, success in counts:
+        for kind, delta in (("t_total", total), ("t_success", success)):
+            stored = memory.stored.get(kind)
+            current = (np.zeros(shape, np.int64) if stored is None else npy_to_array(
+                stored[1], stored[2], f"{kind} of version {memory.number}"))
+            data = array_to_npy(current.astype(np.int64) + delta)
+            if stored is None:
+                inserts.append({"version_id": memory.version_id, "kind": kind, "format": "npy",
+                                "data": data, "sha256": sha256(data), "meta": {}})
+            else:
+                updates.append({"artifact_id": stored[0], "new_data": data,
+                                "new_sha256": sha256(data)})
+    if updates:
+        session.execute(_SET_ARTIFACT, updates)
+    if inserts:
+        session.execute(insert(_ARTIFACTS), inserts)
 
 
 def list_episodes(session: Session, agent: Agent, skip: int,

@@ -30,6 +30,9 @@ class Settings(BaseSettings):
     """Requests with a larger body are refused with 413 before they are parsed."""
     body_idle_timeout_s: float = 10.0
     """A request whose body stops arriving for this long is answered 408 and closed."""
+    explain_cache_size: int = 10_000
+    """Answers of /explain kept per worker for discrete agents (0: none). Each is keyed by the
+    agent, version and memory stamp as well as the request, so a change is never hidden."""
     max_batch_states: int = 100_000
     """Most states one /explain/batch call may ask about."""
     max_network_parameters: int = 50_000_000

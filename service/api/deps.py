@@ -10,7 +10,7 @@ from fastapi import Depends, Request
 from sqlalchemy.orm import Session
 
 from service import errors
-from service.inference import AgentCache
+from service.inference import AgentCache, AnswerCache
 from service.settings import Settings
 
 
@@ -29,12 +29,18 @@ async def get_cache(request: Request) -> AgentCache:
     return cache
 
 
+async def get_answers(request: Request) -> AnswerCache:
+    answers: AnswerCache = request.app.state.answers
+    return answers
+
+
 SettingsDep = Annotated[Settings, Depends(get_app_settings)]
+AnswersDep = Annotated[AnswerCache, Depends(get_answers)]
 SessionDep = Annotated[Session, Depends(get_session)]
 CacheDep = Annotated[AgentCache, Depends(get_cache)]
 
 
-def _check_key(request: Request, settings: Settings) -> None:
+def check_key(request: Request, settings: Settings) -> None:
     keys = settings.keys
     if not keys:
         return  # local mode: the server only listens on 127.0.0.1
@@ -51,12 +57,12 @@ def _check_key(request: Request, settings: Settings) -> None:
 
 
 async def require_write_key(request: Request, settings: SettingsDep) -> None:
-    _check_key(request, settings)
+    check_key(request, settings)
 
 
 async def require_read_key(request: Request, settings: SettingsDep) -> None:
     if settings.read_requires_key:
-        _check_key(request, settings)
+        check_key(request, settings)
 
 
 WriteAuth = Depends(require_write_key)

@@ -48,6 +48,9 @@ def test_metrics_count_requests_explanations_cache_and_episodes(client, demo):
     hits, misses = delta("xrl_agent_cache_total", result="hit"), \
         delta("xrl_agent_cache_total", result="miss")
     assert hits + misses >= 3 and hits >= 1
+    # The same question three times: made once, then answered from the answer cache.
+    assert delta("xrl_explain_answer_cache_total", result="miss") == 1
+    assert delta("xrl_explain_answer_cache_total", result="hit") == 2
     assert delta("xrl_episodes_ingested_total", status="recorded") == 1
     assert delta("xrl_episodes_ingested_total", status="already recorded") == 1
 

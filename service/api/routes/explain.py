@@ -3,11 +3,11 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 
-from fastapi import APIRouter, Response
+from fastapi import APIRouter, Request, Response
 
 from service import errors, inference
-from service.api.deps import CacheDep, ReadAuth, SettingsDep
-from service.observability import EXPLAIN_SECONDS
+from service.api.deps import CacheDep, ReadAuth, SettingsDep, check_key
+from service.observability import ANSWERS, EXPLAIN_SECONDS
 from service.schemas import (
     ExplainBatchRequest,
     ExplainBatchResponse,
@@ -20,15 +20,33 @@ router = APIRouter(prefix="/explain", tags=["explain"],
                    responses=error_responses(401, 404, 408, 409, 413, 500, 503))
 
 
-@router.post("", response_model=ExplainResponse, dependencies=[ReadAuth])
-async def explain(body: ExplainRequest, cache: CacheDep) -> Response:
+@router.post("", response_model=ExplainResponse)
+async def explain(body: ExplainRequest, request: Request) -> Response:
     """Why the agent chose (or would choose) an action in a state, in one English sentence."""
+    # The hot path of the service: its dependencies are resolved here, not by FastAPI, whose
+    # per-dependency overhead is a good part of a cached answer's cost.
+    state = request.app.state
+    if state.settings.read_requires_key:
+        check_key(request, state.settings)
+    cache: inference.AgentCache = state.cache
+    answers: inference.AnswerCache = state.answers
     d, lv = cache.get(body.agent, body.version, body.alias)
-    chosen = [body.chosen_action] if body.chosen_action is not None else None
     start = time.perf_counter()
+    key = None
+    if d.discrete and isinstance(body.state, int | str):  # an id or label: small, exact keys
+        key = (lv.token, lv.memory_stamp, body.state, body.chosen_action,
+               tuple(body.actions or ()), tuple(body.methods or ()), body.style)
+        content = answers.get(key)
+        ANSWERS.labels("hit" if content is not None else "miss").inc()
+        if content is not None:
+            _observe(d, lv, body.methods, start)
+            return Response(content, media_type="application/json")
+    chosen = [body.chosen_action] if body.chosen_action is not None else None
     content = inference.explain(d, lv, [body.state], body.actions, chosen, body.methods,
                                 body.style, batch=False)
     _observe(d, lv, body.methods, start)
+    if key is not None:
+        answers.put(key, content)
     return Response(content, media_type="application/json")
 
 
