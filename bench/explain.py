@@ -154,6 +154,11 @@ def main() -> int:
                 for _ in range(5):  # warm-up
                     c.post(path, json=body)
             ex_s, ex_w = http_times(c, "/explain", single, args.repeats)
+            # The same question answered again comes from the answer cache; measure the
+            # computed answer too, with the cache off.
+            cached_s, cached_w = ex_s, ex_w
+            app.state.answers = inference.AnswerCache(0)
+            ex_s, ex_w = http_times(c, "/explain", single, args.repeats)
             fx_s, fx_w = http_times(c, "/bench/fixed-single", single, args.repeats)
             bx_s, bx_w = http_times(c, "/explain/batch", batch, args.batch_repeats)
             bf_s, bf_w = http_times(c, "/bench/fixed-batch", batch, args.batch_repeats)
@@ -175,9 +180,11 @@ def main() -> int:
     rows = [
         ("bare estimator calls, 1 state (in-process)", bare_single),
         ("inference.explain, 1 state (in-process, no HTTP)", inproc_single),
-        ("/explain server time", ex_s),
+        ("/explain server time (computed, no answer cache)", ex_s),
+        ("/explain server time (the same question again: cached)", cached_s),
         ("fixed-body endpoint server time (same size)", fx_s),
-        ("/explain round trip", ex_w),
+        ("/explain round trip (computed)", ex_w),
+        ("/explain round trip (cached)", cached_w),
         ("fixed-body endpoint round trip", fx_w),
         (f"bare estimator calls, {args.batch} states", bare_batch),
         (f"inference.explain, {args.batch} states (no HTTP)", inproc_batch),
