@@ -33,6 +33,7 @@ services:
     environment:
       XRL_DATABASE_URL: postgresql+psycopg://xrl:${POSTGRES_PASSWORD}@db:5432/xrl
       XRL_API_KEYS: ${XRL_API_KEYS:?set XRL_API_KEYS (see .env.example)}
+      XRL_LOG_FORMAT: json
     ports:
       - "8000:8000"
     depends_on:
