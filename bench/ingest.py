@@ -1,10 +1,15 @@
 """Episodes ingested per second by the registry, next to a raw executemany of the same rows.
 
-The service path is `registry.record_episodes` (what `POST /v1/agents/{name}/episodes` runs:
-validation, the idempotency check, the rows, the memory counts, one transaction per batch).
-The baseline inserts the very same episode rows into the same table with the driver's
-`executemany`, one transaction per batch, and nothing else. Both run in the same process on
-the same database, SQLite always and PostgreSQL when `XRL_TEST_DATABASE_URL` points at one:
+The service path is `registry.record_episodes` (what `POST /v1/agents/{name}/episodes` runs
+once the body is parsed: validation, the idempotency check, the rows, the memory counts, one
+transaction per batch). The baseline inserts the very same episode rows (same ids, same
+content, made beforehand) into the same table with the driver's `executemany`, the same batches,
+one commit per batch, and nothing else. Both run in one process on one database and one warm
+engine, SQLite always and PostgreSQL when `XRL_TEST_DATABASE_URL` points at one. The table is
+emptied before every run, and each figure is the best of `--repeat` runs, the two paths taking
+turns. Before the runs the rows are loaded once and the tables ANALYZEd, as autovacuum does on
+a live database: without statistics PostgreSQL answers the idempotency lookup by scanning all of
+the agent's episodes instead of probing the (agent_id, episode_id) index.
 
     .venv/bin/python bench/ingest.py
     scripts/with-postgres.sh .venv/bin/python bench/ingest.py
@@ -20,8 +25,9 @@ import tempfile
 import time
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import Any
 
-from sqlalchemy import delete, select
+from sqlalchemy import Engine, delete, select, text
 
 from service import db, registry
 from service.models import Agent, Episode, Version
@@ -30,9 +36,9 @@ from service.schemas import ActionSpec, AgentCreate, DiscreteObservation, Episod
 N_STATES, ACTIONS = 50, ["left", "right", "stay"]
 
 
-def make_episodes(n: int, steps: int, prefix: str, seed: int) -> list[EpisodeIn]:
+def make_episodes(n: int, steps: int, seed: int) -> list[EpisodeIn]:
     rng = random.Random(seed)
-    return [EpisodeIn(episode_id=f"{prefix}-{k}", success=rng.random() < 0.5,
+    return [EpisodeIn(episode_id=f"ep-{k}", success=rng.random() < 0.5,
                       steps=[{"state": rng.randrange(N_STATES), "action": rng.choice(ACTIONS)}
                              for _ in range(steps)])
             for k in range(n)]
@@ -55,20 +61,17 @@ def setup(url: str) -> None:
     engine.dispose()
 
 
-def service_path(url: str, episodes: list[EpisodeIn], batch: int) -> float:
-    engine = db.make_engine(url)
+def service_path(engine: Engine, episodes: list[EpisodeIn], batch: int) -> float:
     factory = db.session_factory(engine)
     start = time.perf_counter()
     for i in range(0, len(episodes), batch):
         with factory() as session:
             registry.record_episodes(session, "bench", episodes[i:i + batch])
-    elapsed = time.perf_counter() - start
-    engine.dispose()
-    return elapsed
+    return time.perf_counter() - start
 
 
-def raw_path(url: str, episodes: list[EpisodeIn], batch: int) -> float:
-    engine = db.make_engine(url)
+def raw_rows(engine: Engine, episodes: list[EpisodeIn]) -> list[tuple[Any, ...]]:
+    """The rows record_episodes writes for `episodes`, made up front (outside the timing)."""
     with db.session_factory(engine)() as session:
         agent_id = session.scalars(select(Agent.id).where(Agent.name == "bench")).one()
         version_id = session.scalars(select(Version.id).where(Version.agent_id == agent_id)).one()
@@ -80,7 +83,11 @@ def raw_path(url: str, episodes: list[EpisodeIn], batch: int) -> float:
         rows.append((agent_id, version_id, ep.episode_id, ep.success, len(pairs),
                      json.dumps(pairs), registry.sha256(json.dumps([pairs, ep.success]).encode()),
                      now, now))
-    mark = "?" if url.startswith("sqlite") else "%s"
+    return rows
+
+
+def raw_path(engine: Engine, rows: list[tuple[Any, ...]], batch: int) -> float:
+    mark = "?" if engine.dialect.name == "sqlite" else "%s"
     sql = ("INSERT INTO episodes (agent_id, version_id, episode_id, success, n_steps, pairs, "
            f"content_sha256, created_at, updated_at) VALUES ({', '.join([mark] * 9)})")
     conn = engine.raw_connection()
@@ -91,15 +98,12 @@ def raw_path(url: str, episodes: list[EpisodeIn], batch: int) -> float:
         conn.commit()
     elapsed = time.perf_counter() - start
     conn.close()
-    engine.dispose()
     return elapsed
 
 
-def clear_episodes(url: str) -> None:
-    engine = db.make_engine(url)
+def clear_episodes(engine: Engine) -> None:
     with engine.begin() as conn:
         conn.execute(delete(Episode))
-    engine.dispose()
 
 
 def main() -> None:
@@ -107,19 +111,31 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=3000)
     parser.add_argument("--steps", type=int, default=20)
     parser.add_argument("--batch", type=int, nargs="+", default=[1, 100])
+    parser.add_argument("--repeat", type=int, default=3, help="runs of each path; best counts")
     args = parser.parse_args()
     urls = {"sqlite": f"sqlite:///{Path(tempfile.mkdtemp()) / 'ingest.db'}"}
     if os.environ.get("XRL_TEST_DATABASE_URL", "").startswith("postgresql"):
         urls["postgresql"] = os.environ["XRL_TEST_DATABASE_URL"]
-    print(f"{args.episodes} episodes of {args.steps} steps")
+    print(f"{args.episodes} episodes of {args.steps} steps (batch 1: at most 500); "
+          f"best of {args.repeat} runs")
     print(f"{'database':>10} {'batch':>6} {'service ep/s':>13} {'raw ep/s':>10} {'ratio':>7}")
     for name, url in urls.items():
         for batch in args.batch:
             n = args.episodes if batch > 1 else min(args.episodes, 500)
             setup(url)
-            t_service = service_path(url, make_episodes(n, args.steps, "s", 1), batch)
-            clear_episodes(url)
-            t_raw = raw_path(url, make_episodes(n, args.steps, "r", 1), batch)
+            engine = db.make_engine(url)
+            episodes = make_episodes(n, args.steps, 1)
+            rows = raw_rows(engine, episodes)
+            raw_path(engine, rows, len(rows))
+            with engine.begin() as conn:
+                conn.execute(text("ANALYZE"))
+            t_service = t_raw = float("inf")
+            for _ in range(args.repeat):  # alternating, so that both see the same machine
+                clear_episodes(engine)
+                t_service = min(t_service, service_path(engine, episodes, batch))
+                clear_episodes(engine)
+                t_raw = min(t_raw, raw_path(engine, rows, batch))
+            engine.dispose()
             print(f"{name:>10} {batch:>6} {n / t_service:>13.0f} {n / t_raw:>10.0f} "
                   f"{t_raw / t_service:>6.0%}", flush=True)
 

@@ -20,13 +20,16 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import NDArray
 from sqlalchemy import (
+    ARRAY,
     JSON,
     Insert,
     Integer,
     Select,
+    String,
     Table,
     Text,
     and_,
+    any_,
     bindparam,
     cast,
     delete,
@@ -382,14 +385,14 @@ def _steps(agent: _EpisodeAgent,
     """
     actions, labels = _index_maps(agent)
     n, k = agent.observation["n"], len(actions)
-    steps = [step for ep in episodes for step in ep.steps]
     bounds = [0, *itertools.accumulate(len(ep.steps) for ep in episodes)]
-    states = [step.state for step in steps]
+    states = [step.state for ep in episodes for step in ep.steps]
     try:
-        s = np.array(states, dtype=None if steps else np.int64)
+        s = np.array(states, dtype=None if states else np.int64)
         if s.dtype != np.int64:  # labels (str), or integers beyond int64
             s = np.array([labels[x] if isinstance(x, str) else x for x in states], dtype=np.int64)
-        a = np.array([actions[step.action] for step in steps], dtype=np.int64)
+        a = np.array([actions[step.action] for ep in episodes for step in ep.steps],
+                     dtype=np.int64)
         valid = not ((s < 0) | (s >= n)).any()
     except (KeyError, OverflowError):  # an unknown label or action, an integer beyond int64
         valid = False
@@ -417,13 +420,20 @@ _EPISODE_AGENT = select(_AGENTS.c.id, _AGENTS.c.observation, _AGENTS.c.actions).
     _AGENTS.c.name == bindparam("name"))
 _MEMORY_LOCK = update(_AGENTS).where(_AGENTS.c.id == bindparam("agent_id")).values(
     memory_stamp=_AGENTS.c.memory_stamp + 1)
-_KNOWN_EPISODES = (
-    select(_EPISODES.c.episode_id, _EPISODES.c.content_sha256, _VERSIONS.c.number)
-    .join(_VERSIONS, _EPISODES.c.version_id == _VERSIONS.c.id)
-    .where(_EPISODES.c.agent_id == bindparam("agent_id"),
-           _EPISODES.c.episode_id.in_(bindparam("ids", expanding=True))))
 _SET_ARTIFACT = (update(_ARTIFACTS).where(_ARTIFACTS.c.id == bindparam("artifact_id"))
                  .values(data=bindparam("new_data"), sha256=bindparam("new_sha256")))
+
+
+@functools.cache
+def _known_episodes(dialect: str) -> Select[Any]:
+    """The agent's episodes among `ids`: id, content digest, number of the version counted into."""
+    ids = _EPISODES.c.episode_id
+    # PostgreSQL takes the ids as one array, hashed; a list of 100 parameters is ~3x slower there.
+    among = (ids == any_(bindparam("ids", type_=ARRAY(String))) if dialect == "postgresql"
+             else ids.in_(bindparam("ids", expanding=True)))
+    return (select(ids, _EPISODES.c.content_sha256, _VERSIONS.c.number)
+            .join(_VERSIONS, _EPISODES.c.version_id == _VERSIONS.c.id)
+            .where(_EPISODES.c.agent_id == bindparam("agent_id", type_=Integer), among))
 
 
 @functools.cache
@@ -501,7 +511,8 @@ def record_episodes(session: Session, name: str,
     texts = _pairs_json(flat, bounds, shape[1])
     # The agent's write lock (as _bump takes it), before reading anything.
     session.execute(_MEMORY_LOCK, {"agent_id": agent.id})
-    known = {eid: (sha, num) for eid, sha, num in session.execute(_KNOWN_EPISODES, {
+    dialect = session.get_bind().dialect.name
+    known = {eid: (sha, num) for eid, sha, num in session.execute(_known_episodes(dialect), {
         "agent_id": agent.id, "ids": [ep.episode_id for ep in episodes]})}
     wanted = {ep.version for ep in episodes if ep.episode_id not in known}
     memories, default = _memories(session, agent.id, wanted) if wanted else ({}, None)
@@ -535,7 +546,7 @@ def record_episodes(session: Session, name: str,
     if not rows:
         session.rollback()  # only retries: not even the stamp moves
         return results
-    session.execute(_episode_insert(session.get_bind().dialect.name), rows)
+    session.execute(_episode_insert(dialect), rows)
     # Per version: the pairs of every new episode, and of the successful ones (Algorithm 1).
     lengths = np.diff(bounds)
     step_into = np.repeat(into, lengths)

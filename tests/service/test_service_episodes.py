@@ -165,3 +165,101 @@ def test_concurrent_uploads_count_every_episode_once(client, nav_tables, setting
     assert memory(client)["left"]["evidence"] == before + len(ids)
     assert client.get("/v1/agents/nav/episodes").json()["count"] == len(ids)
     assert t["t_total"][0, 0] == before
+
+
+def stored_episodes(app):
+    from sqlalchemy import select
+
+    from service.models import Episode
+
+    with app.state.sessions() as s:
+        return {e.episode_id: e for e in s.scalars(select(Episode))}
+
+
+def test_a_batch_mixing_new_retried_labelled_and_duplicate_episodes(client, nav_tables, app):
+    """One call: a retry, labels and ids, a duplicate inside the call, two versions, no steps."""
+    import hashlib
+    import json
+
+    t = setup_agent(client, nav_tables)
+    q = nav_tables["navigation-deterministic"]["q_table"]
+    client.post("/v1/agents/nav/versions", json={"q_table": q.tolist(), "aliases": ["production"]})
+    r = client.post("/v1/agents/nav/episodes", json={**EPISODE, "version": 1})
+    assert r.json()["data"][0] == {"episode_id": "run-1", "status": "recorded", "version": 1}
+    mixed = {"episode_id": "mixed", "success": False,
+             "steps": [{"state": "room 6", "action": "stay"}, {"state": 0, "action": "right"},
+                       {"state": 0.0, "action": "right"}]}
+    eps = [EPISODE,  # a retry: counted into version 1 before, whatever the default is now
+           mixed,
+           {"episode_id": "v1", "success": True, "version": 1,
+            "steps": [{"state": 0, "action": "left"}]},
+           mixed,  # sent twice in one call
+           {"episode_id": "empty", "success": True, "steps": []}]
+    r = client.post("/v1/agents/nav/episodes", json={"episodes": eps})
+    assert r.status_code == 200, r.text
+    assert r.json() == {"data": [
+        {"episode_id": "run-1", "status": "already recorded", "version": 1},
+        {"episode_id": "mixed", "status": "recorded", "version": 2},
+        {"episode_id": "v1", "status": "recorded", "version": 1},
+        {"episode_id": "mixed", "status": "already recorded", "version": 2},
+        {"episode_id": "empty", "status": "recorded", "version": 2},
+    ], "recorded": 3, "already_recorded": 2}
+    # Version 2 had no counts: made from its episodes alone; version 1's grew by "v1" only.
+    v2 = memory(client, version=2)
+    assert v2["right"] == {"p": 0.0, "low": 0.0, "high": v2["right"]["high"], "evidence": 2}
+    assert v2["left"]["evidence"] == 0 and v2["stay"]["evidence"] == 0
+    v1 = memory(client, version=1)
+    assert v1["left"]["evidence"] == t["t_total"][0, 0] + 1
+    assert v1["right"]["evidence"] == t["t_total"][0, 1] + 1  # run-1's step in room 0
+    # Stored as before: pairs read back as lists, digests as json.dumps([pairs, success]) made
+    # them (so retries of episodes recorded by earlier versions still match).
+    stored = stored_episodes(app)
+    assert stored["mixed"].pairs == [[6, 2], [0, 1], [0, 1]] and stored["mixed"].n_steps == 3
+    assert stored["empty"].pairs == [] and stored["empty"].n_steps == 0
+    for eid, pairs, success in [("run-1", [[0, 1], [2, 0], [4, 0]], True),
+                                ("mixed", [[6, 2], [0, 1], [0, 1]], False),
+                                ("v1", [[0, 0]], True), ("empty", [], True)]:
+        digest = hashlib.sha256(json.dumps([pairs, success]).encode()).hexdigest()
+        assert stored[eid].pairs == pairs and stored[eid].content_sha256 == digest, eid
+    assert client.get("/v1/agents/nav/episodes").json()["count"] == 4
+
+
+def test_a_conflict_or_bad_version_anywhere_in_a_batch_records_nothing(client, nav_tables, app):
+    setup_agent(client, nav_tables)
+    client.post("/v1/agents/nav/episodes", json=EPISODE)
+    before = memory(client)
+    new = {"episode_id": "new", "success": True, "steps": [{"state": 0, "action": "left"}]}
+    for batch, code, words in [
+        ([new, {**EPISODE, "success": False}], 409, "different steps or outcome"),
+        ([new, {**new, "success": False}], 409, "different steps or outcome"),  # inside the call
+        # The first failing episode decides, in order: a bad version before a conflict...
+        ([{**new, "version": 3}, {**EPISODE, "success": False}], 422, "no version 3"),
+        # ...and a bad step anywhere before either (every step is checked first).
+        ([{**new, "version": 3}, {"episode_id": "x", "success": True,
+                                  "steps": [{"state": 0, "action": "fly"}]}], 422,
+         "unknown action 'fly'"),
+    ]:
+        r = client.post("/v1/agents/nav/episodes", json={"episodes": batch})
+        assert r.status_code == code and words in messages(r), r.text
+    # A retry naming a version that does not exist is still only a retry.
+    r = client.post("/v1/agents/nav/episodes", json={**EPISODE, "version": 9})
+    assert r.status_code == 200 and r.json()["data"][0]["status"] == "already recorded"
+    assert set(stored_episodes(app)) == {"run-1"}
+    assert memory(client) == before
+
+
+def test_bad_steps_are_found_where_they_are(client, nav_tables):
+    setup_agent(client, nav_tables)
+    good = {"episode_id": "ok", "success": True,
+            "steps": [{"state": "room 1", "action": "left"}, {"state": 3, "action": "right"}]}
+    for step, words in [({"state": 2**70, "action": "left"}, "out of range"),
+                        ({"state": -1, "action": "left"}, "out of range"),
+                        ({"state": 7, "action": "left"}, "out of range"),
+                        ({"state": "3", "action": "left"}, "room 0"),
+                        ({"state": 1, "action": "Left"}, "unknown action 'Left'")]:
+        bad = {"episode_id": "bad", "success": True, "steps": [*good["steps"], step]}
+        r = client.post("/v1/agents/nav/episodes", json={"episodes": [good, good, bad]})
+        assert r.status_code == 422, r.text
+        field = "action" if "action" in words else "state"
+        assert f"episodes.2.steps.2.{field}" in messages(r) and words in messages(r), r.text
+    assert client.get("/v1/agents/nav/episodes").json()["count"] == 0
