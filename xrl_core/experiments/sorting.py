@@ -1,0 +1,470 @@
+"""The paper's sorting experiment (section 5.3), with Monte-Carlo ground truth added.
+
+`rollout_success` measures what the estimators only predict: from a saved simulator state,
+take action a, then follow the agent's policy, N times, and count the successes. `run_agent`
+trains one DQN agent and measures, at checkpoints, how calibrated its introspection-based
+and learning-based probabilities are; `reproduce` runs many agents (resumable: one folder
+per agent, finished ones are skipped), averages, smooths as the paper does, and writes
+`sorting_results.json` and PNG figures.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from xrl_core.agents.dqn import DQNAgent, DQNConfig, EpisodeStats, train
+from xrl_core.envs.sorting import ACTIONS, PERFECT_RETURN, ObjectSortingEnv, SortingState
+from xrl_core.evaluation import expected_calibration_error, mse, reliability_table
+from xrl_core.success import introspection_probability, wilson_interval
+
+Policy = Callable[[NDArray[np.uint8], np.random.Generator], int]
+
+R_T = PERFECT_RETURN
+"""R^T of the introspection-based estimate: 3, the return of a perfect episode (see docs)."""
+EVAL_SEED = 1_000_000
+"""Seeds of the evaluation start states, apart from every training episode's seed."""
+
+# Section 5.3 of the paper: from the initial state, smoothed, averaged over 10 agents.
+PAPER = {
+    "q_grab_range": [0.25, 0.45],
+    "p_grab_range": [0.5, 0.6],
+    "p_grab_final": 0.59,
+    "p_move_left_final": 0.38,
+    "agents": 10,
+    "episodes": 300,
+}
+
+
+def epsilon_greedy(agent: DQNAgent, epsilon: float) -> Policy:
+    """The agent's policy as rollouts follow it: greedy on Q, random with prob. epsilon."""
+    return lambda obs, rng: agent.act(obs, epsilon=epsilon, rng=rng)
+
+
+@dataclass(frozen=True)
+class RolloutResult:
+    successes: int
+    trials: int
+    rate: float
+    low: float
+    high: float
+
+
+def rollout_success(env: ObjectSortingEnv, state: SortingState, action: int, policy: Policy,
+                    n: int, rng: np.random.Generator, z: float = 1.96) -> RolloutResult:
+    """Monte-Carlo probability of success of (state, action) under `policy`, with a Wilson
+    interval: restore `state`, take `action`, follow `policy` to the episode's end, n times.
+
+    An episode cut off at the step cap counts as a failure, as in training. The simulator is
+    deterministic, so the spread between rollouts comes from the policy's randomness only.
+    """
+    wins = 0
+    for _ in range(n):
+        env.set_state(state)
+        obs, _, terminated, truncated, info = env.step(action)
+        while not (terminated or truncated):
+            obs, _, terminated, truncated, info = env.step(policy(obs, rng))
+        wins += bool(info["success"])
+    low, high = wilson_interval(wins, n, z)
+    return RolloutResult(wins, n, wins / n, float(low), float(high))
+
+
+def ground_truth(agent: DQNAgent, env: ObjectSortingEnv, seeds: list[int], rollouts: int,
+                 epsilon: float, rng: np.random.Generator, r_t: float = R_T) -> dict[str, Any]:
+    """Predicted and rolled-out probabilities of success for every action of each start state.
+
+    Arrays are (states, actions): `observed` with `low`/`high`, the Q-values, and the two
+    estimates `introspection` (Eq. PsBound with `r_t`) and `learning` (the P head).
+    """
+    policy = epsilon_greedy(agent, epsilon)
+    shape = (len(seeds), agent.n_actions)
+    observed, low, high = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+    qs, ps = np.zeros(shape), np.full(shape, np.nan)
+    for i, seed in enumerate(seeds):
+        obs, _ = env.reset(seed=seed)
+        state = env.get_state()
+        q, p = agent.values(obs[None])
+        qs[i] = q[0]
+        if p is not None:
+            ps[i] = p[0]
+        for a in range(agent.n_actions):
+            res = rollout_success(env, state, a, policy, rollouts, rng)
+            observed[i, a], low[i, a], high[i, a] = res.rate, res.low, res.high
+    return {"observed": observed.tolist(), "low": low.tolist(), "high": high.tolist(),
+            "q": qs.tolist(), "introspection": introspection_probability(qs, r_t).tolist(),
+            "learning": ps.tolist()}
+
+
+def calibration(predicted: NDArray[np.float64], observed: NDArray[np.float64],
+                bins: int = 5) -> dict[str, Any]:
+    """MSE, expected calibration error and the reliability table of one estimator."""
+    pred, obs = np.asarray(predicted, float).ravel(), np.asarray(observed, float).ravel()
+    keep = np.isfinite(pred)
+    pred, obs = pred[keep], obs[keep]
+    if len(pred) == 0:
+        return {"mse": None, "ece": None, "reliability": []}
+    return {"mse": float(mse(pred, obs)), "ece": float(expected_calibration_error(pred, obs, bins)),
+            "reliability": [asdict(b) for b in reliability_table(pred, obs, bins)]}
+
+
+def smooth(curves: NDArray[np.float64], window: int = 15, order: int = 3) -> NDArray[np.float64]:
+    """Savitzky-Golay along episodes, as the paper (window 15, order 3); shorter curves get
+    the longest odd window that fits, and curves under 5 points are left as they are."""
+    from scipy.signal import savgol_filter
+
+    x = np.asarray(curves, dtype=np.float64)
+    n = x.shape[0]
+    w = min(window, n if n % 2 else n - 1)
+    if w < 5:
+        return x.copy()
+    return savgol_filter(x, w, min(order, w - 2), axis=0)
+
+
+# -- one agent ------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class SortingSettings:
+    """What a sorting run does besides training: checkpoints and their rollouts."""
+
+    episodes: int = 300
+    """Learning episodes per agent (after the warm-up)."""
+    checkpoint_every: int = 50
+    """Episodes between ground-truth checkpoints (also one after warm-up and one at the end);
+    0 for none."""
+    eval_states: int = 3
+    """Start states (fixed seeds) the rollouts are run from at each checkpoint."""
+    rollouts: int = 10
+    """Monte-Carlo rollouts per (state, action)."""
+    rollout_epsilon: float = 0.05
+    """Exploration of the policy the rollouts follow (0 makes every rollout identical)."""
+    r_t: float = R_T
+    """R^T of the introspection-based estimate."""
+    dqn: DQNConfig = field(default_factory=DQNConfig)
+
+
+class Reporter:
+    """Progress hooks of a run; this one does nothing (see `RichReporter`)."""
+
+    def start_agent(self, index: int, episodes: int) -> None: ...
+    def episode(self, index: int, stats: EpisodeStats) -> None: ...
+    def phase(self, index: int, text: str) -> None: ...
+    def finish_agent(self, index: int, skipped: bool = False) -> None: ...
+
+
+class RichReporter(Reporter):
+    """A rich progress bar per agent: episodes, reward, epsilon, steps/s."""
+
+    def __init__(self, agents: int):
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+
+        self.progress = Progress(
+            TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+            TextColumn("{task.fields[stats]}"), TextColumn("{task.fields[note]}"),
+            TimeElapsedColumn(), TimeRemainingColumn())
+        self.overall = self.progress.add_task("agents", total=agents, stats="", note="")
+        self.tasks: dict[int, Any] = {}
+
+    def __enter__(self) -> RichReporter:
+        self.progress.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.progress.stop()
+
+    def start_agent(self, index: int, episodes: int) -> None:
+        self.tasks[index] = self.progress.add_task(f"agent {index}", total=episodes, stats="",
+                                                   note="warm-up")
+
+    def episode(self, index: int, stats: EpisodeStats) -> None:
+        text = (f"R {stats.ret:6.2f}  eps {stats.epsilon:.3f}  "
+                f"{stats.steps_per_s:4.0f} steps/s")
+        self.progress.update(self.tasks[index], advance=1, stats=text, note="")
+
+    def phase(self, index: int, text: str) -> None:
+        if index in self.tasks:
+            self.progress.update(self.tasks[index], note=text)
+
+    def finish_agent(self, index: int, skipped: bool = False) -> None:
+        if index in self.tasks:
+            self.progress.update(self.tasks[index], note="done", visible=not skipped)
+        self.progress.advance(self.overall)
+
+
+def agent_folder(out: Path, index: int, nested: bool = True) -> Path:
+    """Where agent `index` of a run in `out` lives: `out/agents/agent_XX` (or `out/agent_XX`)."""
+    name = f"agent_{index:02d}"
+    return Path(out) / "agents" / name if nested else Path(out) / name
+
+
+def run_agent(index: int, seed: int, settings: SortingSettings, out: Path,
+              reporter: Reporter | None = None, nested: bool = True) -> dict[str, Any]:
+    """Train agent `index` and check its estimates at checkpoints; saved under `out`.
+
+    Resumable per agent: a finished agent's `result.json` is read back instead of rerun.
+    """
+    reporter = reporter or Reporter()
+    folder = agent_folder(out, index, nested)
+    done = folder / "result.json"
+    if done.exists():
+        result = json.loads(done.read_text())
+        if result.get("finished") and result.get("settings") == asdict(settings) and result.get(
+                "base_seed") == seed:
+            reporter.finish_agent(index, skipped=True)
+            return result  # resumed; an agent run with other settings is trained again
+    reporter.start_agent(index, settings.episodes)
+    agent_seed = seed * 1000 + index
+    env = ObjectSortingEnv(max_steps=settings.dqn.max_steps)
+    agent = DQNAgent(settings.dqn, seed=agent_seed)
+    rng = np.random.default_rng(agent_seed + 7)
+    eval_seeds = [EVAL_SEED + seed * 1000 + k for k in range(settings.eval_states)]
+    history: list[dict[str, Any]] = []
+    checkpoints: list[dict[str, Any]] = []
+    t0 = time.perf_counter()
+    t_rollouts = 0.0
+
+    def checkpoint() -> None:
+        nonlocal t_rollouts
+        if settings.checkpoint_every <= 0 or settings.eval_states <= 0:
+            return
+        reporter.phase(index, f"rollouts at episode {agent.episodes}")
+        t = time.perf_counter()
+        gt = ground_truth(agent, env, eval_seeds, settings.rollouts, settings.rollout_epsilon,
+                          rng, settings.r_t)
+        t_rollouts += time.perf_counter() - t
+        checkpoints.append({"episode": agent.episodes, "epsilon": agent.epsilon, **gt})
+        reporter.phase(index, "")
+
+    def on_episode(stats: EpisodeStats) -> None:
+        history.append(asdict(stats))
+        reporter.episode(index, stats)
+        every = settings.checkpoint_every
+        if every > 0 and (stats.episode % every == 0 or stats.episode == settings.episodes):
+            checkpoint()
+
+    reporter.phase(index, "warm-up")
+    train(agent, env, 0, seed=agent_seed)  # warm-up only
+    checkpoint()
+    train(agent, env, settings.episodes, seed=agent_seed, on_episode=on_episode)
+    env.close()
+    elapsed = time.perf_counter() - t0
+    result = {"index": index, "seed": agent_seed, "base_seed": seed,
+              "settings": asdict(settings), "episodes": settings.episodes,
+              "finished": True, "elapsed_s": elapsed, "rollout_s": t_rollouts,
+              "env_steps": agent.steps, "history": history, "checkpoints": checkpoints}
+    agent.save(folder, extra={"r_t": settings.r_t, "task": "xrl/ObjectSorting-v0"})
+    done.write_text(json.dumps(result))
+    reporter.finish_agent(index)
+    return result
+
+
+# -- many agents ----------------------------------------------------------------------------
+def aggregate(results: list[dict[str, Any]], settings: SortingSettings) -> dict[str, Any]:
+    """Average over agents, smooth like the paper, and score the estimates against rollouts."""
+    q0 = np.array([[h["q0"] for h in r["history"]] for r in results])  # (agents, E, A)
+    p_intro = introspection_probability(q0, settings.r_t)
+    have_p = all(h["p0"] is not None for r in results for h in r["history"])
+    p_learn = np.array([[h["p0"] for h in r["history"]] for r in results]) if have_p else None
+    ret = np.array([[h["ret"] for h in r["history"]] for r in results])
+    succ = np.array([[h["success"] for h in r["history"]] for r in results], dtype=float)
+    length = np.array([[h["length"] for h in r["history"]] for r in results], dtype=float)
+    curves: dict[str, Any] = {
+        "q_values": q0.mean(axis=0), "introspection": p_intro.mean(axis=0),
+        "learning": None if p_learn is None else p_learn.mean(axis=0),
+    }
+    # Smoothing can overshoot [0, 1] a little; probabilities stay probabilities.
+    out_curves = {k: None if v is None else {
+        "raw": v.tolist(),
+        "smoothed": (smooth(v) if k == "q_values" else np.clip(smooth(v), 0, 1)).tolist()}
+        for k, v in curves.items()}
+
+    checkpoints = []
+    n_ck = min(len(r["checkpoints"]) for r in results)
+    for c in range(n_ck):
+        per = [r["checkpoints"][c] for r in results]
+        observed = np.array([p["observed"] for p in per])  # (agents, states, A)
+        entry = {"episode": per[0]["episode"],
+                 "observed_mean": observed.mean(axis=(0, 1)).tolist(),
+                 "observed_sd": observed.std(axis=(0, 1)).tolist()}
+        for method in ("introspection", "learning"):
+            pred = np.array([p[method] for p in per], dtype=float)
+            entry[f"{method}_mean"] = np.nanmean(pred, axis=(0, 1)).tolist() if np.isfinite(
+                pred).any() else None
+            entry[method] = calibration(pred, observed)
+        checkpoints.append(entry)
+
+    def pooled(method: str, which: slice) -> dict[str, Any]:
+        pred = [np.array(r["checkpoints"][c][method], dtype=float)
+                for r in results for c in range(n_ck)[which]]
+        obs = [np.array(r["checkpoints"][c]["observed"]) for r in results
+               for c in range(n_ck)[which]]
+        if not pred:
+            return calibration(np.array([]), np.array([]))
+        return calibration(np.concatenate([p.ravel() for p in pred]),
+                           np.concatenate([o.ravel() for o in obs]))
+
+    final = q0.mean(axis=0)[-1]
+    final_p = p_intro.mean(axis=0)[-1]
+    sm_q, sm_p = smooth(q0.mean(axis=0)), np.clip(smooth(p_intro.mean(axis=0)), 0, 1)
+    return {
+        "actions": list(ACTIONS),
+        "agents": len(results),
+        "episodes": settings.episodes,
+        "settings": asdict(settings),
+        "r_t": settings.r_t,
+        "curves": out_curves,
+        "return": {"raw": ret.mean(axis=0).tolist(), "smoothed": smooth(ret.mean(axis=0)).tolist()},
+        "success_rate": succ.mean(axis=0).tolist(),
+        "episode_length": length.mean(axis=0).tolist(),
+        "checkpoints": checkpoints,
+        "calibration": {"final": {m: pooled(m, slice(-1, None))
+                                  for m in ("introspection", "learning")},
+                        "all_checkpoints": {m: pooled(m, slice(None))
+                                            for m in ("introspection", "learning")}},
+        "summary": {
+            "q_final": dict(zip(ACTIONS, final.tolist(), strict=True)),
+            "p_introspection_final": dict(zip(ACTIONS, final_p.tolist(), strict=True)),
+            "q_smoothed_range": {a: [float(sm_q[:, i].min()), float(sm_q[:, i].max())]
+                                 for i, a in enumerate(ACTIONS)},
+            "p_smoothed_range": {a: [float(sm_p[:, i].min()), float(sm_p[:, i].max())]
+                                 for i, a in enumerate(ACTIONS)},
+            "success_rate_last_10pc": float(succ[:, -max(1, settings.episodes // 10):].mean()),
+            "elapsed_s": float(sum(r["elapsed_s"] for r in results)),
+            "rollout_s": float(sum(r["rollout_s"] for r in results)),
+            "env_steps": int(sum(r["env_steps"] for r in results)),
+        },
+        "paper": PAPER,
+    }
+
+
+def reproduce(agents: int = 10, episodes: int = 300, seed: int = 0,
+              out: Path | str = "out/sorting", settings: SortingSettings | None = None,
+              reporter: Reporter | None = None, plots: bool = True) -> dict[str, Any]:
+    """Run (or resume) the sorting experiment and write `sorting_results.json` and figures."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    settings = replace(settings or SortingSettings(), episodes=episodes)
+    results = [run_agent(k, seed, settings, out, reporter) for k in range(agents)]
+    summary = aggregate(results, settings)
+    summary["seed"] = seed
+    (out / "sorting_results.json").write_text(json.dumps(summary, indent=1))
+    if plots:
+        summary["figures"] = plot_results(summary, out)
+        (out / "sorting_results.json").write_text(json.dumps(summary, indent=1))
+    return summary
+
+
+def train_agents(agents: int, episodes: int, seed: int, out: Path | str,
+                 config: DQNConfig | None = None,
+                 reporter: Reporter | None = None) -> list[dict[str, Any]]:
+    """`xrl train sorting`: train agents without checkpoint rollouts, saved under `out`."""
+    settings = SortingSettings(episodes=episodes, checkpoint_every=0,
+                               dqn=config or DQNConfig())
+    return [run_agent(k, seed, settings, Path(out), reporter, nested=False)
+            for k in range(agents)]
+
+
+# -- figures --------------------------------------------------------------------------------
+COLOURS = ("tab:green", "tab:purple", "tab:blue", "tab:red")
+
+
+def plot_results(summary: dict[str, Any], out: Path) -> list[str]:
+    """Figures like the paper's sorting results, plus calibration against the rollouts."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    actions = summary["actions"]
+    curves = summary["curves"]
+    files = []
+    panels = [("q_values", "Q-values from the initial state", "Q-value", None)]
+    panels.append(("introspection", f"introspection-based P (R_T = {summary['r_t']:g})",
+                   "probability of success", (0, 1)))
+    if curves.get("learning"):
+        panels.append(("learning", "learning-based P (success head)", "probability of success",
+                       (0, 1)))
+    fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 3.8))
+    cks = summary["checkpoints"]
+    for ax, (key, title, ylabel, ylim) in zip(np.atleast_1d(axes), panels, strict=True):
+        sm = np.array(curves[key]["smoothed"])
+        raw = np.array(curves[key]["raw"])
+        ep = np.arange(1, len(sm) + 1)
+        for i, a in enumerate(actions):
+            ax.plot(ep, raw[:, i], color=COLOURS[i], lw=0.5, alpha=0.25)
+            ax.plot(ep, sm[:, i], color=COLOURS[i], lw=1.6, label=a)
+            if key != "q_values" and cks:
+                ax.plot([c["episode"] for c in cks], [c["observed_mean"][i] for c in cks],
+                        "o--", color=COLOURS[i], ms=4, lw=0.8, alpha=0.8)
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("episode")
+        ax.set_ylabel(ylabel)
+        if ylim:
+            ax.set_ylim(*ylim)
+        ax.grid(alpha=0.3)
+    np.atleast_1d(axes)[0].legend(fontsize=8)
+    fig.suptitle(f"Sorting task, {summary['agents']} agents, smoothed (Savitzky-Golay 15/3); "
+                 "dots: Monte-Carlo success rate", fontsize=10)
+    fig.tight_layout()
+    path = out / "sorting_results.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    files.append(path.name)
+
+    if cks:
+        fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.8))
+        for method, colour in (("introspection", "tab:orange"), ("learning", "tab:cyan")):
+            table = summary["calibration"]["all_checkpoints"][method]["reliability"]
+            if table:
+                ax1.plot([b["mean_predicted"] for b in table], [b["observed"] for b in table],
+                         "o-", color=colour, label=method)
+            ms = [c[method]["mse"] for c in cks]
+            if any(m is not None for m in ms):
+                ax2.plot([c["episode"] for c in cks], ms, "o-", color=colour, label=method)
+        ax1.plot([0, 1], [0, 1], "k:", lw=0.8)
+        ax1.set_xlim(0, 1)
+        ax1.set_ylim(0, 1)
+        ax1.set_xlabel("predicted probability of success")
+        ax1.set_ylabel("Monte-Carlo success rate")
+        ax1.set_title("reliability (all checkpoints)", fontsize=10)
+        ax2.set_xlabel("episode")
+        ax2.set_ylabel("MSE against rollouts")
+        ax2.set_title("calibration during training", fontsize=10)
+        for ax in (ax1, ax2):
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=8)
+        fig.tight_layout()
+        path = out / "sorting_calibration.png"
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        files.append(path.name)
+
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    ep = np.arange(1, len(summary["return"]["raw"]) + 1)
+    ax.plot(ep, summary["return"]["raw"], color="0.7", lw=0.6)
+    ax.plot(ep, summary["return"]["smoothed"], color="k", lw=1.5, label="return")
+    rate = np.clip(smooth(np.array(summary["success_rate"])), 0, 1)
+    ax.plot(ep, rate, color="tab:green", label="success rate")
+    ax.axhline(PERFECT_RETURN, color="k", ls=":", lw=0.8)
+    ax.set_xlabel("episode")
+    ax.set_title("learning curve (mean over agents)", fontsize=10)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path = out / "sorting_learning.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    files.append(path.name)
+    return files
