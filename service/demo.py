@@ -2,14 +2,23 @@
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
 from typing import Any
 
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
+import xrl_core
 from service import registry
 from service.models import Agent
-from service.schemas import ActionSpec, AgentCreate, DiscreteObservation, VersionCreate
+from service.schemas import (
+    ActionSpec,
+    AgentCreate,
+    BoxObservation,
+    DiscreteObservation,
+    VersionCreate,
+)
 
 NAVIGATION_PHRASES = {"left": "move to the left", "right": "move to the right",
                       "stay": "stay in the same room"}
@@ -59,6 +68,45 @@ def register_navigation(session: Session, name: str, sigma: float, episodes: int
     return version.number
 
 
+SORTING_DEMO = "sorting"
+SORTING_FILES = Path(xrl_core.__file__).parent / "demo" / "sorting" / "agent_00"
+"""A small DQN agent of the sorting task made by our own `xrl train sorting` (docs/sorting.md)."""
+
+
+def sorting_agent(name: str = SORTING_DEMO) -> AgentCreate:
+    """The sorting task's words: the paper's four actions and its goal (section 5.3)."""
+    from xrl_core.envs.sorting import ACTIONS
+
+    ids = {"grab": "grab", "drop": "drop", "move right": "right", "move left": "left"}
+    phrases = {"grab": ("grab an object", "grabbing an object"),
+               "drop": ("drop the object", "dropping the object"),
+               "move right": ("move right", "moving right"),
+               "move left": ("move left", "moving left")}
+    return AgentCreate(
+        name=name,
+        description="DQN from 64x64 camera images in the MuJoCo object-sorting task.",
+        goal="sorting all the objects successfully",
+        actions=[ActionSpec(id=ids[a], phrase=phrases[a][0], gerund=phrases[a][1])
+                 for a in ACTIONS],
+        observation=BoxObservation(shape=[64, 64, 3], dtype="uint8"),
+        r_t=3.0, gamma=0.9,
+    )
+
+
+def register_sorting(session: Session, name: str = SORTING_DEMO,
+                     folder: Path = SORTING_FILES, max_parameters: int = 50_000_000) -> int:
+    """Create the sorting agent if absent and add the shipped network as `production`."""
+    meta = json.loads((folder / "agent.json").read_text())
+    if session.scalar(select(Agent.id).where(Agent.name == name)) is None:
+        registry.create_agent(session, sorting_agent(name))
+    version = registry.add_network_version(
+        session, name, meta["architecture"], meta["spec"],
+        (folder / "weights.safetensors").read_bytes(),
+        f"DQN, {meta['episodes']} episodes, seed {meta['seed']} (xrl train sorting)",
+        ["production"], max_parameters)
+    return version.number
+
+
 def ensure_demo_agents(session: Session) -> list[str]:
     """Train and register the demo agents that are missing; the names it registered."""
     added = []
@@ -66,4 +114,8 @@ def ensure_demo_agents(session: Session) -> list[str]:
         if session.scalar(select(Agent.id).where(Agent.name == name)) is None:
             register_navigation(session, name, sigma)
             added.append(name)
+    if (SORTING_FILES / "weights.safetensors").exists() and session.scalar(
+            select(Agent.id).where(Agent.name == SORTING_DEMO)) is None:
+        register_sorting(session)
+        added.append(SORTING_DEMO)
     return added

@@ -43,7 +43,7 @@ def sdk(live_server):
 def test_the_demo_answers_at_once(sdk):
     assert readyz.sync(client=sdk).status == "ready"
     names = [a.name for a in list_agents.sync(client=sdk).data]
-    assert names == ["navigation-deterministic", "navigation-stochastic"]
+    assert names == ["navigation-deterministic", "navigation-stochastic", "sorting"]
     out = explain.sync(client=sdk, body=ExplainRequest(agent="navigation-deterministic",
                                                        state="room 0", chosen_action="right"))
     assert out.explanation.startswith("I chose to move to the right because it has a ")
