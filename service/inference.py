@@ -96,6 +96,9 @@ class AgentDef:
         return int(self.observation.get("n", 0))
 
 
+_LOADS = itertools.count()
+
+
 @dataclass
 class LoadedVersion:
     """A version's artifacts, deserialised and checked against their sha256 once."""
@@ -137,7 +140,6 @@ class AgentEntry:
 # created_at tells a deleted agent from a new one of the same name: SQLite reuses row ids.
 _STAMP = (select(Agent.id, Agent.stamp, Agent.memory_stamp, Agent.created_at)
           .where(Agent.name == bindparam("name")))
-_LOADS = itertools.count()
 
 
 class AnswerCache:

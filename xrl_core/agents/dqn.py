@@ -22,7 +22,7 @@ import torch
 from numpy.typing import NDArray
 from torch import nn
 
-from xrl_core.agents.networks import build_network, load_weights, weights_to_bytes
+from xrl_core.agents.networks import PaperCNN, build_network, load_weights, weights_to_bytes
 
 ARCHITECTURE = "paper-cnn"
 AGENT_FILE, WEIGHTS_FILE = "agent.json", "weights.safetensors"
@@ -135,7 +135,7 @@ class DQNAgent:
         self.seed = seed
         self.n_actions = n_actions
         self.obs_shape = obs_shape
-        self.net = build_network(ARCHITECTURE, self.spec())
+        self.net: PaperCNN = build_network(ARCHITECTURE, self.spec())  # type: ignore[assignment]
         self.target: nn.Module | None = None
         if self.config.target_sync > 0:
             self.target = build_network(ARCHITECTURE, self.spec())

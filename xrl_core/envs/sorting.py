@@ -148,7 +148,7 @@ class SortingPhysics:
         return self.table_under(p)
 
     # -- motions -------------------------------------------------------------------------
-    def move_to(self, target: NDArray[np.float64], steps: int) -> None:
+    def move_to(self, target: NDArray[np.float64] | list[float], steps: int) -> None:
         """Carry the suction site to `target` along a smooth joint-space ramp of `steps` steps.
 
         The IK answer becomes position-actuator set-points, raised in small increments so the
@@ -313,7 +313,7 @@ class ObjectSortingEnv(gym.Env[NDArray[np.uint8], int]):
         self.image_size = image_size
         self.physics = SortingPhysics()
         self.observation_space = spaces.Box(0, 255, (image_size, image_size, 3), np.uint8)
-        self.action_space = spaces.Discrete(len(ACTIONS))
+        self.action_space = spaces.Discrete(len(ACTIONS))  # type: ignore[assignment]
         self.classes = self.physics.obj_class.copy()
         self._status = np.zeros(N_OBJECTS, dtype=np.int64)
         self._station = CENTRE
@@ -404,7 +404,7 @@ class ObjectSortingEnv(gym.Env[NDArray[np.uint8], int]):
                 ph.wait(10)
                 return False, None
             centre = ph.table_centre[CENTRE]
-            dist = [np.linalg.norm(ph.object_pos(i)[:2] - centre) for i in remaining]
+            dist = [np.linalg.norm(ph.object_pos(int(i))[:2] - centre) for i in remaining]
             obj = int(remaining[int(np.argmin(dist))])
             p = ph.object_pos(obj)
             top = p[2] + ph.obj_half_height[obj]

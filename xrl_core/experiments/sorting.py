@@ -390,7 +390,8 @@ def plot_results(summary: dict[str, Any], out: Path) -> list[str]:
     actions = summary["actions"]
     curves = summary["curves"]
     files = []
-    panels = [("q_values", "Q-values from the initial state", "Q-value", None)]
+    panels: list[tuple[str, str, str, tuple[int, int] | None]] = [
+        ("q_values", "Q-values from the initial state", "Q-value", None)]
     panels.append(("introspection", f"introspection-based P (R_T = {summary['r_t']:g})",
                    "probability of success", (0, 1)))
     if curves.get("learning"):
