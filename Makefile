@@ -23,6 +23,7 @@ serve: install
 # PostgreSQL server (a throwaway cluster, where the server binaries are installed).
 test: install
 	$(BIN)/ruff check .
+	$(BIN)/mypy
 	$(BIN)/pytest
 	scripts/with-postgres.sh $(BIN)/pytest tests/service tests/deploy tests/load tests/fuzz
 
