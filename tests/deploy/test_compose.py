@@ -17,6 +17,7 @@ from pathlib import Path
 import httpx
 import pytest
 import yaml
+from dbkit import empty_database
 
 from service import db
 
@@ -27,11 +28,7 @@ SERVICES = COMPOSE["services"]
 
 @pytest.fixture
 def database_url(tmp_path: Path) -> str:
-    url = os.environ.get("XRL_TEST_DATABASE_URL")
-    if url:
-        db.downgrade(url, "base")
-        return url
-    return f"sqlite:///{tmp_path / 'compose.db'}"
+    return empty_database(tmp_path, migrate=False)  # the compose file's `migrate` does it
 
 
 def free_port() -> int:

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import pytest
 from alembic.autogenerate import compare_metadata
 from alembic.migration import MigrationContext
+from dbkit import empty_database
 
 from service import db
 from service.models import Base
@@ -15,11 +15,7 @@ from service.models import Base
 
 @pytest.fixture
 def database_url(tmp_path: Path) -> str:
-    url = os.environ.get("XRL_TEST_DATABASE_URL")
-    if url:
-        db.downgrade(url, "base")
-        return url
-    return f"sqlite:///{tmp_path / 'migrations.db'}"
+    return empty_database(tmp_path, migrate=False)
 
 
 def test_upgrade_downgrade_upgrade_leaves_no_difference_with_the_models(database_url):

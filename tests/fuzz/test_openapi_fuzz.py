@@ -7,18 +7,17 @@ the spec.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import pytest
 import schemathesis
+from dbkit import empty_database
 from fastapi.testclient import TestClient
 from hypothesis import HealthCheck, settings
 from schemathesis.specs.openapi.checks import positive_data_acceptance
 
-from service import db
 from service.demo import ensure_demo_agents
 from service.main import create_app
 from service.settings import Settings
@@ -27,10 +26,13 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 _live: dict[str, Any] = {}
-# Operations with rules a JSON Schema cannot say (`observation.labels` must have `n` entries;
-# the multipart `spec` field must hold a JSON object), so schema-valid bodies may rightly get
-# a 422: every other check still applies to them.
-CROSS_FIELD_RULES = {("POST", "/v1/agents"), ("POST", "/v1/agents/{name}/versions/network")}
+# Schemathesis's "schema-valid data is accepted" check is left out: most operations also
+# check a body against stored state that no JSON Schema can say (a table must have one row
+# per state of *that* agent, a state must be in its range, `labels` must have `n` entries, the
+# multipart `spec` must hold a JSON object), so a schema-valid body may rightly get a 422.
+# Every other check runs on every operation: no 5xx, and status, headers and body as the
+# spec says.
+EXCLUDED = [positive_data_acceptance]
 
 
 async def app_under_test(scope: Any, receive: Any, send: Any) -> None:
@@ -44,12 +46,7 @@ schema.app = app_under_test
 
 @pytest.fixture(scope="module")
 def app(tmp_path_factory: pytest.TempPathFactory) -> Iterator[object]:
-    url = os.environ.get("XRL_TEST_DATABASE_URL")
-    if url:
-        db.downgrade(url, "base")
-    else:
-        url = f"sqlite:///{tmp_path_factory.mktemp('fuzz') / 'xrl.db'}"
-    db.upgrade(url)
+    url = empty_database(tmp_path_factory.mktemp("fuzz"))
     app = create_app(Settings(database_url=url, max_body_bytes=1_000_000))
     with TestClient(app):  # runs the app's start-up: engine, checks, cache
         with app.state.sessions() as session:
@@ -63,7 +60,4 @@ def app(tmp_path_factory: pytest.TempPathFactory) -> Iterator[object]:
 @settings(max_examples=30, deadline=None, derandomize=True,
           suppress_health_check=list(HealthCheck))
 def test_every_operation_answers_within_its_spec(app, case):
-    excluded = []
-    if (case.method, case.path) in CROSS_FIELD_RULES:
-        excluded.append(positive_data_acceptance)
-    case.call_and_validate(excluded_checks=excluded)
+    case.call_and_validate(excluded_checks=EXCLUDED)

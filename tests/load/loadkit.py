@@ -11,8 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import httpx
-
-from service import db
+from dbkit import empty_database
 
 KEY = "load-test-key"
 AUTH = {"Authorization": f"Bearer {KEY}"}
@@ -36,13 +35,7 @@ class Server:
 
 
 def fresh_database(tmp_path: Path) -> str:
-    url = os.environ.get("XRL_TEST_DATABASE_URL")
-    if url:
-        db.downgrade(url, "base")
-    else:
-        url = f"sqlite:///{tmp_path / 'load.db'}"
-    db.upgrade(url)
-    return url
+    return empty_database(tmp_path)
 
 
 def start_server(database_url: str, log: Path, workers: int = 2,

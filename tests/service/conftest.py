@@ -17,6 +17,7 @@ from typing import Any
 import httpx
 import numpy as np
 import pytest
+from dbkit import empty_database
 from fastapi.testclient import TestClient
 from service_helpers import free_port
 
@@ -30,13 +31,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 @pytest.fixture
 def database_url(tmp_path: Path) -> str:
-    url = os.environ.get("XRL_TEST_DATABASE_URL")
-    if url:
-        db.downgrade(url, "base")
-    else:
-        url = f"sqlite:///{tmp_path / 'data' / 'xrl.db'}"
-    db.upgrade(url)
-    return url
+    return empty_database(tmp_path)
 
 
 @pytest.fixture
