@@ -15,7 +15,7 @@ from fastapi.openapi.docs import get_swagger_ui_html, get_swagger_ui_oauth2_redi
 from fastapi.responses import HTMLResponse, JSONResponse, Response
 from fastapi.routing import APIRoute
 from fastapi.staticfiles import StaticFiles
-from sqlalchemy.exc import InterfaceError, OperationalError
+from sqlalchemy.exc import DataError, InterfaceError, OperationalError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from service import db, errors
@@ -109,6 +109,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 "loc": ["body"], "msg": f"body: could not be parsed ({exc.detail})",
                 "type": "body_unparsable"}]}, status_code=422)
         return await http_exception_handler(request, exc)
+
+    @app.exception_handler(DataError)
+    async def _unstorable(_request: Request, exc: DataError) -> JSONResponse:
+        # A value the database refuses to store or compare (PostgreSQL text cannot hold NUL
+        # characters, say): the client's input, and nothing was written (the transaction is
+        # rolled back with its session).
+        reason = str(exc.orig).splitlines()[0] if exc.orig is not None else "invalid value"
+        return JSONResponse({"detail": f"a value in the request cannot be stored: {reason}"},
+                            status_code=422)
 
     @app.exception_handler(OperationalError)
     @app.exception_handler(InterfaceError)

@@ -84,3 +84,17 @@ def test_write_keys_are_compared_in_constant_time():
 
     source = inspect.getsource(deps.check_key)
     assert "hmac.compare_digest" in source and "for k in keys" in source
+
+
+def test_text_the_database_cannot_store_is_a_4xx_and_stores_nothing(client, demo):
+    # PostgreSQL text cannot hold NUL characters; SQLite can. Either way: no 500.
+    body = sorting_agent().model_dump(mode="json") | {"description": "a\u0000b"}
+    r = client.post("/v1/agents", json=body)
+    assert r.status_code in (201, 422), r.text
+    episode = {"episode_id": "nul\u0000id", "success": True,
+               "steps": [{"state": 0, "action": "right"}]}
+    r = client.post("/v1/agents/navigation-deterministic/episodes", json=episode)
+    assert r.status_code in (200, 422), r.text
+    if r.status_code == 422:
+        listed = client.get("/v1/agents/navigation-deterministic/episodes").json()
+        assert listed["count"] == 0
