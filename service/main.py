@@ -20,6 +20,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from service import db, errors
 from service.api.main import ROUTERS, api_router
+from service.api.routes import explain as explain_routes
 from service.inference import AgentCache, AnswerCache
 from service.middleware import LimitsAndTiming
 from service.observability import RequestContext, metrics_body
@@ -73,6 +74,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.cache = AgentCache(engine)
     app.state.answers = AnswerCache(settings.explain_cache_size)
     app.include_router(api_router)
+    explain_routes.install_fast_path(app)
     # Outermost last: Server-Timing covers request ids, metrics and the rate limit too.
     if settings.rate_limit_per_minute > 0:
         app.add_middleware(RateLimit, per_minute=settings.rate_limit_per_minute)

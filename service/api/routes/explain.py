@@ -3,7 +3,10 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 
-from fastapi import APIRouter, Request, Response
+from fastapi import APIRouter, FastAPI, Request, Response
+from fastapi.exceptions import RequestValidationError
+from pydantic import ValidationError
+from starlette.routing import Route
 
 from service import errors, inference
 from service.api.deps import CacheDep, ReadAuth, SettingsDep, check_key
@@ -23,8 +26,36 @@ router = APIRouter(prefix="/explain", tags=["explain"],
 @router.post("", response_model=ExplainResponse)
 async def explain(body: ExplainRequest, request: Request) -> Response:
     """Why the agent chose (or would choose) an action in a state, in one English sentence."""
-    # The hot path of the service: its dependencies are resolved here, not by FastAPI, whose
-    # per-dependency overhead is a good part of a cached answer's cost.
+    return answer(request, body)
+
+
+async def explain_fast(request: Request) -> Response:
+    """POST /explain as served: the route above without FastAPI's per-request machinery.
+
+    The route above stays the documented one (the spec, the SDK); this plain Starlette
+    endpoint, placed before it (see `install_fast_path`), parses the same model with the same
+    errors and calls the same `answer`. FastAPI's body and dependency handling is most of
+    what a cached answer costs, and /explain is what robots call after every action.
+    """
+    request.scope["route"] = FAST_ROUTE  # as FastAPI's routes do: metrics label by template
+    try:
+        body = ExplainRequest.model_validate_json(await request.body())
+    except ValidationError as e:
+        raise RequestValidationError(
+            [{**err, "loc": ("body", *err["loc"])} for err in e.errors()]) from None
+    return answer(request, body)
+
+
+FAST_ROUTE = Route("/explain", explain_fast, methods=["POST"], name="explain")
+
+
+def install_fast_path(app: FastAPI) -> None:
+    """Serve POST /explain through `explain_fast`, ahead of the documented route."""
+    app.router.routes.insert(0, FAST_ROUTE)
+
+
+def answer(request: Request, body: ExplainRequest) -> Response:
+    """The explanation of one state, from the answer cache when it was asked before."""
     state = request.app.state
     if state.settings.read_requires_key:
         check_key(request, state.settings)
