@@ -27,6 +27,7 @@ import httpx
 import numpy as np
 import uvicorn
 from fastapi import Request, Response
+from starlette.routing import Route
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
@@ -117,8 +118,9 @@ def main() -> int:
         await request.body()
         return Response(batch_body, media_type="application/json")
 
-    app.add_api_route("/bench/fixed-single", fixed_single, methods=["POST"])
-    app.add_api_route("/bench/fixed-batch", fixed_batch, methods=["POST"])
+    # Plain Starlette routes first in the table, as POST /explain is served.
+    app.router.routes.insert(0, Route("/bench/fixed-single", fixed_single, methods=["POST"]))
+    app.router.routes.insert(0, Route("/bench/fixed-batch", fixed_batch, methods=["POST"]))
 
     # The bare estimator calls, in-process: what /explain adds everything else to.
     q, p = lv.q_table, lv.learning.p.table  # type: ignore[union-attr]

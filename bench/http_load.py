@@ -20,6 +20,7 @@ import os
 import re
 import shutil
 import socket
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -119,9 +120,15 @@ def run(name: str, url: str, args: argparse.Namespace) -> None:
         server, base = serve(url, fixed, args.workers, cache_size)
         try:
             wrk(f"{base}/explain", args.connections, 2, args.threads, tmp)  # warm every worker
-            for label, path in runs:
-                results[label] = wrk(f"{base}{path}", args.connections, args.duration,
-                                     args.threads, tmp)
+            # Alternate the endpoints round by round and keep the median of each: this
+            # machine's speed drifts from one run to the next.
+            rounds: dict[str, list[dict]] = {label: [] for label, _ in runs}
+            for _ in range(args.rounds):
+                for label, path in runs:
+                    rounds[label].append(wrk(f"{base}{path}", args.connections,
+                                             args.duration, args.threads, tmp))
+            for label, rs in rounds.items():
+                results[label] = {k: statistics.median(r[k] for r in rs) for k in rs[0]}
         finally:
             server.terminate()
             server.wait(timeout=30)
@@ -137,14 +144,16 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--connections", type=int, default=32)
     parser.add_argument("--threads", type=int, default=2)
-    parser.add_argument("--duration", type=int, default=10)
+    parser.add_argument("--duration", type=int, default=5, help="seconds of each wrk run")
+    parser.add_argument("--rounds", type=int, default=3, help="alternations; medians kept")
     args = parser.parse_args()
     if shutil.which("wrk") is None:
         sys.exit("bench/http_load.py needs wrk: apt-get install wrk")
     urls = {"sqlite": f"sqlite:///{Path(tempfile.mkdtemp()) / 'load.db'}"}
     if os.environ.get("XRL_TEST_DATABASE_URL", "").startswith("postgresql"):
         urls["postgresql"] = os.environ["XRL_TEST_DATABASE_URL"]
-    print(f"{args.workers} workers, {args.connections} connections, {args.duration} s each")
+    print(f"{args.workers} workers, {args.connections} connections, medians of {args.rounds} "
+          f"alternating runs of {args.duration} s")
     print(f"{'database':>10} {'endpoint':>25} {'req/s':>9} {'p50 ms':>8} {'p99 ms':>8} "
           f"{'ratio':>6} {'non-2xx':>7}")
     for name, url in urls.items():
