@@ -10,7 +10,7 @@ from fastapi import Depends, Request
 from sqlalchemy.orm import Session
 
 from service import errors
-from service.inference import AgentCache, AnswerCache
+from service.inference import AgentCache
 from service.settings import Settings
 
 
@@ -29,13 +29,7 @@ async def get_cache(request: Request) -> AgentCache:
     return cache
 
 
-async def get_answers(request: Request) -> AnswerCache:
-    answers: AnswerCache = request.app.state.answers
-    return answers
-
-
 SettingsDep = Annotated[Settings, Depends(get_app_settings)]
-AnswersDep = Annotated[AnswerCache, Depends(get_answers)]
 SessionDep = Annotated[Session, Depends(get_session)]
 CacheDep = Annotated[AgentCache, Depends(get_cache)]
 
