@@ -1,15 +1,17 @@
 """Episodes ingested per second by the registry, next to a raw executemany of the same rows.
 
-The service path is `registry.record_episodes` (what `POST /v1/agents/{name}/episodes` runs
-once the body is parsed: validation, the idempotency check, the rows, the memory counts, one
-transaction per batch). The baseline inserts the very same episode rows (same ids, same
-content, made beforehand) into the same table with the driver's `executemany`, the same batches,
-one commit per batch, and nothing else. Both run in one process on one database and one warm
-engine, SQLite always and PostgreSQL when `XRL_TEST_DATABASE_URL` points at one. The table is
-emptied before every run, and each figure is the best of `--repeat` runs, the two paths taking
-turns. Before the runs the rows are loaded once and the tables ANALYZEd, as autovacuum does on
-a live database: without statistics PostgreSQL answers the idempotency lookup by scanning all of
-the agent's episodes instead of probing the (agent_id, episode_id) index.
+The service path is `registry.record_episodes` (what `POST /v1/agents/{name}/episodes` runs once
+the body is parsed: validation, the idempotency check, the rows, the memory counts, one
+transaction per batch). The baseline writes the very same rows (made beforehand) into the same
+tables with the driver's `executemany`, the same batches, one commit per batch, and nothing
+else: per batch, the episode rows (same ids, same content), the two memory-count rows of the
+version (t_total and t_success, their new bytes) and the agent's row (its memory stamp). Both
+run in one process on one database and one warm engine, SQLite always and PostgreSQL when
+`XRL_TEST_DATABASE_URL` points at one. The table is emptied before every run, and each figure is
+the best of `--repeat` runs, the two paths taking turns. Before the runs the rows are loaded
+once (by the service) and the tables ANALYZEd, as autovacuum does on a live database: without
+statistics PostgreSQL answers the idempotency lookup by scanning all of the agent's episodes
+instead of probing the (agent_id, episode_id) index.
 
     .venv/bin/python bench/ingest.py
     scripts/with-postgres.sh .venv/bin/python bench/ingest.py
@@ -27,10 +29,11 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from sqlalchemy import Engine, delete, select, text
 
 from service import db, registry
-from service.models import Agent, Episode, Version
+from service.models import Agent, Artifact, Episode, Version
 from service.schemas import ActionSpec, AgentCreate, DiscreteObservation, EpisodeIn, VersionCreate
 
 N_STATES, ACTIONS = 50, ["left", "right", "stay"]
@@ -70,31 +73,53 @@ def service_path(engine: Engine, episodes: list[EpisodeIn], batch: int) -> float
     return time.perf_counter() - start
 
 
-def raw_rows(engine: Engine, episodes: list[EpisodeIn]) -> list[tuple[Any, ...]]:
+Batch = tuple[list[tuple[Any, ...]], list[tuple[Any, ...]], int]
+"""Rows of one transaction: episodes, memory-count artifacts (data, sha256, id), the agent id."""
+
+
+def raw_batches(engine: Engine, episodes: list[EpisodeIn], batch: int) -> list[Batch]:
     """The rows record_episodes writes for `episodes`, made up front (outside the timing)."""
     with db.session_factory(engine)() as session:
         agent_id = session.scalars(select(Agent.id).where(Agent.name == "bench")).one()
         version_id = session.scalars(select(Version.id).where(Version.agent_id == agent_id)).one()
+        artifact_ids = dict(session.execute(select(Artifact.kind, Artifact.id).where(
+            Artifact.version_id == version_id, Artifact.kind.in_(["t_total", "t_success"]))).all())
     actions = {a: i for i, a in enumerate(ACTIONS)}
     now = datetime.now(UTC)
-    rows = []
-    for ep in episodes:
-        pairs = [[s.state, actions[s.action]] for s in ep.steps]
-        rows.append((agent_id, version_id, ep.episode_id, ep.success, len(pairs),
-                     json.dumps(pairs), registry.sha256(json.dumps([pairs, ep.success]).encode()),
-                     now, now))
-    return rows
+    batches = []
+    total = np.zeros((N_STATES, len(ACTIONS)), np.int64)
+    success = np.zeros_like(total)
+    for i in range(0, len(episodes), batch):
+        rows = []
+        for ep in episodes[i:i + batch]:
+            pairs = [[s.state, actions[s.action]] for s in ep.steps]
+            for s, a in pairs:
+                total[s, a] += 1
+                success[s, a] += ep.success
+            rows.append((agent_id, version_id, ep.episode_id, ep.success, len(pairs),
+                         json.dumps(pairs),
+                         registry.sha256(json.dumps([pairs, ep.success]).encode()), now, now))
+        counts = [(data, registry.sha256(data), artifact_ids[kind]) for kind, data in (
+            ("t_total", registry.array_to_npy(total)),
+            ("t_success", registry.array_to_npy(success)))]
+        batches.append((rows, counts, agent_id))
+    return batches
 
 
-def raw_path(engine: Engine, rows: list[tuple[Any, ...]], batch: int) -> float:
+def raw_path(engine: Engine, batches: list[Batch]) -> float:
     mark = "?" if engine.dialect.name == "sqlite" else "%s"
-    sql = ("INSERT INTO episodes (agent_id, version_id, episode_id, success, n_steps, pairs, "
-           f"content_sha256, created_at, updated_at) VALUES ({', '.join([mark] * 9)})")
+    episode_sql = ("INSERT INTO episodes (agent_id, version_id, episode_id, success, n_steps, "
+                   f"pairs, content_sha256, created_at, updated_at) "
+                   f"VALUES ({', '.join([mark] * 9)})")
+    counts_sql = f"UPDATE artifacts SET data = {mark}, sha256 = {mark} WHERE id = {mark}"
+    agent_sql = f"UPDATE agents SET memory_stamp = memory_stamp + 1 WHERE id = {mark}"
     conn = engine.raw_connection()
     start = time.perf_counter()
-    for i in range(0, len(rows), batch):
+    for rows, counts, agent_id in batches:
         cur = conn.cursor()
-        cur.executemany(sql, rows[i:i + batch])
+        cur.execute(agent_sql, (agent_id,))
+        cur.executemany(episode_sql, rows)
+        cur.executemany(counts_sql, counts)
         conn.commit()
     elapsed = time.perf_counter() - start
     conn.close()
@@ -125,8 +150,8 @@ def main() -> None:
             setup(url)
             engine = db.make_engine(url)
             episodes = make_episodes(n, args.steps, 1)
-            rows = raw_rows(engine, episodes)
-            raw_path(engine, rows, len(rows))
+            service_path(engine, episodes, len(episodes))  # makes the memory-count rows too
+            batches = raw_batches(engine, episodes, batch)
             with engine.begin() as conn:
                 conn.execute(text("ANALYZE"))
             t_service = t_raw = float("inf")
@@ -134,7 +159,7 @@ def main() -> None:
                 clear_episodes(engine)
                 t_service = min(t_service, service_path(engine, episodes, batch))
                 clear_episodes(engine)
-                t_raw = min(t_raw, raw_path(engine, rows, batch))
+                t_raw = min(t_raw, raw_path(engine, batches))
             engine.dispose()
             print(f"{name:>10} {batch:>6} {n / t_service:>13.0f} {n / t_raw:>10.0f} "
                   f"{t_raw / t_service:>6.0%}", flush=True)

@@ -22,29 +22,28 @@ from numpy.typing import NDArray
 from sqlalchemy import (
     ARRAY,
     JSON,
-    Insert,
     Integer,
     Select,
     String,
     Table,
-    Text,
     and_,
     any_,
     bindparam,
-    cast,
     delete,
     false,
     func,
     insert,
+    literal_column,
     or_,
     select,
     update,
 )
+from sqlalchemy.engine import Connection
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from service import errors
-from service.models import Agent, Alias, Artifact, Base, Episode, Version
+from service.models import Agent, Alias, Artifact, Base, Episode, Version, utcnow
 from service.schemas import (
     AgentCreate,
     AgentPublic,
@@ -62,7 +61,7 @@ MEMORY_KINDS = ("t_total", "t_success")
 
 
 class _EpisodeAgent(Protocol):
-    """What record_episodes reads of an agent (a row of `_EPISODE_AGENT`)."""
+    """What record_episodes reads of an agent (a row of `_LOCK_EPISODE_AGENT`)."""
 
     id: int
     observation: dict[str, Any]
@@ -80,15 +79,45 @@ def sha256(data: bytes) -> str:
 
 
 def array_to_npy(a: NDArray[Any]) -> bytes:
+    """The .npy bytes np.save writes for `a` (never pickles); plain numeric arrays are written
+    as a cached header and their bytes, several times faster than np.save for small tables."""
+    a = np.ascontiguousarray(a)
+    if a.dtype.isbuiltin and not a.dtype.hasobject:
+        return _npy_header(a.dtype.str, a.shape) + a.tobytes()
     buf = io.BytesIO()
-    np.save(buf, np.ascontiguousarray(a), allow_pickle=False)
+    np.save(buf, a, allow_pickle=False)
     return buf.getvalue()
 
 
+@functools.lru_cache(maxsize=256)
+def _npy_header(descr: str, shape: tuple[int, ...]) -> bytes:
+    buf = io.BytesIO()
+    np.lib.format.write_array_header_1_0(buf, {"descr": descr, "fortran_order": False,
+                                               "shape": shape})
+    return buf.getvalue()
+
+
+@functools.lru_cache(maxsize=256)
+def _npy_layout(header: bytes) -> tuple[np.dtype[Any], tuple[int, ...], bool]:
+    """dtype, shape and Fortran order of a version 1.0 .npy header, parsed by numpy."""
+    fp = io.BytesIO(header)
+    np.lib.format.read_magic(fp)
+    shape, fortran, dtype = np.lib.format.read_array_header_1_0(fp)
+    return dtype, shape, fortran
+
+
 def npy_to_array(data: bytes, expected_sha: str, what: str) -> NDArray[Any]:
-    """Load .npy bytes (never pickles) after checking their sha256."""
+    """Load .npy bytes (never pickles) after checking their sha256. Headers already seen are
+    not parsed again; anything but a plain numeric version 1.0 file goes through np.load."""
     if sha256(data) != expected_sha:
         raise ArtifactCorrupt(what)
+    if data[:8] == b"\x93NUMPY\x01\x00" and len(data) >= 10:
+        end = 10 + int.from_bytes(data[8:10], "little")
+        dtype, shape, fortran = _npy_layout(bytes(data[:end]))
+        if (dtype.isbuiltin and not dtype.hasobject
+                and len(data) - end == dtype.itemsize * int(np.prod(shape))):
+            flat = np.frombuffer(data, dtype, offset=end).copy()
+            return flat.reshape(shape, order="F" if fortran else "C")
     return np.load(io.BytesIO(data), allow_pickle=False)
 
 
@@ -416,10 +445,11 @@ def _pairs_json(flat: NDArray[np.int64], bounds: list[int], k: int) -> list[str]
 # ORM's bookkeeping costs anything per batch (SQLAlchemy still caches their compiled form).
 _AGENTS, _VERSIONS, _ALIASES, _ARTIFACTS, _EPISODES = (
     _core_table(m) for m in (Agent, Version, Alias, Artifact, Episode))
-_EPISODE_AGENT = select(_AGENTS.c.id, _AGENTS.c.observation, _AGENTS.c.actions).where(
-    _AGENTS.c.name == bindparam("name"))
-_MEMORY_LOCK = update(_AGENTS).where(_AGENTS.c.id == bindparam("agent_id")).values(
-    memory_stamp=_AGENTS.c.memory_stamp + 1)
+# The agent's write lock (the memory stamp's bump, as _bump takes it) and what record_episodes
+# reads of the agent, in one statement: the first of the transaction, before anything is read.
+_LOCK_EPISODE_AGENT = (update(_AGENTS).where(_AGENTS.c.name == bindparam("agent_name"))
+                       .values(memory_stamp=_AGENTS.c.memory_stamp + 1)
+                       .returning(_AGENTS.c.id, _AGENTS.c.observation, _AGENTS.c.actions))
 _SET_ARTIFACT = (update(_ARTIFACTS).where(_ARTIFACTS.c.id == bindparam("artifact_id"))
                  .values(data=bindparam("new_data"), sha256=bindparam("new_sha256")))
 
@@ -428,9 +458,13 @@ _SET_ARTIFACT = (update(_ARTIFACTS).where(_ARTIFACTS.c.id == bindparam("artifact
 def _known_episodes(dialect: str) -> Select[Any]:
     """The agent's episodes among `ids`: id, content digest, number of the version counted into."""
     ids = _EPISODES.c.episode_id
-    # PostgreSQL takes the ids as one array, hashed; a list of 100 parameters is ~3x slower there.
-    among = (ids == any_(bindparam("ids", type_=ARRAY(String))) if dialect == "postgresql"
-             else ids.in_(bindparam("ids", expanding=True)))
+    # The ids as one parameter: an array on PostgreSQL (hashed; a list of 100 parameters is ~3x
+    # slower there), a JSON array read by json_each on SQLite (no statement to expand per call).
+    if dialect == "postgresql":
+        among = ids == any_(bindparam("ids", type_=ARRAY(String)))
+    else:
+        among = ids.in_(select(literal_column("value"))
+                        .select_from(func.json_each(bindparam("ids", type_=JSON))))
     return (select(ids, _EPISODES.c.content_sha256, _VERSIONS.c.number)
             .join(_VERSIONS, _EPISODES.c.version_id == _VERSIONS.c.id)
             .where(_EPISODES.c.agent_id == bindparam("agent_id", type_=Integer), among))
@@ -457,12 +491,31 @@ def _memories_query(with_default: bool) -> Select[Any]:
                    or_(named, is_default) if with_default else named))
 
 
+_EPISODE_COLUMNS = ("agent_id", "version_id", "episode_id", "success", "n_steps", "pairs",
+                    "content_sha256", "created_at", "updated_at")
+
+
 @functools.cache
-def _episode_insert(dialect: str) -> Insert:
-    """INSERT of episode rows whose `pairs` come as JSON text (`pairs_json`), serialised once."""
-    text = bindparam("pairs_json", type_=Text)
-    # SQLite keeps a JSON column as that very text; PostgreSQL needs it cast to json.
-    return insert(_EPISODES).values(pairs=cast(text, JSON) if dialect == "postgresql" else text)
+def _episode_insert(dialect: str, paramstyle: str) -> str:
+    """The INSERT of episode rows, as the driver's own SQL: rows go to its executemany as they
+    are, without SQLAlchemy's per-row parameter processing (several times the insert's own cost
+    at 100 episodes a batch). `pairs` comes as JSON text, serialised once; PostgreSQL casts it."""
+    mark = "?" if paramstyle == "qmark" else "%s"
+    marks = [f"CAST({mark} AS JSON)" if c == "pairs" and dialect == "postgresql" else mark
+             for c in _EPISODE_COLUMNS]
+    return f"INSERT INTO episodes ({', '.join(_EPISODE_COLUMNS)}) VALUES ({', '.join(marks)})"
+
+
+def _insert_episodes(conn: Connection, rows: list[tuple[Any, ...]]) -> None:
+    """Insert rows of _EPISODE_COLUMNS but the timestamps, which are the same for all of them
+    (one transaction), converted once as the column type converts them."""
+    dialect = conn.dialect
+    now: Any = utcnow()
+    to_db = _EPISODES.c.created_at.type.dialect_impl(dialect).bind_processor(dialect)
+    if to_db is not None:
+        now = to_db(now)
+    conn.exec_driver_sql(_episode_insert(dialect.name, dialect.paramstyle),
+                         [(*row, now, now) for row in rows])
 
 
 @dataclass
@@ -475,12 +528,12 @@ class _Memory:
     """kind -> (artifact id, .npy bytes, sha256), for the kinds it has."""
 
 
-def _memories(session: Session, agent_id: int,
+def _memories(conn: Connection, agent_id: int,
               numbers: set[int | None]) -> tuple[dict[int, _Memory], int | None]:
     """The versions `numbers` name (None: the default one) with their memory-count artifacts,
     in one query; and the default version's number (None when not asked for or when the agent
     has no version)."""
-    rows = session.execute(_memories_query(None in numbers), {
+    rows = conn.execute(_memories_query(None in numbers), {
         "agent_id": agent_id, "numbers": [n for n in numbers if n is not None]}).all()
     memories: dict[int, _Memory] = {}
     default = None
@@ -500,7 +553,8 @@ def record_episodes(session: Session, name: str,
     An `episode_id` already recorded with the same content is answered "already recorded"
     and changes nothing (robots retry); the same id with other content is a 409.
     """
-    agent = session.execute(_EPISODE_AGENT, {"name": name}).one_or_none()
+    conn = session.connection()  # Core statements: the ORM has nothing to track here
+    agent = conn.execute(_LOCK_EPISODE_AGENT, {"agent_name": name}).one_or_none()
     if agent is None:
         raise errors.UnknownAgent(name)
     if agent.observation["type"] != "discrete":
@@ -509,25 +563,25 @@ def record_episodes(session: Session, name: str,
     shape = (agent.observation["n"], len(agent.actions))
     flat, bounds = _steps(agent, episodes)
     texts = _pairs_json(flat, bounds, shape[1])
-    # The agent's write lock (as _bump takes it), before reading anything.
-    session.execute(_MEMORY_LOCK, {"agent_id": agent.id})
-    dialect = session.get_bind().dialect.name
-    known = {eid: (sha, num) for eid, sha, num in session.execute(_known_episodes(dialect), {
+    known = {eid: (sha, num) for eid, sha, num in conn.execute(_known_episodes(conn.dialect.name), {
         "agent_id": agent.id, "ids": [ep.episode_id for ep in episodes]})}
     wanted = {ep.version for ep in episodes if ep.episode_id not in known}
-    memories, default = _memories(session, agent.id, wanted) if wanted else ({}, None)
-    rows: list[dict[str, Any]] = []
-    into = np.full(len(episodes), -1)  # per episode: the version it counts into, if recorded
+    memories, default = _memories(conn, agent.id, wanted) if wanted else ({}, None)
+    # The text json.dumps([pairs, success]) gives: the digest stored rows were made with.
+    digests = [sha256(f"[{text}, {'true' if ep.success else 'false'}]".encode())
+               for ep, text in zip(episodes, texts, strict=True)]
+    lengths = [j - i for i, j in itertools.pairwise(bounds)]
+    rows: list[tuple[Any, ...]] = []
+    into = [-1] * len(episodes)  # per episode: the version it counts into, if recorded
     results: list[EpisodeResult] = []
-    for e, (ep, text) in enumerate(zip(episodes, texts, strict=True)):
-        # The text json.dumps([pairs, success]) gives: the digest stored rows were made with.
-        digest = sha256(f"[{text}, {'true' if ep.success else 'false'}]".encode())
-        if ep.episode_id in known:
-            sha, num = known[ep.episode_id]
+    for e, ep in enumerate(episodes):
+        episode_id, digest = ep.episode_id, digests[e]
+        if episode_id in known:
+            sha, num = known[episode_id]
             if sha != digest:
-                raise errors.Conflict(f"episode_id {ep.episode_id!r} was already recorded with "
+                raise errors.Conflict(f"episode_id {episode_id!r} was already recorded with "
                                       "different steps or outcome; use a new episode_id")
-            results.append(EpisodeResult(episode_id=ep.episode_id, status="already recorded",
+            results.append(EpisodeResult(episode_id=episode_id, status="already recorded",
                                          version=num))
             continue
         number = ep.version if ep.version is not None else default
@@ -536,25 +590,22 @@ def record_episodes(session: Session, name: str,
         if number not in memories:
             raise errors.InvalidInput(["episodes", e, "version"],
                                       errors.UnknownVersion(name, number).message)
-        rows.append({"agent_id": agent.id, "version_id": memories[number].version_id,
-                     "episode_id": ep.episode_id, "success": ep.success,
-                     "n_steps": bounds[e + 1] - bounds[e], "pairs_json": text,
-                     "content_sha256": digest})
+        rows.append((agent.id, memories[number].version_id, episode_id, ep.success, lengths[e],
+                     texts[e], digest))
         into[e] = number
-        known[ep.episode_id] = (digest, number)
-        results.append(EpisodeResult(episode_id=ep.episode_id, status="recorded", version=number))
+        known[episode_id] = (digest, number)
+        results.append(EpisodeResult(episode_id=episode_id, status="recorded", version=number))
     if not rows:
         session.rollback()  # only retries: not even the stamp moves
         return results
-    session.execute(_episode_insert(dialect), rows)
+    _insert_episodes(conn, rows)
     # Per version: the pairs of every new episode, and of the successful ones (Algorithm 1).
-    lengths = np.diff(bounds)
     step_into = np.repeat(into, lengths)
     step_success = np.repeat([ep.success for ep in episodes], lengths).astype(bool)
-    _add_memory(session, shape, [
+    _add_memory(conn, shape, [
         (memories[number], _counts(flat[step_into == number], shape),
          _counts(flat[(step_into == number) & step_success], shape))
-        for number in np.unique(into[into >= 0]).tolist()])
+        for number in sorted({n for n in into if n >= 0})])
     session.commit()
     return results
 
@@ -563,7 +614,7 @@ def _counts(flat: NDArray[np.int64], shape: tuple[int, int]) -> NDArray[np.int64
     return np.bincount(flat, minlength=shape[0] * shape[1]).astype(np.int64).reshape(shape)
 
 
-def _add_memory(session: Session, shape: tuple[int, int],
+def _add_memory(conn: Connection, shape: tuple[int, int],
                 counts: list[tuple[_Memory, NDArray[np.int64], NDArray[np.int64]]]) -> None:
     """Add (total, success) counts to each version's t_total and t_success, making the missing
     ones: one UPDATE for all the stored artifacts, one INSERT for any new ones."""
@@ -582,9 +633,9 @@ def _add_memory(session: Session, shape: tuple[int, int],
                 updates.append({"artifact_id": stored[0], "new_data": data,
                                 "new_sha256": sha256(data)})
     if updates:
-        session.execute(_SET_ARTIFACT, updates)
+        conn.execute(_SET_ARTIFACT, updates)
     if inserts:
-        session.execute(insert(_ARTIFACTS), inserts)
+        conn.execute(insert(_ARTIFACTS), inserts)
 
 
 def list_episodes(session: Session, agent: Agent, skip: int,

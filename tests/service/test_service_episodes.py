@@ -72,9 +72,18 @@ def test_same_id_with_other_content_is_a_conflict(client, nav_tables):
     assert r.status_code == 409 and "different steps or outcome" in r.json()["detail"]
 
 
-def test_a_bad_episode_records_nothing(client, nav_tables):
+def memory_stamp(app, agent="nav"):
+    from sqlalchemy import select
+
+    from service.models import Agent
+
+    with app.state.sessions() as s:
+        return s.scalars(select(Agent.memory_stamp).where(Agent.name == agent)).one()
+
+
+def test_a_bad_episode_records_nothing(client, nav_tables, app):
     setup_agent(client, nav_tables)
-    before = memory(client)
+    before, stamp = memory(client), memory_stamp(app)
     good = {"episode_id": "ok", "success": True, "steps": [{"state": 0, "action": "left"}]}
     for bad, field, words in [
         ({"state": 0, "action": "jump"}, "episodes.1.steps.0.action", "unknown action 'jump'"),
@@ -91,6 +100,7 @@ def test_a_bad_episode_records_nothing(client, nav_tables):
     assert r.status_code == 422
     assert client.get("/v1/agents/nav/episodes").json()["count"] == 0
     assert memory(client) == before
+    assert memory_stamp(app) == stamp  # the write lock's bump was rolled back too
     assert client.post("/v1/agents/ghost/episodes", json=EPISODE).status_code == 404
 
 
