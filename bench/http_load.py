@@ -1,10 +1,10 @@
 """HTTP load on POST /explain from a separate process (wrk), next to a same-run ceiling.
 
-The server runs with several uvicorn workers; the ceiling is an endpoint of the same server
-that returns a fixed body of the same size as the real answer (bench/load_server.py). Both
-are driven by `wrk` with the same connections and duration, one after the other. Targets
-(issue #5): /explain reaches at least 70% of the ceiling's throughput, and its p99 stays
-under 20 ms at 32 concurrent clients.
+The server runs with several workers as `xrl serve` runs them (service.serving: a socket per
+worker); the ceiling is an endpoint of the same server that returns a fixed body of the same
+size as the real answer (bench/load_server.py). Both are driven by `wrk` with the same
+connections and duration, one after the other. Targets (issue #5): /explain reaches at least 70%
+of the ceiling's throughput, and its p99 stays under 20 ms at 32 concurrent clients.
 
     .venv/bin/python bench/http_load.py                              # SQLite
     scripts/with-postgres.sh .venv/bin/python bench/http_load.py     # and PostgreSQL
@@ -94,11 +94,11 @@ def serve(url: str, fixed: Path, workers: int, cache_size: int) -> tuple[subproc
     port = free_port()
     env = {**os.environ, "XRL_DATABASE_URL": url, "XRL_BENCH_FIXED_BODY": str(fixed),
            "XRL_EXPLAIN_CACHE_SIZE": str(cache_size)}
-    server = subprocess.Popen(
-        [sys.executable, "-m", "uvicorn", "--factory", "--app-dir", str(ROOT / "bench"),
-         "load_server:create", "--port", str(port), "--workers", str(workers),
-         "--no-access-log", "--log-level", "warning"],
-        cwd=ROOT, env=env)
+    # As `xrl serve --workers N` runs the service (service.serving), with another app factory.
+    launch = ("import sys; from service.serving import serve; "
+              f"sys.exit(serve('load_server:create', '127.0.0.1', {port}, {workers}, "
+              f"log_level='warning', access_log=False, app_dir={str(ROOT / 'bench')!r}))")
+    server = subprocess.Popen([sys.executable, "-c", launch], cwd=ROOT, env=env)
     base = f"http://127.0.0.1:{port}"
     for _ in range(300):
         try:

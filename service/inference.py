@@ -2,13 +2,15 @@
 
 /explain never reads or deserialises artifacts per request: a loaded agent stays in an
 in-process cache until the agent's `stamp` (versions, aliases) changes, which every request
-checks with one tiny query, so several worker processes stay correct. Memory counts, which
+checks with one tiny query (on SQLite, only when the database changed since the last one), so
+several worker processes stay correct. Memory counts, which
 every episode upload changes, have their own `memory_stamp`: a change reloads only the counts.
 """
 
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import itertools
 import json
 import os
@@ -21,12 +23,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 from sqlalchemy import Engine, bindparam, select
+from sqlalchemy.exc import OperationalError
 from sqlalchemy.orm import Session
 
 from service import errors, fastjson
 from service.models import Agent, Alias, Artifact, Version
 from service.networks import decode_png, to_input
-from service.observability import CACHE
+from service.observability import CACHE, child
 from service.registry import (
     LATEST,
     MEMORY_KINDS,
@@ -169,11 +172,82 @@ class AnswerCache:
             self._answers.popitem(last=False)
 
 
+class CoalescedStamps:
+    """PostgreSQL: the stamp rows of every agent that requests waiting at the same time ask
+    about, in one query on an asynchronous connection of the event loop.
+
+    A query is a network round trip, which on the same machine costs more than the rest of a
+    cached answer. Requests that arrive while one query is out wait for the next, sent when it
+    returns, so each request still gets rows read after it arrived (a version committed
+    before the request was sent is seen, on every worker), and a loaded worker sends one
+    query per round trip instead of one per request.
+    """
+
+    SQL = ("SELECT name, id, stamp, memory_stamp, created_at FROM agents "
+           "WHERE name = ANY(%s)")
+
+    def __init__(self, url: Any):
+        self.conninfo = url.set(drivername="postgresql").render_as_string(hide_password=False)
+        self._loop: asyncio.AbstractEventLoop | None = None
+        self._conn: Any = None
+        self._waiting: tuple[asyncio.Future[dict[str, Any]], set[str]] | None = None
+        self._task: asyncio.Task[None] | None = None
+        self.queries = 0
+        """Queries sent (tests watch it)."""
+
+    async def get(self, name: str) -> Any:
+        loop = asyncio.get_running_loop()
+        if loop is not self._loop:  # a new event loop (tests start several): start afresh
+            self._loop, self._conn, self._waiting, self._task = loop, None, None, None
+        if self._waiting is None:
+            self._waiting = (loop.create_future(), set())
+        rows, names = self._waiting
+        names.add(name)
+        if self._task is None:
+            self._task = loop.create_task(self._run())
+        return (await rows).get(name)
+
+    async def _run(self) -> None:
+        try:
+            while self._waiting is not None:
+                rows, names = self._waiting
+                self._waiting = None  # who comes now waits for the next query
+                try:
+                    rows.set_result(await self._query(sorted(names)))
+                except Exception as e:  # every waiting request gets the error (a 503)
+                    rows.set_exception(e)
+        finally:
+            self._task = None
+
+    async def _query(self, names: list[str]) -> dict[str, Any]:
+        import psycopg
+
+        try:
+            if self._conn is None or self._conn.closed:
+                self._conn = await psycopg.AsyncConnection.connect(
+                    self.conninfo, autocommit=True, connect_timeout=10)
+            cur = await self._conn.execute(self.SQL, (names,))
+            self.queries += 1
+            return {row[0]: row[1:] for row in await cur.fetchall()}
+        except psycopg.Error as e:
+            conn, self._conn = self._conn, None
+            if conn is not None:
+                with contextlib.suppress(Exception):
+                    await conn.close()
+            # As the pool's errors are: the 503 handler answers it, the next query reconnects.
+            raise OperationalError(self.SQL, None, e) from e
+
+
+_NOT_READ = object()
+
+
 class AgentCache:
     """In-process cache of loaded agents keyed by name, then version number."""
 
     def __init__(self, engine: Engine):
         self.engine = engine
+        self.coalesced = (CoalescedStamps(engine.url) if engine.dialect.name == "postgresql"
+                          else None)
         self._entries: dict[str, AgentEntry] = {}
         self._lock = threading.Lock()
         self._local = threading.local()
@@ -202,12 +276,32 @@ class AgentCache:
         if conn is None:
             conn = self.engine.connect().execution_options(isolation_level="AUTOCOMMIT")
             self._local.conn = conn
+            self._local.seen = (None, {})
         try:
+            if conn.dialect.name == "sqlite":
+                return self._sqlite_stamps(conn, name)
             return conn.execute(_STAMP, {"name": name}).first()
         except Exception:
             self._local.conn = None
             conn.invalidate()
             raise
+
+    def _sqlite_stamps(self, conn: Any, name: str) -> Any:
+        """The stamp query's row, read again only when the database changed: SQLite tells a
+        connection whether any other one committed since it last asked (PRAGMA data_version,
+        a look at the WAL index in shared memory, other processes included), and this one
+        only reads. The version is asked before the rows are read, so a commit in between
+        makes the next request read them again rather than keep them."""
+        version = conn.connection.driver_connection.execute("PRAGMA data_version").fetchone()[0]
+        seen_version, rows = self._local.seen
+        if version != seen_version:
+            rows = {}
+            self._local.seen = (version, rows)
+        if name not in rows:
+            if len(rows) >= 1024:  # names asked about, unknown ones included: keep it bounded
+                rows.clear()
+            rows[name] = conn.execute(_STAMP, {"name": name}).first()
+        return rows[name]
 
     def _still_there(self, conn: Any) -> bool:
         # The pool's checkout check (service.db) sees a vanished SQLite file only on
@@ -224,9 +318,20 @@ class AgentCache:
     def clear(self) -> None:
         self._entries.clear()
 
-    def get(self, name: str, version: int | None,
-            alias: str | None) -> tuple[AgentDef, LoadedVersion]:
-        row = self._stamps(name)
+    async def stamps(self, name: str) -> Any:
+        """The stamp row of `name` for a request on the event loop: coalesced on PostgreSQL,
+        from the kept connection on SQLite (a look at shared memory, no query, when nothing
+        changed)."""
+        if self.coalesced is not None:
+            return await self.coalesced.get(name)
+        return self._stamps(name)
+
+    def get(self, name: str, version: int | None, alias: str | None,
+            row: Any = _NOT_READ) -> tuple[AgentDef, LoadedVersion]:
+        """The agent's definition and loaded version; `row` is its stamp row when the caller
+        read it already (`stamps`)."""
+        if row is _NOT_READ:
+            row = self._stamps(name)
         if row is None:
             self._entries.pop(name, None)
             raise errors.UnknownAgent(name)
@@ -234,13 +339,13 @@ class AgentCache:
         entry = self._entries.get(name)
         if (entry is None or entry.definition.id != agent_id or entry.stamp != stamp
                 or entry.created != created):
-            CACHE.labels("miss").inc()
+            child(CACHE, "miss").inc()
             with self._lock:
                 entry = self._load_entry(agent_id, stamp)
                 entry.created = created
                 self._entries[name] = entry
         else:
-            CACHE.labels("hit").inc()
+            child(CACHE, "hit").inc()
         if version is not None:
             number = version
             if number not in entry.version_ids:

@@ -66,6 +66,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         title="xrl-explain", version="1.0.0", description=DESCRIPTION,
         generate_unique_id_function=operation_id, lifespan=lifespan,
         docs_url=None, redoc_url=None,
+        # FastAPI's own OpenTelemetry hooks look up the global providers on every request;
+        # the service reports through /metrics and its JSON logs instead.
+        telemetry={"tracing": False, "metrics": False, "logs": False},
     )
     app.state.settings = settings
     app.state.engine = engine

@@ -7,6 +7,7 @@ at a fresh folder before they start, and `/metrics` then sums every worker's val
 from __future__ import annotations
 
 import contextvars
+import functools
 import json
 import logging
 import os
@@ -54,6 +55,17 @@ def metrics_body() -> tuple[bytes, str]:
     return generate_latest(), CONTENT_TYPE_LATEST
 
 
+_METHODS = frozenset({"GET", "HEAD", "POST", "PUT", "PATCH", "DELETE", "OPTIONS"})
+
+
+@functools.lru_cache(maxsize=1024)
+def child(metric: Any, *labels: str) -> Any:
+    """`metric.labels(*labels)`, kept: `labels()` looks the child up under a lock every time,
+    a good part of a cached answer's cost. Label values are routes, statuses and method
+    names, a few dozen in all."""
+    return metric.labels(*labels)
+
+
 class JsonFormatter(logging.Formatter):
     """One JSON object per line, with the request id of the request being served."""
 
@@ -65,6 +77,7 @@ class JsonFormatter(logging.Formatter):
             "logger": record.name,
             "msg": record.getMessage(),
             "request_id": getattr(record, "request_id", None) or request_id.get(),
+            "pid": record.process,  # which worker process
         }
         for key in ("method", "path", "route", "status", "duration_ms", "client"):
             if hasattr(record, key):
@@ -75,18 +88,23 @@ class JsonFormatter(logging.Formatter):
 
 
 def configure_logging(fmt: str = "json", level: str = "info") -> None:
-    """Send the service's, uvicorn's and SQLAlchemy's logs through one handler."""
+    """Send the service's, uvicorn's and SQLAlchemy's logs through one handler: JSON lines with
+    request ids, or text. Every worker process calls it (service.serving): a spawned process
+    starts with no logging set up."""
     handler = logging.StreamHandler()
     handler.setFormatter(JsonFormatter() if fmt == "json" else logging.Formatter(
         "%(asctime)s %(levelname)s %(name)s: %(message)s"))
     root = logging.getLogger()
     root.handlers = [handler]
     root.setLevel(level.upper())
-    for name in ("uvicorn", "uvicorn.error"):
+    for name in ("uvicorn", "uvicorn.error", "uvicorn.access"):
         logging.getLogger(name).handlers = []
         logging.getLogger(name).propagate = True
-    # Our access log below replaces uvicorn's, which has no request id.
-    logging.getLogger("uvicorn.access").disabled = True
+    if fmt == "json":
+        # Our access log below replaces uvicorn's, which has no request id.
+        logging.getLogger("uvicorn.access").disabled = True
+    else:
+        logging.getLogger("xrl.access").setLevel(logging.WARNING)  # uvicorn's says it
 
 
 access_log = logging.getLogger("xrl.access")
@@ -134,8 +152,9 @@ class RequestContext:
             route = scope.get("route")
             template = getattr(route, "path", None) or "unmatched"
             method = scope["method"]
-            REQUESTS.labels(method, template, str(status)).inc()
-            REQUEST_SECONDS.labels(method, template).observe(elapsed)
+            label = method if method in _METHODS else "OTHER"  # clients may send any token
+            child(REQUESTS, label, template, str(status)).inc()
+            child(REQUEST_SECONDS, label, template).observe(elapsed)
             client = scope.get("client")
             access_log.info("request", extra={
                 "request_id": rid, "method": method, "path": scope["path"], "route": template,

@@ -56,11 +56,8 @@ def serve(
     workers: int = typer.Option(1, min=1, help="Worker processes."),
     database_url: str = typer.Option("", help="Overrides XRL_DATABASE_URL."),
 ) -> None:
-    """Start the HTTP service (FastAPI on uvicorn)."""
-    import logging
+    """Start the HTTP service (FastAPI on uvicorn; several workers share the port)."""
     import os
-
-    import uvicorn
 
     from service.settings import LOOPBACK, get_settings
 
@@ -72,13 +69,9 @@ def serve(
         typer.echo(f"refusing to serve on {host} without API keys: set XRL_API_KEYS "
                    "(comma-separated) or serve on 127.0.0.1 (local mode)", err=True)
         raise typer.Exit(2)
-    if settings.log_format == "json":
-        from service.observability import configure_logging
+    from service.observability import configure_logging
 
-        configure_logging("json")
-    else:
-        logging.basicConfig(level=logging.INFO, format="%(levelname)s: %(message)s")
-        logging.getLogger("xrl.access").setLevel(logging.WARNING)  # uvicorn's access log says it
+    configure_logging(settings.log_format)
     if workers > 1 and not os.environ.get("PROMETHEUS_MULTIPROC_DIR"):
         import tempfile
 
@@ -110,8 +103,11 @@ def serve(
         typer.echo(f"local mode: no API keys configured, serving on {host} only")
     typer.echo(f"xrl-explain on http://{host}:{port} (docs at http://{host}:{port}/docs), "
                f"database {settings.database_url}")
-    uvicorn.run("service.main:create_app", factory=True, host=host, port=port,
-                workers=workers, log_level="info")
+    from service import serving
+
+    status = serving.serve("service.main:create_app", host, port, workers, settings.log_format)
+    if status:
+        raise typer.Exit(status)
 
 
 @db_app.command("upgrade")

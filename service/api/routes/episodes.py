@@ -4,7 +4,7 @@ from fastapi import APIRouter, Query
 
 from service import registry
 from service.api.deps import ReadAuth, SessionDep, WriteAuth
-from service.observability import EPISODES
+from service.observability import EPISODES, child
 from service.schemas import (
     MAX_INT,
     EpisodeIn,
@@ -27,9 +27,9 @@ def report_episodes(name: str, body: EpisodesIn | EpisodeIn,
     results = registry.record_episodes(session, name, episodes)
     recorded = sum(r.status == "recorded" for r in results)
     if recorded:
-        EPISODES.labels("recorded").inc(recorded)
+        child(EPISODES, "recorded").inc(recorded)
     if len(results) - recorded:
-        EPISODES.labels("already recorded").inc(len(results) - recorded)
+        child(EPISODES, "already recorded").inc(len(results) - recorded)
     return EpisodesResult(data=results, recorded=recorded,
                           already_recorded=len(results) - recorded)
 

@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from typing import Any
 
 from fastapi import APIRouter, FastAPI, Request, Response
 from fastapi.exceptions import RequestValidationError
@@ -10,7 +11,7 @@ from starlette.routing import Route
 
 from service import errors, inference
 from service.api.deps import CacheDep, ReadAuth, SettingsDep, check_key
-from service.observability import ANSWERS, EXPLAIN_SECONDS
+from service.observability import ANSWERS, EXPLAIN_SECONDS, child
 from service.schemas import (
     ExplainBatchRequest,
     ExplainBatchResponse,
@@ -43,7 +44,10 @@ async def explain_fast(request: Request) -> Response:
     except ValidationError as e:
         raise RequestValidationError(
             [{**err, "loc": ("body", *err["loc"])} for err in e.errors()]) from None
-    return answer(request, body)
+    state = request.app.state
+    if state.settings.read_requires_key:
+        check_key(request, state.settings)  # before the database is asked anything
+    return answer(request, body, await state.cache.stamps(body.agent))
 
 
 FAST_ROUTE = Route("/explain", explain_fast, methods=["POST"], name="explain")
@@ -54,21 +58,22 @@ def install_fast_path(app: FastAPI) -> None:
     app.router.routes.insert(0, FAST_ROUTE)
 
 
-def answer(request: Request, body: ExplainRequest) -> Response:
-    """The explanation of one state, from the answer cache when it was asked before."""
+def answer(request: Request, body: ExplainRequest, *stamps: Any) -> Response:
+    """The explanation of one state, from the answer cache when it was asked before;
+    `stamps`: the agent's stamp row, when the caller read it already."""
     state = request.app.state
     if state.settings.read_requires_key:
         check_key(request, state.settings)
     cache: inference.AgentCache = state.cache
     answers: inference.AnswerCache = state.answers
-    d, lv = cache.get(body.agent, body.version, body.alias)
+    d, lv = cache.get(body.agent, body.version, body.alias, *stamps)
     start = time.perf_counter()
     key = None
     if d.discrete and isinstance(body.state, int | str):  # an id or label: small, exact keys
         key = (lv.token, lv.memory_stamp, body.state, body.chosen_action,
                tuple(body.actions or ()), tuple(body.methods or ()), body.style)
         content = answers.get(key)
-        ANSWERS.labels("hit" if content is not None else "miss").inc()
+        child(ANSWERS, "hit" if content is not None else "miss").inc()
         if content is not None:
             _observe(d, lv, body.methods, start)
             return Response(content, media_type="application/json")
@@ -99,4 +104,4 @@ def _observe(d: inference.AgentDef, lv: inference.LoadedVersion, methods: Sequen
              start: float) -> None:
     lead = methods[0] if methods else (d.default_method if d.default_method in lv.methods
                                        else "introspection")
-    EXPLAIN_SECONDS.labels(lead).observe(time.perf_counter() - start)
+    child(EXPLAIN_SECONDS, lead).observe(time.perf_counter() - start)

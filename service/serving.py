@@ -1,0 +1,145 @@
+"""Several uvicorn workers, each with its own listening socket on the same port (SO_REUSEPORT).
+
+uvicorn's own `--workers` has every worker accept from one shared socket, and an idle worker
+accepts every connection waiting at once (asyncio takes up to the backlog per wake-up): 32
+robots that connect together can all land on one worker while the others idle, for as long
+as their keep-alive connections last. With a socket per worker the kernel spreads new
+connections over the workers by a hash of their addresses. `bench/http_load.py` showed the
+difference: with two workers, one worker held all 32 connections in some runs and throughput
+halved.
+
+The parent only supervises: it starts the workers, starts a new one when one dies, and on
+SIGTERM or SIGINT stops them all (uvicorn's graceful shutdown, then SIGKILL after
+`GRACE_S`). Where the platform lacks SO_REUSEPORT, `serve` falls back to uvicorn's workers.
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing
+import os
+import signal
+import socket
+import sys
+import time
+from multiprocessing.process import BaseProcess
+from pathlib import Path
+from typing import Any
+
+from service.observability import configure_logging
+
+log = logging.getLogger("xrl.serving")
+
+GRACE_S = 30.0
+"""How long stopping workers get to finish their requests before they are killed."""
+QUICK_DEATH_S = 5.0
+"""A worker that dies sooner than this after it started counts as failing to start."""
+MAX_QUICK_DEATHS = 5
+"""Workers failing to start this many times in a row stop the service (bad config, port)."""
+
+
+def reuse_port_socket(host: str, port: int) -> socket.socket:
+    """A listening TCP socket on host:port that other such sockets may share."""
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    # IPPROTO_TCP named, not 0: asyncio sets TCP_NODELAY on accepted sockets only then (else
+    # Nagle and delayed ACKs add 40 ms to a keep-alive request).
+    sock = socket.socket(family, socket.SOCK_STREAM, socket.IPPROTO_TCP)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEPORT, 1)
+    sock.bind((host, port))
+    sock.listen(2048)
+    sock.set_inheritable(True)
+    return sock
+
+
+def _worker(app: str, host: str, port: int, options: dict[str, Any]) -> None:
+    """One worker process: its own socket, one uvicorn server on it."""
+    import uvicorn
+
+    if options["app_dir"]:
+        sys.path.insert(0, options["app_dir"])
+    # The parent handles Ctrl-C for everyone: a worker stops on the SIGTERM it sends.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    configure_logging(options["log_format"], options["log_level"])
+    sock = reuse_port_socket(host, port)
+    config = uvicorn.Config(app, factory=True, log_config=None, log_level=options["log_level"],
+                            access_log=options["access_log"])
+    uvicorn.Server(config).run(sockets=[sock])
+
+
+def can_reuse_port() -> bool:
+    return hasattr(socket, "SO_REUSEPORT") and sys.platform.startswith("linux")
+
+
+def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "text",
+          log_level: str = "info", access_log: bool = True,
+          app_dir: str | Path | None = None) -> int:
+    """Serve the app factory `app` ("module:function") on host:port with `workers` processes
+    until SIGTERM or SIGINT; returns the exit status. One worker runs in this process."""
+    import uvicorn
+
+    configure_logging(log_format, log_level)
+    if workers == 1 or not can_reuse_port():
+        uvicorn.run(app, factory=True, host=host, port=port, workers=workers, log_config=None,
+                    log_level=log_level, access_log=access_log,
+                    app_dir=str(app_dir) if app_dir else "")
+        return 0
+    # Bind once here first, so that a port in use fails now with a clear error. A socket that
+    # is bound but not listening takes no connections from the workers' group.
+    probe = socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET)
+    probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEPORT, 1)
+    try:
+        probe.bind((host, port))
+    except OSError as e:
+        log.error("cannot listen on %s:%d: %s", host, port, e)
+        return 1
+    ctx = multiprocessing.get_context("spawn")
+    options = {"log_format": log_format, "log_level": log_level, "access_log": access_log,
+               "app_dir": str(app_dir) if app_dir else None}
+    args = (app, host, port, options)
+    stopping = False
+
+    def stop(_signum: int, _frame: Any) -> None:
+        nonlocal stopping
+        stopping = True
+
+    signal.signal(signal.SIGTERM, stop)
+    signal.signal(signal.SIGINT, stop)
+
+    def start() -> tuple[BaseProcess, float]:
+        p = ctx.Process(target=_worker, args=args, daemon=False)
+        p.start()
+        log.info("started worker process [%d]", p.pid)
+        return p, time.monotonic()
+
+    procs = [start() for _ in range(workers)]
+    probe.close()
+    quick_deaths = 0
+    status = 0
+    try:
+        while not stopping:
+            time.sleep(0.2)
+            for i, (p, started) in enumerate(procs):
+                if p.is_alive() or stopping:
+                    continue
+                quick = time.monotonic() - started < QUICK_DEATH_S
+                quick_deaths = quick_deaths + 1 if quick else 0
+                log.warning("worker process [%d] exited with %s; starting another", p.pid,
+                            p.exitcode)
+                if quick_deaths >= MAX_QUICK_DEATHS:
+                    log.error("workers keep failing to start; stopping")
+                    stopping, status = True, 1
+                    break
+                procs[i] = start()
+    finally:
+        for p, _ in procs:
+            if p.is_alive() and p.pid is not None:
+                os.kill(p.pid, signal.SIGTERM)
+        deadline = time.monotonic() + GRACE_S
+        for p, _ in procs:
+            p.join(max(0.0, deadline - time.monotonic()))
+            if p.is_alive():
+                p.kill()
+                p.join()
+    return status
