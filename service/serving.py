@@ -84,6 +84,9 @@ def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "t
                     log_level=log_level, access_log=access_log,
                     app_dir=str(app_dir) if app_dir else "")
         return 0
+    if port == 0:
+        log.error("several workers need a fixed port (--port): with 0 each would get its own")
+        return 2
     # Bind once here first, so that a port in use fails now with a clear error. A socket that
     # is bound but not listening takes no connections from the workers' group.
     probe = socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET)
