@@ -2,9 +2,10 @@
 
 /explain never reads or deserialises artifacts per request: a loaded agent stays in an
 in-process cache until the agent's `stamp` (versions, aliases) changes, which every request
-checks with one tiny query (on SQLite, only when the database changed since the last one), so
-several worker processes stay correct. Memory counts, which
-every episode upload changes, have their own `memory_stamp`: a change reloads only the counts.
+checks, reading the stamps after it arrived (on SQLite only when the database changed; on
+PostgreSQL one query serves the requests waiting together), so several worker processes stay
+correct. Memory counts, which every episode upload changes, have their own `memory_stamp`: a
+change reloads only the counts.
 """
 
 from __future__ import annotations
@@ -255,21 +256,23 @@ class AgentCache:
         """How many times artifacts were read from the database (tests watch it)."""
 
     def _stamps(self, name: str) -> Any:
-        """(id, stamp, memory_stamp) of an agent, on a connection each thread keeps open.
+        """The stamp row (id, stamp, memory_stamp, created_at) of an agent, read now on a
+        pooled connection: for the sync routes, which run in a thread pool."""
+        with self.engine.connect() as pooled:
+            return pooled.execute(_STAMP, {"name": name}).first()
 
-        The stamp query runs on every request, so it skips the pool: no checkout, and no
-        ROLLBACK round trip on return, since the connection runs in autocommit and holds no
-        transaction (so it never reads an old snapshot). A failed query drops the connection;
-        the error goes on to the 503 handler and the next request connects afresh. Only the
-        event loop's thread keeps one (the async /explain); threads of the pool that runs
-        sync routes check a connection out as usual, so their number does not multiply the
-        database's connections.
+    def _sqlite_stamps(self, name: str) -> Any:
+        """The stamp row for a request on the event loop (SQLite), read again only when the
+        database changed.
+
+        The event loop keeps a connection open in autocommit: no pool checkout, no ROLLBACK
+        on return, no old snapshot. SQLite tells a connection whether any other one committed
+        since it last asked (PRAGMA data_version, a look at the WAL index in shared memory,
+        other processes included), and this one only reads; the version is asked before the
+        rows are read, so a commit in between makes the next request read them again. A
+        failed read drops the connection; the error goes on to the 503 handler and the next
+        request connects afresh.
         """
-        try:
-            asyncio.get_running_loop()
-        except RuntimeError:
-            with self.engine.connect() as pooled:
-                return pooled.execute(_STAMP, {"name": name}).first()
         conn = getattr(self._local, "conn", None)
         if conn is not None and not self._still_there(conn):
             conn = None
@@ -278,30 +281,21 @@ class AgentCache:
             self._local.conn = conn
             self._local.seen = (None, {})
         try:
-            if conn.dialect.name == "sqlite":
-                return self._sqlite_stamps(conn, name)
-            return conn.execute(_STAMP, {"name": name}).first()
+            sqlite: Any = conn.connection.driver_connection
+            version = sqlite.execute("PRAGMA data_version").fetchone()[0]
+            seen_version, rows = self._local.seen
+            if version != seen_version:
+                rows = {}
+                self._local.seen = (version, rows)
+            if name not in rows:
+                if len(rows) >= 1024:  # names asked about, unknown ones too: keep it bounded
+                    rows.clear()
+                rows[name] = conn.execute(_STAMP, {"name": name}).first()
+            return rows[name]
         except Exception:
             self._local.conn = None
             conn.invalidate()
             raise
-
-    def _sqlite_stamps(self, conn: Any, name: str) -> Any:
-        """The stamp query's row, read again only when the database changed: SQLite tells a
-        connection whether any other one committed since it last asked (PRAGMA data_version,
-        a look at the WAL index in shared memory, other processes included), and this one
-        only reads. The version is asked before the rows are read, so a commit in between
-        makes the next request read them again rather than keep them."""
-        version = conn.connection.driver_connection.execute("PRAGMA data_version").fetchone()[0]
-        seen_version, rows = self._local.seen
-        if version != seen_version:
-            rows = {}
-            self._local.seen = (version, rows)
-        if name not in rows:
-            if len(rows) >= 1024:  # names asked about, unknown ones included: keep it bounded
-                rows.clear()
-            rows[name] = conn.execute(_STAMP, {"name": name}).first()
-        return rows[name]
 
     def _still_there(self, conn: Any) -> bool:
         # The pool's checkout check (service.db) sees a vanished SQLite file only on
@@ -319,17 +313,17 @@ class AgentCache:
         self._entries.clear()
 
     async def stamps(self, name: str) -> Any:
-        """The stamp row of `name` for a request on the event loop: coalesced on PostgreSQL,
-        from the kept connection on SQLite (a look at shared memory, no query, when nothing
-        changed)."""
+        """The stamp row of `name` for a request on the event loop, read after the request
+        arrived: coalesced on PostgreSQL, from the kept connection on SQLite (a look at shared
+        memory, no query, when nothing changed)."""
         if self.coalesced is not None:
             return await self.coalesced.get(name)
-        return self._stamps(name)
+        return self._sqlite_stamps(name)
 
     def get(self, name: str, version: int | None, alias: str | None,
             row: Any = _NOT_READ) -> tuple[AgentDef, LoadedVersion]:
         """The agent's definition and loaded version; `row` is its stamp row when the caller
-        read it already (`stamps`)."""
+        read it already (`stamps`, on the event loop), else it is read here."""
         if row is _NOT_READ:
             row = self._stamps(name)
         if row is None:

@@ -38,17 +38,19 @@ MAX_QUICK_DEATHS = 5
 """Workers failing to start this many times in a row stop the service (bad config, port)."""
 
 
-def reuse_port_socket(host: str, port: int) -> socket.socket:
-    """A listening TCP socket on host:port that other such sockets may share."""
+def _shared_port_socket(host: str, port: int) -> socket.socket:
+    """A TCP socket bound to host:port that other such sockets may share (SO_REUSEPORT)."""
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
     # IPPROTO_TCP named, not 0: asyncio sets TCP_NODELAY on accepted sockets only then (else
     # Nagle and delayed ACKs add 40 ms to a keep-alive request).
     sock = socket.socket(family, socket.SOCK_STREAM, socket.IPPROTO_TCP)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEPORT, 1)
-    sock.bind((host, port))
-    sock.listen(2048)
-    sock.set_inheritable(True)
+    try:
+        sock.bind((host, port))
+    except OSError:
+        sock.close()
+        raise
     return sock
 
 
@@ -61,7 +63,8 @@ def _worker(app: str, host: str, port: int, options: dict[str, Any]) -> None:
     # The parent handles Ctrl-C for everyone: a worker stops on the SIGTERM it sends.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     configure_logging(options["log_format"], options["log_level"])
-    sock = reuse_port_socket(host, port)
+    sock = _shared_port_socket(host, port)
+    sock.listen(2048)
     config = uvicorn.Config(app, factory=True, log_config=None, log_level=options["log_level"],
                             access_log=options["access_log"])
     uvicorn.Server(config).run(sockets=[sock])
@@ -89,11 +92,8 @@ def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "t
         return 2
     # Bind once here first, so that a port in use fails now with a clear error. A socket that
     # is bound but not listening takes no connections from the workers' group.
-    probe = socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET)
-    probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-    probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEPORT, 1)
     try:
-        probe.bind((host, port))
+        probe = _shared_port_socket(host, port)
     except OSError as e:
         log.error("cannot listen on %s:%d: %s", host, port, e)
         return 1
@@ -111,7 +111,7 @@ def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "t
     signal.signal(signal.SIGINT, stop)
 
     def start() -> tuple[BaseProcess, float]:
-        p = ctx.Process(target=_worker, args=args, daemon=False)
+        p = ctx.Process(target=_worker, args=args)
         p.start()
         log.info("started worker process [%d]", p.pid)
         return p, time.monotonic()

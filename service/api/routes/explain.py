@@ -2,7 +2,6 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from typing import Any
 
 from fastapi import APIRouter, FastAPI, Request, Response
 from fastapi.exceptions import RequestValidationError
@@ -27,7 +26,7 @@ router = APIRouter(prefix="/explain", tags=["explain"],
 @router.post("", response_model=ExplainResponse)
 async def explain(body: ExplainRequest, request: Request) -> Response:
     """Why the agent chose (or would choose) an action in a state, in one English sentence."""
-    return answer(request, body)
+    return await answer(request, body)
 
 
 async def explain_fast(request: Request) -> Response:
@@ -44,10 +43,7 @@ async def explain_fast(request: Request) -> Response:
     except ValidationError as e:
         raise RequestValidationError(
             [{**err, "loc": ("body", *err["loc"])} for err in e.errors()]) from None
-    state = request.app.state
-    if state.settings.read_requires_key:
-        check_key(request, state.settings)  # before the database is asked anything
-    return answer(request, body, await state.cache.stamps(body.agent))
+    return await answer(request, body)
 
 
 FAST_ROUTE = Route("/explain", explain_fast, methods=["POST"], name="explain")
@@ -58,15 +54,15 @@ def install_fast_path(app: FastAPI) -> None:
     app.router.routes.insert(0, FAST_ROUTE)
 
 
-def answer(request: Request, body: ExplainRequest, *stamps: Any) -> Response:
-    """The explanation of one state, from the answer cache when it was asked before;
-    `stamps`: the agent's stamp row, when the caller read it already."""
+async def answer(request: Request, body: ExplainRequest) -> Response:
+    """The explanation of one state, from the answer cache when it was asked before."""
     state = request.app.state
     if state.settings.read_requires_key:
-        check_key(request, state.settings)
+        check_key(request, state.settings)  # before the database is asked anything
     cache: inference.AgentCache = state.cache
     answers: inference.AnswerCache = state.answers
-    d, lv = cache.get(body.agent, body.version, body.alias, *stamps)
+    row = await cache.stamps(body.agent)
+    d, lv = cache.get(body.agent, body.version, body.alias, row)
     start = time.perf_counter()
     key = None
     if d.discrete and isinstance(body.state, int | str):  # an id or label: small, exact keys
