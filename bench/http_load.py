@@ -109,6 +109,28 @@ def serve(url: str, fixed: Path, workers: int, cache_size: int) -> tuple[subproc
     return server, base
 
 
+def pauses(seconds: float) -> tuple[int, float, float]:
+    """How this machine stops a process that is running: over `seconds` of a busy loop, the
+    gaps over 20 ms between two readings of the clock, the share of the time spent in gaps over
+    1 ms, and the longest gap (seconds). Run before the load, on an idle machine.
+
+    wrk corrects its percentiles for coordinated omission: a request that took 50 ms while it
+    expected one every 0.25 ms is also counted as the 200 requests that a client sending at
+    that rate would have waited behind it. So when the host takes the CPUs away for more than
+    1% of the time in pauses over 20 ms, no endpoint can show a p99 under 20 ms here."""
+    clock = time.perf_counter
+    over_20, paused, longest = 0, 0.0, 0.0
+    last = start = clock()
+    while last < start + seconds:
+        now = clock()
+        gap, last = now - last, now
+        if gap > 0.001:
+            paused += gap
+            over_20 += gap > 0.02
+            longest = max(longest, gap)
+    return over_20, paused / (last - start), longest
+
+
 def run(name: str, url: str, args: argparse.Namespace) -> None:
     tmp = Path(tempfile.mkdtemp())
     fixed = prepare(url, tmp)
@@ -146,12 +168,19 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--duration", type=int, default=5, help="seconds of each wrk run")
     parser.add_argument("--rounds", type=int, default=3, help="alternations; medians kept")
+    parser.add_argument("--probe", type=float, default=10,
+                        help="seconds of the pause probe run first (0: none)")
     args = parser.parse_args()
     if shutil.which("wrk") is None:
         sys.exit("bench/http_load.py needs wrk: apt-get install wrk")
     urls = {"sqlite": f"sqlite:///{Path(tempfile.mkdtemp()) / 'load.db'}"}
     if os.environ.get("XRL_TEST_DATABASE_URL", "").startswith("postgresql"):
         urls["postgresql"] = os.environ["XRL_TEST_DATABASE_URL"]
+    if args.probe > 0:
+        over_20, paused, longest = pauses(args.probe)
+        print(f"pause probe, idle machine, {args.probe:g} s of a busy loop: stopped {over_20} "
+              f"times for over 20 ms (longest {longest * 1000:.0f} ms), {paused:.1%} of the time "
+              "in pauses over 1 ms")
     print(f"{args.workers} workers, {args.connections} connections, medians of {args.rounds} "
           f"alternating runs of {args.duration} s")
     print(f"{'database':>10} {'endpoint':>25} {'req/s':>9} {'p50 ms':>8} {'p99 ms':>8} "

@@ -13,6 +13,7 @@ import functools
 import hashlib
 import io
 import itertools
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
@@ -115,7 +116,7 @@ def npy_to_array(data: bytes, expected_sha: str, what: str) -> NDArray[Any]:
         end = 10 + int.from_bytes(data[8:10], "little")
         dtype, shape, fortran = _npy_layout(bytes(data[:end]))
         if (dtype.isbuiltin and not dtype.hasobject
-                and len(data) - end == dtype.itemsize * int(np.prod(shape))):
+                and len(data) - end == dtype.itemsize * math.prod(shape)):
             flat = np.frombuffer(data, dtype, offset=end).copy()
             return flat.reshape(shape, order="F" if fortran else "C")
     return np.load(io.BytesIO(data), allow_pickle=False)
@@ -431,14 +432,27 @@ def _steps(agent: _EpisodeAgent,
     return s * k + a, bounds
 
 
-def _pairs_json(flat: NDArray[np.int64], bounds: list[int], k: int) -> list[str]:
+def _pairs_json(flat: NDArray[np.int64], bounds: list[int], shape: tuple[int, int]) -> list[str]:
     """Each episode's [[state, action], ...] as the very text json.dumps gives ("[[0, 1], [4, 2]]"),
-    joined from the text of each distinct pair (written once): several times faster than
-    json.dumps of every episode's list of lists."""
-    distinct, which = np.unique(flat, return_inverse=True)
-    pair_text = np.array([f"[{p // k}, {p % k}]" for p in distinct.tolist()], dtype=object)
-    text = pair_text[which].tolist()
+    joined from the text of each pair (written once): several times faster than json.dumps of
+    every episode's list of lists."""
+    n, k = shape
+    if n * k <= _PAIR_TEXTS_MAX:
+        text = _pair_texts(n, k)[flat].tolist()
+    else:  # a large state space: the text of the distinct pairs of this batch only
+        distinct, which = np.unique(flat, return_inverse=True)
+        text = np.array([f"[{p // k}, {p % k}]" for p in distinct.tolist()], object)[which].tolist()
     return ["[" + ", ".join(text[i:j]) + "]" for i, j in itertools.pairwise(bounds)]
+
+
+_PAIR_TEXTS_MAX = 1 << 14
+
+
+@functools.lru_cache(maxsize=16)
+def _pair_texts(n: int, k: int) -> NDArray[np.object_]:
+    """The text of every pair of an n-state, k-action space, by flat index (at most about 1 MB
+    for the largest space kept, 16 spaces kept)."""
+    return np.array([f"[{p // k}, {p % k}]" for p in range(n * k)], dtype=object)
 
 
 # The statements of record_episodes, built once: Core, so that neither building them nor the
@@ -471,9 +485,10 @@ def _known_episodes(dialect: str) -> Select[Any]:
 
 
 @functools.cache
-def _memories_query(with_default: bool) -> Select[Any]:
-    """The versions named by `numbers` (and the default one, `production` else `latest` as
-    `default_version` picks it, when asked), each with its memory-count artifacts."""
+def _memories_query(with_default: bool, with_numbers: bool) -> Select[Any]:
+    """The versions named by `numbers` (when asked) and the default one (`production` else
+    `latest`, as `default_version` picks it, when asked), each with its memory-count artifacts.
+    Episodes seldom name a version: that query has no list to expand into the SQL each time."""
     agent_id = bindparam("agent_id", type_=Integer)
     production = (select(_VERSIONS.c.number)
                   .join(_ALIASES, _ALIASES.c.version_id == _VERSIONS.c.id)
@@ -483,12 +498,13 @@ def _memories_query(with_default: bool) -> Select[Any]:
               .scalar_subquery())
     is_default = _VERSIONS.c.number == func.coalesce(production, latest)
     named = _VERSIONS.c.number.in_(bindparam("numbers", expanding=True))
+    wanted = [c for c, asked in ((named, with_numbers), (is_default, with_default)) if asked]
     return (select(_VERSIONS.c.id, _VERSIONS.c.number, is_default if with_default else false(),
                    _ARTIFACTS.c.id, _ARTIFACTS.c.kind, _ARTIFACTS.c.data, _ARTIFACTS.c.sha256)
+            # kind = ... OR kind = ...: IN (...) of a list is expanded into the SQL per call
             .outerjoin(_ARTIFACTS, and_(_ARTIFACTS.c.version_id == _VERSIONS.c.id,
-                                        _ARTIFACTS.c.kind.in_(MEMORY_KINDS)))
-            .where(_VERSIONS.c.agent_id == agent_id,
-                   or_(named, is_default) if with_default else named))
+                                        or_(*(_ARTIFACTS.c.kind == k for k in MEMORY_KINDS))))
+            .where(_VERSIONS.c.agent_id == agent_id, or_(*wanted)))
 
 
 _EPISODE_COLUMNS = ("agent_id", "version_id", "episode_id", "success", "n_steps", "pairs",
@@ -533,8 +549,9 @@ def _memories(conn: Connection, agent_id: int,
     """The versions `numbers` name (None: the default one) with their memory-count artifacts,
     in one query; and the default version's number (None when not asked for or when the agent
     has no version)."""
-    rows = conn.execute(_memories_query(None in numbers), {
-        "agent_id": agent_id, "numbers": [n for n in numbers if n is not None]}).all()
+    named = [n for n in numbers if n is not None]
+    rows = conn.execute(_memories_query(None in numbers, bool(named)), {
+        "agent_id": agent_id, **({"numbers": named} if named else {})}).all()
     memories: dict[int, _Memory] = {}
     default = None
     for version_id, number, is_default, artifact_id, kind, data, digest in rows:
@@ -562,7 +579,7 @@ def record_episodes(session: Session, name: str,
                                   "agents with discrete states only")
     shape = (agent.observation["n"], len(agent.actions))
     flat, bounds = _steps(agent, episodes)
-    texts = _pairs_json(flat, bounds, shape[1])
+    texts = _pairs_json(flat, bounds, shape)
     known = {eid: (sha, num) for eid, sha, num in conn.execute(_known_episodes(conn.dialect.name), {
         "agent_id": agent.id, "ids": [ep.episode_id for ep in episodes]})}
     wanted = {ep.version for ep in episodes if ep.episode_id not in known}
