@@ -6,6 +6,13 @@ size as the real answer (bench/load_server.py). Both are driven by `wrk` with th
 connections and duration, one after the other. Targets (issue #5): /explain reaches at least 70%
 of the ceiling's throughput, and its p99 stays under 20 ms at 32 concurrent clients.
 
+Each client is a connection on its own wrk thread that sends its next request when it has the
+answer to the last, as a robot does. Two tails are printed: the p99 (and p99.9) of what the
+clients waited, request by request, timed by the wrk script; and wrk's own p99, which corrects
+for coordinated omission (it adds the requests that a client sending at a fixed rate would
+have sent during a slow one) and so charges every pause of the machine to the tail. The pause
+probe run first says how often this machine pauses (see pauses()).
+
     .venv/bin/python bench/http_load.py                              # SQLite
     scripts/with-postgres.sh .venv/bin/python bench/http_load.py     # and PostgreSQL
 
@@ -67,26 +74,61 @@ def prepare(url: str, tmp: Path) -> Path:
     return path
 
 
-def wrk(url: str, connections: int, duration: int, threads: int, tmp: Path) -> dict:
+# Times every request, for a wrk run with one connection per thread: wrk calls request() just
+# before it writes a request on the thread's connection, and response() once its answer is in.
+# done() gathers the threads' latencies (LuaJIT's ffi reads the monotonic clock) and prints
+# their percentiles: what each of the clients waited, before wrk's correction (see pauses()).
+TIMING_LUA = """
+local ffi = require("ffi")
+ffi.cdef[[
+typedef struct { long tv_sec; long tv_nsec; } xrl_timespec;
+int clock_gettime(int clk_id, xrl_timespec *tp);
+]]
+local ts = ffi.new("xrl_timespec")
+local function now_ms()
+  ffi.C.clock_gettime(1, ts)  -- CLOCK_MONOTONIC
+  return tonumber(ts.tv_sec) * 1e3 + tonumber(ts.tv_nsec) / 1e6
+end
+local threads = {}
+function setup(thread) table.insert(threads, thread) end
+latencies = {}
+local sent = 0
+i = 0
+function request()
+  i = i % #bodies + 1
+  sent = now_ms()
+  return wrk.format("POST", nil, {["Content-Type"] = "application/json"}, bodies[i])
+end
+function response(status, headers, body) latencies[#latencies + 1] = now_ms() - sent end
+function done(summary, latency, requests)
+  local all = {}
+  for _, t in ipairs(threads) do
+    for _, v in ipairs(t:get("latencies")) do all[#all + 1] = v end
+  end
+  table.sort(all)
+  local function pct(p) return all[math.max(1, math.ceil(#all * p))] end
+  io.write(string.format("per-request n=%d p50=%.3f p99=%.3f p999=%.3f\\n",
+                         #all, pct(0.5), pct(0.99), pct(0.999)))
+end
+"""
+
+
+def wrk(url: str, connections: int, duration: int, tmp: Path) -> dict:
+    """A wrk run of `connections` clients, each on its own wrk thread: throughput, the
+    per-request latency percentiles (ms) and wrk's own p99, corrected for coordinated omission."""
     script = tmp / "post.lua"
     bodies = ", ".join(json.dumps(json.dumps(b)) for b in BODIES)
-    script.write_text(
-        f"bodies = {{{bodies}}}\ni = 0\n"
-        "request = function()\n  i = i % #bodies + 1\n"
-        '  return wrk.format("POST", nil, {["Content-Type"] = "application/json"}, bodies[i])\n'
-        "end\n")
-    out = subprocess.run(["wrk", f"-t{threads}", f"-c{connections}", f"-d{duration}s",
+    script.write_text(f"bodies = {{{bodies}}}\n{TIMING_LUA}")
+    out = subprocess.run(["wrk", f"-t{connections}", f"-c{connections}", f"-d{duration}s",
                           "--latency", "-s", str(script), url],
                          capture_output=True, text=True, check=True).stdout
     rps = float(re.search(r"Requests/sec:\s+([\d.]+)", out).group(1))
-
-    def pct(p: str) -> float:
-        m = re.search(rf"^\s+{p}%\s+([\d.]+)(us|ms|s)\s*$", out, re.M)
-        value, unit = float(m.group(1)), m.group(2)
-        return value / 1000 if unit == "us" else value * 1000 if unit == "s" else value
-
+    m = re.search(r"^\s+99%\s+([\d.]+)(us|ms|s)\s*$", out, re.M)
+    value, unit = float(m.group(1)), m.group(2)
+    corrected = value / 1000 if unit == "us" else value * 1000 if unit == "s" else value
+    timed = dict(re.findall(r"(p\d+)=([\d.]+)", re.search(r"^per-request .*$", out, re.M).group()))
     errors = re.search(r"Non-2xx or 3xx responses: (\d+)", out)
-    return {"rps": rps, "p50": pct("50"), "p99": pct("99"),
+    return {"rps": rps, **{k: float(v) for k, v in timed.items()}, "wrk_p99": corrected,
             "non_2xx": int(errors.group(1)) if errors else 0}
 
 
@@ -141,14 +183,14 @@ def run(name: str, url: str, args: argparse.Namespace) -> None:
                              (0, (("explain, no answer cache", "/explain"),))):
         server, base = serve(url, fixed, args.workers, cache_size)
         try:
-            wrk(f"{base}/explain", args.connections, 2, args.threads, tmp)  # warm every worker
+            wrk(f"{base}/explain", args.connections, 2, tmp)  # warm every worker
             # Alternate the endpoints round by round and keep the median of each: this
             # machine's speed drifts from one run to the next.
             rounds: dict[str, list[dict]] = {label: [] for label, _ in runs}
             for _ in range(args.rounds):
                 for label, path in runs:
                     rounds[label].append(wrk(f"{base}{path}", args.connections,
-                                             args.duration, args.threads, tmp))
+                                             args.duration, tmp))
             for label, rs in rounds.items():
                 results[label] = {k: statistics.median(r[k] for r in rs) for k in rs[0]}
         finally:
@@ -157,7 +199,8 @@ def run(name: str, url: str, args: argparse.Namespace) -> None:
     for label, r in results.items():
         ratio = r["rps"] / results["ceiling"]["rps"]
         print(f"{name:>10} {label:>25} {r['rps']:>9.0f} {r['p50']:>8.2f} {r['p99']:>8.2f} "
-              f"{ratio:>6.0%} {r['non_2xx']:>7}", flush=True)
+              f"{r['p999']:>8.2f} {r['wrk_p99']:>11.2f} {ratio:>6.0%} {r['non_2xx']:>7}",
+              flush=True)
     shutil.rmtree(tmp, ignore_errors=True)
 
 
@@ -165,7 +208,6 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--connections", type=int, default=32)
-    parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--duration", type=int, default=5, help="seconds of each wrk run")
     parser.add_argument("--rounds", type=int, default=3, help="alternations; medians kept")
     parser.add_argument("--probe", type=float, default=10,
@@ -184,7 +226,7 @@ def main() -> None:
     print(f"{args.workers} workers, {args.connections} connections, medians of {args.rounds} "
           f"alternating runs of {args.duration} s")
     print(f"{'database':>10} {'endpoint':>25} {'req/s':>9} {'p50 ms':>8} {'p99 ms':>8} "
-          f"{'ratio':>6} {'non-2xx':>7}")
+          f"{'p99.9 ms':>8} {'wrk p99 ms':>11} {'ratio':>6} {'non-2xx':>7}")
     for name, url in urls.items():
         run(name, url, args)
 

@@ -21,5 +21,5 @@ def test_pairs_text_is_json_dumps_text(shape):
     actions = rng.integers(0, k, sum(lengths))
     bounds = [0, *itertools.accumulate(lengths)]
     texts = _pairs_json(states * k + actions, bounds, shape)
-    assert texts == [json.dumps([[int(s), int(a)] for s, a in zip(states[i:j], actions[i:j])])
-                     for i, j in itertools.pairwise(bounds)]
+    pairs = np.stack([states, actions], axis=1).tolist()
+    assert texts == [json.dumps(pairs[i:j]) for i, j in itertools.pairwise(bounds)]
