@@ -2,50 +2,139 @@
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import hashlib
 import json
 import math
+import mmap
+import os
+import tempfile
 import time
+from array import array
+from typing import Any
 
 from starlette.types import ASGIApp, Receive, Scope, Send
 
 
-class TokenBucket:
-    """`rate` requests a second on average, bursts of up to `burst`."""
+def refill_and_take(tokens: float, stamp: float, rate: float, burst: float,
+                    now: float) -> tuple[float, float]:
+    """A token bucket of `rate` requests a second on average and bursts of up to `burst`,
+    holding `tokens` at time `stamp`: its tokens after a request at `now`, and 0 when that
+    request took a token, else the seconds until one is available."""
+    tokens = min(burst, tokens + (now - stamp) * rate)
+    if tokens >= 1.0:
+        return tokens - 1.0, 0.0
+    return tokens, (1.0 - tokens) / rate
 
-    __slots__ = ("tokens", "stamp")
 
-    def __init__(self, burst: float, now: float):
-        self.tokens = burst
-        self.stamp = now
+class Buckets:
+    """The token buckets of a server's callers, in a fixed table: in this process, or in
+    memory shared by all of its workers (`attach`), so that N workers enforce one limit
+    rather than N.
 
-    def take(self, rate: float, burst: float, now: float) -> float:
-        """0 when a token was taken, else the seconds until one is available."""
-        self.tokens = min(burst, self.tokens + (now - self.stamp) * rate)
-        self.stamp = now
-        if self.tokens >= 1.0:
-            self.tokens -= 1.0
-            return 0.0
-        return (1.0 - self.tokens) / rate
+    A caller's bucket sits at the slot a 64-bit hash of its name picks, or one of the
+    PROBES slots after it. When all of those hold other callers, the one that has waited
+    longest since its last request is replaced (it starts again with a full bucket): the
+    table never grows, whatever a flood of new callers sends.
+    """
+
+    PROBES = 8
+
+    def __init__(self, keys: Any, values: Any, lock: Any):
+        self.keys = keys  # per slot: the caller's hash, 0 when free
+        self.values = values  # per slot: tokens, then the time they were counted
+        self.lock = lock
+        self.slots = len(keys)
+
+    @classmethod
+    def local(cls, slots: int = 1 << 16) -> Buckets:
+        """For one process: the middleware runs on its event loop, so no lock is needed."""
+        return cls(array("Q", bytes(8 * slots)), array("d", bytes(16 * slots)),
+                   contextlib.nullcontext())
+
+    @staticmethod
+    def make_shared_file(slots: int = 1 << 16) -> str:
+        """A zeroed table for `attach`, in a new temporary file (the caller removes it)."""
+        fd, path = tempfile.mkstemp(prefix="xrl-ratelimit-")
+        try:
+            os.ftruncate(fd, 24 * slots)
+        finally:
+            os.close(fd)
+        return path
+
+    @classmethod
+    def attach(cls, path: str) -> Buckets:
+        """The table in the file `path`, mapped into this process and shared with every other
+        process that attached it. The lock is an flock on the file, which the kernel releases
+        when its process dies, so a worker killed mid-request cannot block the others."""
+        fd = os.open(path, os.O_RDWR)
+        table = memoryview(mmap.mmap(fd, 0))
+        slots = len(table) // 24
+        return cls(table[:8 * slots].cast("Q"), table[8 * slots:].cast("d"), _FileLock(fd))
+
+    def take(self, caller: str, rate: float, burst: float, now: float) -> float:
+        """0 when `caller` took a token, else the seconds until one is available."""
+        key = int.from_bytes(hashlib.blake2b(caller.encode(), digest_size=8).digest(),
+                             "little") | 1
+        keys, values = self.keys, self.values
+        with self.lock:
+            slot, found = -1, False
+            for probe in range(self.PROBES):
+                j = (key + probe) % self.slots
+                if keys[j] == key:
+                    slot, found = j, True
+                    break
+                if keys[j] == 0:  # slots are never freed: the caller is not further on
+                    slot = j
+                    break
+                if slot < 0 or values[2 * j + 1] < values[2 * slot + 1]:
+                    slot = j  # the stalest so far
+            if not found:  # a new caller (or one replaced since): a full bucket
+                keys[slot], values[2 * slot], values[2 * slot + 1] = key, burst, now
+            tokens, wait = refill_and_take(values[2 * slot], values[2 * slot + 1], rate, burst,
+                                           now)
+            values[2 * slot], values[2 * slot + 1] = tokens, now
+        return wait
+
+
+class _FileLock:
+    def __init__(self, fd: int):
+        self.fd = fd
+
+    def __enter__(self) -> None:
+        fcntl.flock(self.fd, fcntl.LOCK_EX)
+
+    def __exit__(self, *exc: object) -> None:
+        fcntl.flock(self.fd, fcntl.LOCK_UN)
+
+
+_shared: Buckets | None = None
+
+
+def use_shared(buckets: Buckets) -> None:
+    """Make `buckets` (Buckets.attach) this worker process's table: service.serving calls it
+    in each worker before the app is made."""
+    global _shared
+    _shared = buckets
 
 
 class RateLimit:
     """Answer 429 with Retry-After to a caller over `per_minute` requests a minute.
 
     Callers are told apart by the bearer key they send (only a hash of it is kept), else by
-    their address. The buckets live in each worker process, so with N workers a caller can
-    reach up to N times the limit; health checks and metrics are never limited.
+    their address. The workers that `xrl serve --workers N` starts share one table of buckets,
+    so the limit holds for the server as a whole; health checks and metrics are never limited.
     """
 
     EXEMPT = ("/healthz", "/readyz", "/metrics")
 
     def __init__(self, app: ASGIApp, per_minute: float, burst: float | None = None,
-                 max_callers: int = 100_000):
+                 buckets: Buckets | None = None):
         self.app = app
         self.rate = per_minute / 60.0
         self.burst = burst if burst is not None else max(1.0, per_minute / 6.0)
-        self.max_callers = max_callers
-        self.buckets: dict[str, TokenBucket] = {}
+        self.buckets = buckets or _shared or Buckets.local()
 
     def caller(self, scope: Scope) -> str:
         for name, value in scope["headers"]:
@@ -58,14 +147,7 @@ class RateLimit:
         if scope["type"] != "http" or scope["path"] in self.EXEMPT:
             await self.app(scope, receive, send)
             return
-        now = time.monotonic()
-        who = self.caller(scope)
-        bucket = self.buckets.get(who)
-        if bucket is None:
-            if len(self.buckets) >= self.max_callers:
-                self.buckets.clear()  # a flood of new callers must not grow memory for ever
-            bucket = self.buckets[who] = TokenBucket(self.burst, now)
-        wait = bucket.take(self.rate, self.burst, now)
+        wait = self.buckets.take(self.caller(scope), self.rate, self.burst, time.monotonic())
         if wait == 0.0:
             await self.app(scope, receive, send)
             return

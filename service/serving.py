@@ -10,7 +10,9 @@ halved.
 
 The parent only supervises: it starts the workers, starts a new one when one dies, and on
 SIGTERM or SIGINT stops them all (uvicorn's graceful shutdown, then SIGKILL after
-`GRACE_S`). Where the platform lacks SO_REUSEPORT, `serve` falls back to uvicorn's workers.
+`GRACE_S`). It also makes the table of rate-limit buckets, in shared memory, that its workers
+share (service.ratelimit). Where the platform lacks SO_REUSEPORT, `serve` falls back to
+uvicorn's workers, and each of those keeps its own buckets.
 """
 
 from __future__ import annotations
@@ -26,7 +28,9 @@ from multiprocessing.process import BaseProcess
 from pathlib import Path
 from typing import Any
 
+from service import ratelimit
 from service.observability import configure_logging
+from service.ratelimit import Buckets
 
 log = logging.getLogger("xrl.serving")
 
@@ -54,10 +58,12 @@ def _shared_port_socket(host: str, port: int) -> socket.socket:
     return sock
 
 
-def _worker(app: str, host: str, port: int, options: dict[str, Any]) -> None:
-    """One worker process: its own socket, one uvicorn server on it."""
+def _worker(app: str, host: str, port: int, options: dict[str, Any], buckets: str) -> None:
+    """One worker process: its own socket, one uvicorn server on it, and the rate-limit
+    buckets that all the workers share (the file `buckets`)."""
     import uvicorn
 
+    ratelimit.use_shared(Buckets.attach(buckets))
     if options["app_dir"]:
         sys.path.insert(0, options["app_dir"])
     # The parent handles Ctrl-C for everyone: a worker stops on the SIGTERM it sends.
@@ -100,7 +106,8 @@ def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "t
     ctx = multiprocessing.get_context("spawn")
     options = {"log_format": log_format, "log_level": log_level, "access_log": access_log,
                "app_dir": str(app_dir) if app_dir else None}
-    args = (app, host, port, options)
+    buckets = Buckets.make_shared_file()
+    args = (app, host, port, options, buckets)
     stopping = False
 
     def stop(_signum: int, _frame: Any) -> None:
@@ -116,11 +123,12 @@ def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "t
         log.info("started worker process [%d]", p.pid)
         return p, time.monotonic()
 
-    procs = [start() for _ in range(workers)]
-    probe.close()
+    procs: list[tuple[BaseProcess, float]] = []
     quick_deaths = 0
     status = 0
     try:
+        procs.extend(start() for _ in range(workers))
+        probe.close()
         while not stopping:
             time.sleep(0.2)
             for i, (p, started) in enumerate(procs):
@@ -136,6 +144,7 @@ def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "t
                     break
                 procs[i] = start()
     finally:
+        probe.close()
         for p, _ in procs:
             if p.is_alive() and p.pid is not None:
                 os.kill(p.pid, signal.SIGTERM)
@@ -145,4 +154,5 @@ def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "t
             if p.is_alive():
                 p.kill()
                 p.join()
+        os.unlink(buckets)
     return status

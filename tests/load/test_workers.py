@@ -1,6 +1,6 @@
 """`xrl serve --workers N` (service.serving): connections spread over the workers, a dead
-worker is replaced, and stopping the service stops every worker. The server's JSON log says
-which process served each request."""
+worker is replaced, stopping the service stops every worker, and the workers enforce one
+rate limit between them. The server's JSON log says which process served each request."""
 
 from __future__ import annotations
 
@@ -8,19 +8,20 @@ import json
 import os
 import signal
 import subprocess
+import tempfile
 import time
 
 import httpx
-from loadkit import fresh_database, start_server, stop_server
+from loadkit import AUTH, fresh_database, start_server, stop_server
 
 
-def served_by(log: str) -> list[int]:
-    """The worker pid of each access-log line."""
+def served_by(log: str, path: str = "/healthz") -> list[int]:
+    """The worker pid of each access-log line of `path`."""
     pids = []
     for line in log.splitlines():
         if line.startswith("{"):
             entry = json.loads(line)
-            if entry.get("logger") == "xrl.access" and entry.get("path") == "/healthz":
+            if entry.get("logger") == "xrl.access" and entry.get("path") == path:
                 pids.append(entry["pid"])
     return pids
 
@@ -74,3 +75,30 @@ def test_workers_share_the_port_and_are_replaced_when_they_die(tmp_path):
     assert server.proc.returncode == 0
     for pid in workers:  # stopping the supervisor stopped its workers
         assert not os.path.exists(f"/proc/{pid}") or "zombie" in open(f"/proc/{pid}/status").read()
+
+
+def rate_limit_files() -> set[str]:
+    return {f for f in os.listdir(tempfile.gettempdir()) if f.startswith("xrl-ratelimit-")}
+
+
+def test_the_workers_share_one_rate_limit(tmp_path):
+    before = rate_limit_files()
+    server = start_server(fresh_database(tmp_path), tmp_path / "server.log", workers=2,
+                          extra_env={"XRL_LOG_FORMAT": "json", "XRL_RATE_LIMIT_PER_MINUTE": "60"})
+    try:
+        # One key, 40 requests on new connections, so both workers get some: a burst of 10
+        # (a tenth of a minute's allowance) and about one a second after it, for the server as
+        # a whole, where each worker on its own would allow 10 more.
+        start = time.monotonic()
+        codes = [httpx.get(f"{server.url}/v1/agents", headers=AUTH, timeout=10).status_code
+                 for _ in range(40)]
+        elapsed = time.monotonic() - start
+        assert set(codes) == {200, 429}, codes
+        assert 10 <= codes.count(200) <= 10 + int(elapsed) + 1, (codes, elapsed)
+        wait_for(lambda: len(served_by(server.output(), "/v1/agents")) == 40)
+        assert len(set(served_by(server.output(), "/v1/agents"))) == 2  # both workers answered
+        assert rate_limit_files() - before  # the supervisor's table of buckets ...
+    finally:
+        stop_server(server)
+    assert server.proc.returncode == 0
+    assert not rate_limit_files() - before  # ... is removed when it stops
