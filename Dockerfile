@@ -14,7 +14,7 @@ WORKDIR /app
 # and pip never pulls the multi-GB CUDA build.
 RUN pip install --index-url "$TORCH_INDEX_URL" torch==2.13.0
 
-COPY pyproject.toml README.md alembic.ini ./
+COPY pyproject.toml setup.py README.md alembic.ini ./
 COPY xrl_core ./xrl_core
 COPY service ./service
 COPY migrations ./migrations

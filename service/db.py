@@ -15,15 +15,18 @@ from sqlalchemy.orm import Session, sessionmaker
 REPO_ROOT = Path(__file__).resolve().parents[1]
 MIGRATIONS = REPO_ROOT / "migrations"
 """Beside the package (a checkout or an editable install, as in the Dockerfile)."""
+PACKAGED_MIGRATIONS = Path(__file__).resolve().parent / "migrations"
+"""The copy an installed wheel carries (setup.py puts it there)."""
 UPGRADE_COMMAND = "xrl db upgrade"
 
 
 def migrations_folder() -> Path:
-    """migrations/ beside the package, else in the working directory."""
-    for folder in (MIGRATIONS, Path.cwd() / "migrations"):
+    """migrations/ beside the package, else the copy inside it (a wheel), else ./migrations."""
+    for folder in (MIGRATIONS, PACKAGED_MIGRATIONS, Path.cwd() / "migrations"):
         if (folder / "env.py").exists():
             return folder
-    raise FileNotFoundError(f"no Alembic migrations folder at {MIGRATIONS} or ./migrations")
+    raise FileNotFoundError(f"no Alembic migrations folder at {MIGRATIONS}, "
+                            f"{PACKAGED_MIGRATIONS} or ./migrations")
 
 
 def make_engine(url: str) -> Engine:

@@ -72,6 +72,9 @@ def test_dockerfile_is_slim_non_root_with_pinned_cpu_torch():
     assert "torch==2.13.0" in dockerfile and "whl/cpu" in dockerfile
     users = [line.split()[1] for line in dockerfile.splitlines() if line.startswith("USER ")]
     assert users and users[-1] not in ("root", "0")
+    copied = {word for line in dockerfile.splitlines() if line.startswith("COPY ")
+              for word in line.split()[1:-1]}
+    assert {"pyproject.toml", "setup.py", "xrl_core", "service", "migrations"} <= copied
     cmd = next(line for line in dockerfile.splitlines() if line.startswith("CMD "))
     assert yaml.safe_load(cmd[4:]) == SERVICES["api"]["command"]
 
