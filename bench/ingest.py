@@ -20,15 +20,20 @@ instead of probing the (agent_id, episode_id) index.
 from __future__ import annotations
 
 import argparse
+import http.client
 import json
 import os
 import random
+import socket
+import subprocess
+import sys
 import tempfile
 import time
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+import httpx
 import numpy as np
 from sqlalchemy import Engine, delete, select, text
 
@@ -132,6 +137,46 @@ def raw_path(engine: Engine, batches: list[Batch]) -> float:
     return elapsed
 
 
+def http_path(url: str, episodes: list[EpisodeIn], batch: int) -> float:
+    """The same episodes posted to `xrl serve` (one worker, on the same database) by one client
+    on one keep-alive connection, a request after the other. The bodies are encoded beforehand
+    and sent with the standard library's lean client (httpx's own cost for a 70 KB body is
+    larger than the server's). The server is started outside the timing."""
+    bodies = [json.dumps({"episodes": [ep.model_dump(mode="json", exclude_none=True)
+                                       for ep in episodes[i:i + batch]]}).encode()
+              for i in range(0, len(episodes), batch)]
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    server = subprocess.Popen(
+        [sys.executable, "-m", "xrl_core.cli", "serve", "--port", str(port)],
+        env={**os.environ, "XRL_DATABASE_URL": url, "XRL_API_KEYS": ""},
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        for _ in range(300):
+            try:
+                if httpx.get(f"http://127.0.0.1:{port}/readyz").status_code == 200:
+                    break
+            except httpx.HTTPError:
+                time.sleep(0.2)
+        conn = http.client.HTTPConnection("127.0.0.1", port, timeout=60)
+        conn.connect()
+        conn.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+        headers = {"Content-Type": "application/json"}
+        start = time.perf_counter()
+        for body in bodies:
+            conn.request("POST", "/v1/agents/bench/episodes", body, headers)
+            response = conn.getresponse()
+            answer = response.read()
+            assert response.status == 200, answer
+        elapsed = time.perf_counter() - start
+        conn.close()
+        return elapsed
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+
+
 def clear_episodes(engine: Engine) -> None:
     with engine.begin() as conn:
         conn.execute(delete(Episode))
@@ -143,13 +188,16 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=20)
     parser.add_argument("--batch", type=int, nargs="+", default=[1, 100])
     parser.add_argument("--repeat", type=int, default=3, help="runs of each path; best counts")
+    parser.add_argument("--http", action=argparse.BooleanOptionalAction, default=True,
+                        help="also post the episodes to a running server (xrl serve)")
     args = parser.parse_args()
     urls = {"sqlite": f"sqlite:///{Path(tempfile.mkdtemp()) / 'ingest.db'}"}
     if os.environ.get("XRL_TEST_DATABASE_URL", "").startswith("postgresql"):
         urls["postgresql"] = os.environ["XRL_TEST_DATABASE_URL"]
     print(f"{args.episodes} episodes of {args.steps} steps (batch 1: at most 500); "
           f"best of {args.repeat} runs")
-    print(f"{'database':>10} {'batch':>6} {'service ep/s':>13} {'raw ep/s':>10} {'ratio':>7}")
+    print(f"{'database':>10} {'batch':>6} {'service ep/s':>13} {'raw ep/s':>10} {'ratio':>7}"
+          + (f" {'HTTP ep/s':>10} {'ratio':>6}" if args.http else ""))
     for name, url in urls.items():
         for batch in args.batch:
             n = args.episodes if batch > 1 else min(args.episodes, 500)
@@ -160,15 +208,19 @@ def main() -> None:
             batches = raw_batches(engine, episodes, batch)
             with engine.begin() as conn:
                 conn.execute(text("ANALYZE"))
-            t_service = t_raw = float("inf")
-            for _ in range(args.repeat):  # alternating, so that both see the same machine
+            t_service = t_raw = t_http = float("inf")
+            for _ in range(args.repeat):  # alternating, so that all see the same machine
                 clear_episodes(engine)
                 t_service = min(t_service, service_path(engine, episodes, batch))
                 clear_episodes(engine)
                 t_raw = min(t_raw, raw_path(engine, batches))
+                if args.http:
+                    clear_episodes(engine)
+                    t_http = min(t_http, http_path(url, episodes, batch))
             engine.dispose()
+            http = f"{n / t_http:>10.0f} {t_raw / t_http:>6.0%}" if args.http else ""
             print(f"{name:>10} {batch:>6} {n / t_service:>13.0f} {n / t_raw:>10.0f} "
-                  f"{t_raw / t_service:>6.0%}", flush=True)
+                  f"{t_raw / t_service:>6.0%} {http}", flush=True)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,8 @@
 from __future__ import annotations
 
-from fastapi import APIRouter, Query
+from fastapi import APIRouter, Query, Request
+from sqlalchemy.orm import Session, sessionmaker
+from starlette.concurrency import run_in_threadpool
 
 from service import registry
 from service.api.deps import ReadAuth, SessionDep, WriteAuth
@@ -9,6 +11,7 @@ from service.schemas import (
     MAX_INT,
     EpisodeIn,
     EpisodePublic,
+    EpisodeResult,
     EpisodesIn,
     EpisodesPublic,
     EpisodesResult,
@@ -20,11 +23,14 @@ router = APIRouter(prefix="/v1/agents/{name}/episodes", tags=["episodes"],
 
 
 @router.post("", dependencies=[WriteAuth])
-def report_episodes(name: str, body: EpisodesIn | EpisodeIn,
-                    session: SessionDep) -> EpisodesResult:
+async def report_episodes(name: str, body: EpisodesIn | EpisodeIn,
+                          request: Request) -> EpisodesResult:
     """Report one or many finished episodes; they update memory counts (idempotent by id)."""
     episodes = body.episodes if isinstance(body, EpisodesIn) else [body]
-    results = registry.record_episodes(session, name, episodes)
+    # The session's whole life in one trip to the thread pool: as a dependency (SessionDep) it
+    # would take three, opening and closing it on their own, and each trip costs about as
+    # much as recording one episode.
+    results = await run_in_threadpool(_record, request.app.state.sessions, name, episodes)
     recorded = sum(r.status == "recorded" for r in results)
     if recorded:
         child(EPISODES, "recorded").inc(recorded)
@@ -32,6 +38,12 @@ def report_episodes(name: str, body: EpisodesIn | EpisodeIn,
         child(EPISODES, "already recorded").inc(len(results) - recorded)
     return EpisodesResult(data=results, recorded=recorded,
                           already_recorded=len(results) - recorded)
+
+
+def _record(sessions: sessionmaker[Session], name: str,
+            episodes: list[EpisodeIn]) -> list[EpisodeResult]:
+    with sessions() as session:
+        return registry.record_episodes(session, name, episodes)
 
 
 @router.get("", dependencies=[ReadAuth])
