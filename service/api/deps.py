@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import hmac
-from collections.abc import Iterator
+from collections.abc import AsyncIterator
 from typing import Annotated
 
+import anyio
 from fastapi import Depends, Request
 from sqlalchemy.orm import Session
 
@@ -19,9 +20,19 @@ async def get_app_settings(request: Request) -> Settings:
     return settings
 
 
-def get_session(request: Request) -> Iterator[Session]:
-    with request.app.state.sessions() as session:
+async def get_session(request: Request) -> AsyncIterator[Session]:
+    """A session for one request. Made here: a new session does no I/O until its first query
+    (in the route, in the thread pool). Closed in the thread pool, since handing its connection
+    back may talk to the database, with a limiter of its own as FastAPI closes sync
+    dependencies: a request waiting for a pool thread must not keep its connection from the
+    requests that hold the threads. A sync generator would cost a trip to the thread pool
+    for the opening as well, and a trip costs about as much as a small query."""
+    session = request.app.state.sessions()
+    try:
         yield session
+    finally:
+        with anyio.CancelScope(shield=True):
+            await anyio.to_thread.run_sync(session.close, limiter=anyio.CapacityLimiter(1))
 
 
 async def get_cache(request: Request) -> AgentCache:
