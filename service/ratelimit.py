@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import hashlib
 import json
 import math
@@ -99,14 +98,18 @@ class Buckets:
 
 
 class _FileLock:
+    """An exclusive flock on an open file (POSIX, as the shared tables are)."""
+
     def __init__(self, fd: int):
-        self.fd = fd
+        import fcntl
+
+        self.fd, self.fcntl = fd, fcntl
 
     def __enter__(self) -> None:
-        fcntl.flock(self.fd, fcntl.LOCK_EX)
+        self.fcntl.flock(self.fd, self.fcntl.LOCK_EX)
 
     def __exit__(self, *exc: object) -> None:
-        fcntl.flock(self.fd, fcntl.LOCK_UN)
+        self.fcntl.flock(self.fd, self.fcntl.LOCK_UN)
 
 
 _shared: Buckets | None = None
