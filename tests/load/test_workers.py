@@ -8,6 +8,7 @@ import json
 import os
 import signal
 import subprocess
+import sys
 import tempfile
 import time
 
@@ -102,3 +103,19 @@ def test_the_workers_share_one_rate_limit(tmp_path):
         stop_server(server)
     assert server.proc.returncode == 0
     assert not rate_limit_files() - before  # ... is removed when it stops
+
+
+def test_a_worker_makes_the_app_then_freezes_the_collectors_view_of_it():
+    # What each worker (and a one-process server) runs before serving: the start-up objects
+    # are frozen, so full collections no longer walk them, and young objects are collected in
+    # larger batches.
+    code = ("import gc; from service.serving import made_and_frozen; "
+            "app = made_and_frozen('service.main:create_app', None); "
+            "print(type(app).__name__, gc.get_freeze_count(), len(gc.get_objects()), "
+            "gc.get_threshold()[0])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, env={**os.environ, "XRL_DATABASE_URL": "sqlite://"})
+    assert out.returncode == 0, out.stderr
+    name, frozen, tracked, threshold = out.stdout.split()
+    assert name == "FastAPI" and threshold == "10000"
+    assert int(frozen) > 50_000 and int(tracked) < int(frozen) // 10, out.stdout
