@@ -35,6 +35,7 @@ from service import db, inference, registry  # noqa: E402
 from service.demo import navigation_agent, register_navigation  # noqa: E402
 from service.main import create_app  # noqa: E402
 from service.schemas import DiscreteObservation, VersionCreate  # noqa: E402
+from service.serving import tune_collector  # noqa: E402
 from service.settings import Settings  # noqa: E402
 from xrl_core.success import (  # noqa: E402
     IntrospectionEstimator,
@@ -99,6 +100,7 @@ def main() -> int:
             p_table=rng0.random((args.batch, 3)).tolist(),
             t_total=tries.tolist(), t_success=(tries // 2).tolist()))
 
+    tune_collector()  # as each worker of `xrl serve` does once the app is made
     rng = np.random.default_rng(0)
     batch_states = rng.integers(0, 7, size=args.batch).tolist()
     single = {"agent": AGENT, "state": "room 0", "chosen_action": "right"}

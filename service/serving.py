@@ -75,13 +75,17 @@ def made_and_frozen(app: str, app_dir: str | None) -> Any:
     if app_dir:
         sys.path.insert(0, app_dir)
     instance = uvicorn.importer.import_from_string(app)()
+    tune_collector()
+    return instance
+
+
+def tune_collector() -> None:
+    """Freeze what is alive now (the start-up), and collect the youngest generation every
+    10,000 new objects rather than 700: a request's objects mostly die with it, so fewer
+    collections free as much (an HTTP batch of 100 episodes went 12% faster)."""
     gc.collect()  # the garbage of the start-up is freed, not frozen
     gc.freeze()
-    # And the youngest generation collected every 10,000 new objects rather than 700: a
-    # request's objects mostly die with it, so fewer collections free as much (an HTTP batch
-    # of 100 episodes went 12% faster).
     gc.set_threshold(10_000, 10, 10)
-    return instance
 
 
 def _worker(app: str, host: str, port: int, options: dict[str, Any], buckets: str) -> None:
