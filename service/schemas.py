@@ -11,6 +11,7 @@ from pydantic import (
     BeforeValidator,
     ConfigDict,
     Field,
+    field_validator,
     model_validator,
 )
 
@@ -39,6 +40,17 @@ MAX_BOX_ELEMENTS = 10_000_000
 Timestamp = Annotated[datetime, AfterValidator(
     lambda d: d if d.tzinfo is not None else d.replace(tzinfo=UTC))]
 """A UTC timestamp with its offset (SQLite hands datetimes back without one)."""
+
+
+def _no_nul(v: str) -> str:
+    if "\x00" in v:
+        raise ValueError("must not contain NUL characters (\\u0000): text columns cannot hold "
+                         "them on PostgreSQL, so neither database takes them")
+    return v
+
+
+StoredText = Annotated[str, AfterValidator(_no_nul)]
+"""Text stored in a text column (names, descriptions, goals, episode ids)."""
 State = Int | str | list[Any]
 """A state id or label (discrete agents), or an array / base64 PNG (box agents)."""
 
@@ -129,6 +141,11 @@ class AgentBase(Input):
 class AgentCreate(AgentBase):
     name: Name
 
+    @field_validator("description", "goal")
+    @classmethod
+    def _storable(cls, v: str) -> str:
+        return _no_nul(v)
+
     @model_validator(mode="after")
     def _unique_actions(self) -> AgentCreate:
         ids = [a.id for a in self.actions]
@@ -157,7 +174,7 @@ class AgentsPublic(BaseModel):
 class VersionCreate(Input):
     """A tabular version: tables as JSON arrays of shape (n_states, n_actions)."""
 
-    description: str = Field(default="", max_length=10_000)
+    description: StoredText = Field(default="", max_length=10_000)
     q_table: list[list[float]]
     p_table: list[list[float]] | None = None
     t_total: list[list[Int]] | None = Field(default=None, description="Memory counts T_t.")
@@ -205,7 +222,7 @@ class StepIn(Input):
 
 
 class EpisodeIn(Input):
-    episode_id: str = Field(min_length=1, max_length=128,
+    episode_id: StoredText = Field(min_length=1, max_length=128,
                             description="Chosen by the client; re-sending it changes nothing.")
     steps: list[StepIn] = Field(max_length=1_000_000,
                                 description="The state-action pairs, in order.")

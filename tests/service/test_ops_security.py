@@ -86,15 +86,32 @@ def test_write_keys_are_compared_in_constant_time():
     assert "hmac.compare_digest" in source and "for k in keys" in source
 
 
-def test_text_the_database_cannot_store_is_a_4xx_and_stores_nothing(client, demo):
-    # PostgreSQL text cannot hold NUL characters; SQLite can. Either way: no 500.
-    body = sorting_agent().model_dump(mode="json") | {"description": "a\u0000b"}
-    r = client.post("/v1/agents", json=body)
-    assert r.status_code in (201, 422), r.text
+def test_text_the_database_cannot_store_is_a_422_on_either_database(client, demo):
+    # PostgreSQL text cannot hold NUL characters, SQLite's can: both refuse them up front, and
+    # the message names the field.
+    agents = client.get("/v1/agents").json()["count"]
+    for field in ("description", "goal"):
+        body = sorting_agent().model_dump(mode="json") | {"name": "nul", field: "a\u0000b"}
+        r = client.post("/v1/agents", json=body)
+        assert r.status_code == 422, r.text
+        assert field in r.text and "NUL" in r.text
+    assert client.get("/v1/agents").json()["count"] == agents
     episode = {"episode_id": "nul\u0000id", "success": True,
                "steps": [{"state": 0, "action": "right"}]}
     r = client.post("/v1/agents/navigation-deterministic/episodes", json=episode)
-    assert r.status_code in (200, 422), r.text
-    if r.status_code == 422:
-        listed = client.get("/v1/agents/navigation-deterministic/episodes").json()
-        assert listed["count"] == 0
+    assert r.status_code == 422 and "episode_id" in r.text and "NUL" in r.text, r.text
+    assert client.get("/v1/agents/navigation-deterministic/episodes").json()["count"] == 0
+    nav = client.get("/v1/agents/navigation-deterministic").json()
+    q_table = [[0.0] * len(nav["actions"])] * nav["observation"]["n"]
+    r = client.post("/v1/agents/navigation-deterministic/versions",
+                    json={"q_table": q_table, "description": "a\u0000b"})
+    assert r.status_code == 422 and "description" in r.text, r.text
+    assert client.post("/v1/agents", json=sorting_agent().model_dump(mode="json")
+                       ).status_code == 201
+    r = client.post("/v1/agents/sorting/versions/network",
+                    data={"architecture": "paper-cnn", "spec": SPEC, "description": "a\x00b"},
+                    files={"weights": ("w", b"x", "application/octet-stream")})
+    assert r.status_code == 422 and "description" in r.text and "NUL" in r.text, r.text
+    assert versions(client) == 0
+    after = client.get("/v1/agents/navigation-deterministic").json()
+    assert after["versions"] == nav["versions"]

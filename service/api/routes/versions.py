@@ -11,6 +11,7 @@ from service.api.deps import ReadAuth, SessionDep, SettingsDep, WriteAuth
 from service.schemas import (
     MAX_INT,
     NAME_PATTERN,
+    StoredText,
     VersionCreate,
     VersionPublic,
     VersionsPublic,
@@ -37,7 +38,7 @@ def add_network_version(
     architecture: Annotated[str, Form(min_length=1, description="`paper-cnn` or `mlp`.")],
     weights: Annotated[UploadFile, File(description="The weights, as a safetensors file.")],
     spec: Annotated[str, Form(description="The architecture's arguments, a JSON object.")] = "{}",
-    description: Annotated[str, Form()] = "",
+    description: Annotated[StoredText, Form(max_length=10_000)] = "",
     aliases: Annotated[str, Form(description="Comma-separated aliases to point here.")] = "",
 ) -> VersionPublic:
     """Add a Q-network version: a known architecture and its weights (multipart)."""
