@@ -26,6 +26,7 @@ from service.middleware import LimitsAndTiming
 from service.observability import RequestContext, metrics_body
 from service.ratelimit import RateLimit
 from service.registry import ArtifactCorrupt
+from service.schemas import UNION_TAGS
 from service.settings import Settings, get_settings
 
 log = logging.getLogger("xrl.service")
@@ -92,7 +93,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         # FastAPI's shape, each message naming its field, without echoing the input back.
         detail = []
         for e in exc.errors():
-            loc = [x for x in e.get("loc", ()) if x != "body"] or ["body"]
+            loc = [x for x in e.get("loc", ()) if x != "body" and x not in UNION_TAGS] or ["body"]
             where = ".".join(str(x) for x in loc)
             detail.append({"loc": list(e.get("loc", ())), "msg": f"{where}: {e.get('msg')}",
                            "type": e.get("type", "invalid")})

@@ -10,7 +10,9 @@ from pydantic import (
     BaseModel,
     BeforeValidator,
     ConfigDict,
+    Discriminator,
     Field,
+    Tag,
     field_validator,
     model_validator,
 )
@@ -234,6 +236,20 @@ class EpisodeIn(Input):
 
 class EpisodesIn(Input):
     episodes: list[EpisodeIn] = Field(min_length=1, max_length=10_000)
+
+
+def _episodes_shape(v: Any) -> str:
+    return "EpisodesIn" if isinstance(v, dict | EpisodesIn) and (
+        isinstance(v, EpisodesIn) or "episodes" in v) else "EpisodeIn"
+
+
+EpisodesBody = Annotated[Annotated[EpisodesIn, Tag("EpisodesIn")]
+                         | Annotated[EpisodeIn, Tag("EpisodeIn")],
+                         Discriminator(_episodes_shape)]
+"""One episode, or {"episodes": [...]}: told apart by the `episodes` key, so that a bad body
+is reported against the shape it was sent in, not against both."""
+UNION_TAGS = frozenset({"EpisodesIn", "EpisodeIn"})
+"""Tags of the unions above, which a field's place in a 422 message leaves out."""
 
 
 class EpisodeResult(BaseModel):

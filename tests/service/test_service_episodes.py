@@ -273,3 +273,23 @@ def test_bad_steps_are_found_where_they_are(client, nav_tables):
         field = "action" if "action" in words else "state"
         assert f"episodes.2.steps.2.{field}" in messages(r) and words in messages(r), r.text
     assert client.get("/v1/agents/nav/episodes").json()["count"] == 0
+
+
+def test_a_bad_body_is_reported_against_the_shape_it_was_sent_in(client, nav_tables):
+    setup_agent(client, nav_tables)
+
+    def messages(body):
+        r = client.post("/v1/agents/nav/episodes", json=body)
+        assert r.status_code == 422, r.text
+        return [d["msg"] for d in r.json()["detail"]]
+
+    # One episode: only its own fields, not "episodes: Field required" from the other shape.
+    assert messages(EPISODE | {"success": "yes"}) == [
+        "success: Input should be a valid boolean"]
+    assert messages({"episode_id": "x"}) == ["steps: Field required", "success: Field required"]
+    # A batch: the place of the episode in it.
+    bad = EPISODE | {"steps": [{"state": 0, "action": 3}]}
+    assert messages({"episodes": [EPISODE, bad]}) == [
+        "episodes.1.steps.0.action: Input should be a valid string"]
+    assert messages({"episodes": []})[0].startswith("episodes: List should have at least 1")
+    assert client.get("/v1/agents/nav/episodes").json()["count"] == 0

@@ -12,6 +12,7 @@ from service.schemas import (
     EpisodeIn,
     EpisodePublic,
     EpisodeResult,
+    EpisodesBody,
     EpisodesIn,
     EpisodesPublic,
     EpisodesResult,
@@ -23,8 +24,7 @@ router = APIRouter(prefix="/v1/agents/{name}/episodes", tags=["episodes"],
 
 
 @router.post("", dependencies=[WriteAuth])
-async def report_episodes(name: str, body: EpisodesIn | EpisodeIn,
-                          request: Request) -> EpisodesResult:
+async def report_episodes(name: str, body: EpisodesBody, request: Request) -> EpisodesResult:
     """Report one or many finished episodes; they update memory counts (idempotent by id)."""
     episodes = body.episodes if isinstance(body, EpisodesIn) else [body]
     # The session's whole life in one trip to the thread pool: as a dependency (SessionDep) it
