@@ -135,7 +135,8 @@ class Episode(RecordModel):
     __tablename__ = "episodes"
     __table_args__ = (UniqueConstraint("agent_id", "episode_id"),)
 
-    agent_id: Mapped[int] = mapped_column(ForeignKey("agents.id", ondelete="CASCADE"), index=True)
+    # No index of its own: the unique (agent_id, episode_id) index serves lookups by agent.
+    agent_id: Mapped[int] = mapped_column(ForeignKey("agents.id", ondelete="CASCADE"))
     version_id: Mapped[int] = mapped_column(
         ForeignKey("versions.id", ondelete="CASCADE"), index=True
     )
