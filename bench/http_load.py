@@ -22,6 +22,8 @@ Needs `wrk` (Debian: apt-get install wrk).
 from __future__ import annotations
 
 import argparse
+import base64
+import io
 import json
 import os
 import re
@@ -40,7 +42,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from service import db  # noqa: E402
-from service.demo import register_navigation  # noqa: E402
+from service.demo import register_navigation, register_sorting  # noqa: E402
 from service.main import create_app  # noqa: E402
 from service.settings import Settings  # noqa: E402
 
@@ -48,6 +50,7 @@ AGENT = "navigation-stochastic"
 # wrk cycles through every room and chosen action, as a fleet of robots would ask.
 BODIES = [{"agent": AGENT, "state": f"room {s}", "chosen_action": a}
           for s in range(5) for a in ("left", "right", "stay")]
+SORTING = "sorting"
 
 
 def free_port() -> int:
@@ -56,22 +59,45 @@ def free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def prepare(url: str, tmp: Path) -> Path:
-    """A fresh database with the demo agent; a real /explain answer saved for the ceiling."""
+def camera_bodies(n: int) -> list[dict]:
+    """/explain questions about the sorting DQN, each a 64x64 camera image of the sorting task
+    (a reset with its own seed) as a base64 PNG, as a robot's camera sends it."""
+    import gymnasium as gym
+    from PIL import Image
+
+    import xrl_core.envs  # noqa: F401  (registers the environments)
+
+    env = gym.make("xrl/ObjectSorting-v0")
+    bodies = []
+    for seed in range(n):
+        obs, _ = env.reset(seed=seed)
+        buf = io.BytesIO()
+        Image.fromarray(obs).save(buf, format="PNG")
+        bodies.append({"agent": SORTING, "state": base64.b64encode(buf.getvalue()).decode()})
+    env.close()
+    return bodies
+
+
+def prepare(url: str, tmp: Path, camera: list[dict]) -> dict[str, Path]:
+    """A fresh database with the tabular demo agent and the sorting DQN; for each, a real
+    /explain answer saved for its ceiling."""
     db.upgrade(url)
     db.downgrade(url, "base")
     db.upgrade(url)
     from fastapi.testclient import TestClient
 
     app = create_app(Settings(database_url=url))
+    fixed = {}
     with TestClient(app) as client:
         with app.state.sessions() as session:
             register_navigation(session, AGENT, 0.1)
-        answer = client.post("/explain", json=BODIES[0])
-        assert answer.status_code == 200, answer.text
-    path = tmp / "fixed.json"
-    path.write_bytes(answer.content)
-    return path
+            register_sorting(session)
+        for name, body in (("tabular", BODIES[0]), ("sorting", camera[0])):
+            answer = client.post("/explain", json=body)
+            assert answer.status_code == 200, answer.text
+            fixed[name] = tmp / f"fixed-{name}.json"
+            fixed[name].write_bytes(answer.content)
+    return fixed
 
 
 # Times every request, for a wrk run with one connection per thread: wrk calls request() just
@@ -113,12 +139,13 @@ end
 """
 
 
-def wrk(url: str, connections: int, duration: int, tmp: Path) -> dict:
-    """A wrk run of `connections` clients, each on its own wrk thread: throughput, the
-    per-request latency percentiles (ms) and wrk's own p99, corrected for coordinated omission."""
+def wrk(url: str, connections: int, duration: int, tmp: Path, bodies: list[dict]) -> dict:
+    """A wrk run of `connections` clients, each on its own wrk thread and cycling through
+    `bodies`: throughput, the per-request latency percentiles (ms) and wrk's own p99, corrected
+    for coordinated omission."""
     script = tmp / "post.lua"
-    bodies = ", ".join(json.dumps(json.dumps(b)) for b in BODIES)
-    script.write_text(f"bodies = {{{bodies}}}\n{TIMING_LUA}")
+    lua_bodies = ", ".join(json.dumps(json.dumps(b)) for b in bodies)
+    script.write_text(f"bodies = {{{lua_bodies}}}\n{TIMING_LUA}")
     out = subprocess.run(["wrk", f"-t{connections}", f"-c{connections}", f"-d{duration}s",
                           "--latency", "-s", str(script), url],
                          capture_output=True, text=True, check=True).stdout
@@ -132,10 +159,12 @@ def wrk(url: str, connections: int, duration: int, tmp: Path) -> dict:
             "non_2xx": int(errors.group(1)) if errors else 0}
 
 
-def serve(url: str, fixed: Path, workers: int, cache_size: int) -> tuple[subprocess.Popen, str]:
+def serve(url: str, fixed: dict[str, Path], workers: int,
+          cache_size: int) -> tuple[subprocess.Popen, str]:
     port = free_port()
-    env = {**os.environ, "XRL_DATABASE_URL": url, "XRL_BENCH_FIXED_BODY": str(fixed),
-           "XRL_EXPLAIN_CACHE_SIZE": str(cache_size)}
+    env = {**os.environ, "XRL_DATABASE_URL": url, "XRL_EXPLAIN_CACHE_SIZE": str(cache_size),
+           "XRL_BENCH_FIXED_BODY": str(fixed["tabular"]),
+           "XRL_BENCH_FIXED_SORTING_BODY": str(fixed["sorting"])}
     # As `xrl serve --workers N` runs the service (service.serving), with another app factory.
     launch = ("import sys; from service.serving import serve; "
               f"sys.exit(serve('load_server:create', '127.0.0.1', {port}, {workers}, "
@@ -173,31 +202,41 @@ def pauses(seconds: float) -> tuple[int, float, float]:
     return over_20, paused / (last - start), longest
 
 
-def run(name: str, url: str, args: argparse.Namespace) -> None:
+def run(name: str, url: str, args: argparse.Namespace, camera: list[dict]) -> None:
     tmp = Path(tempfile.mkdtemp())
-    fixed = prepare(url, tmp)
+    fixed = prepare(url, tmp, camera)
     results = {}
-    # The ceiling and /explain as served (answer cache on), then /explain with every answer
-    # computed afresh (XRL_EXPLAIN_CACHE_SIZE=0).
-    for cache_size, runs in ((10_000, (("ceiling", "/bench/fixed"), ("explain", "/explain"))),
-                             (0, (("explain, no answer cache", "/explain"),))):
+    # Each endpoint with the questions it is asked, and the ceiling its ratio is taken against.
+    # The tabular ceiling and /explain as served (answer cache on), the sorting DQN's (an image
+    # is never cached), then /explain with every tabular answer computed afresh
+    # (XRL_EXPLAIN_CACHE_SIZE=0).
+    served = (("ceiling", "/bench/fixed", BODIES, "ceiling"),
+              ("explain", "/explain", BODIES, "ceiling"),
+              ("ceiling, camera images", "/bench/fixed-sorting", camera,
+               "ceiling, camera images"),
+              ("explain, sorting DQN", "/explain", camera, "ceiling, camera images"))
+    uncached = (("explain, no answer cache", "/explain", BODIES, "ceiling"),)
+    ceilings = {}
+    for cache_size, runs in ((10_000, served), (0, uncached)):
         server, base = serve(url, fixed, args.workers, cache_size)
         try:
-            wrk(f"{base}/explain", args.connections, 2, tmp)  # warm every worker
+            for bodies in (BODIES, camera):  # warm every worker
+                wrk(f"{base}/explain", args.connections, 2, tmp, bodies)
             # Alternate the endpoints round by round and keep the median of each: this
             # machine's speed drifts from one run to the next.
-            rounds: dict[str, list[dict]] = {label: [] for label, _ in runs}
+            rounds: dict[str, list[dict]] = {label: [] for label, *_ in runs}
             for _ in range(args.rounds):
-                for label, path in runs:
+                for label, path, bodies, _ceiling in runs:
                     rounds[label].append(wrk(f"{base}{path}", args.connections,
-                                             args.duration, tmp))
+                                             args.duration, tmp, bodies))
             for label, rs in rounds.items():
                 results[label] = {k: statistics.median(r[k] for r in rs) for k in rs[0]}
         finally:
             server.terminate()
             server.wait(timeout=30)
+        ceilings.update({label: ceiling for label, _path, _bodies, ceiling in runs})
     for label, r in results.items():
-        ratio = r["rps"] / results["ceiling"]["rps"]
+        ratio = r["rps"] / results[ceilings[label]]["rps"]
         print(f"{name:>10} {label:>25} {r['rps']:>9.0f} {r['p50']:>8.2f} {r['p99']:>8.2f} "
               f"{r['p999']:>8.2f} {r['wrk_p99']:>11.2f} {ratio:>6.0%} {r['non_2xx']:>7}",
               flush=True)
@@ -227,8 +266,9 @@ def main() -> None:
           f"alternating runs of {args.duration} s")
     print(f"{'database':>10} {'endpoint':>25} {'req/s':>9} {'p50 ms':>8} {'p99 ms':>8} "
           f"{'p99.9 ms':>8} {'wrk p99 ms':>11} {'ratio':>6} {'non-2xx':>7}")
+    camera = camera_bodies(16)  # 16 camera images, each explained afresh (no answer cache)
     for name, url in urls.items():
-        run(name, url, args)
+        run(name, url, args, camera)
 
 
 if __name__ == "__main__":

@@ -79,6 +79,16 @@ def made_and_frozen(app: str, app_dir: str | None) -> Any:
     return instance
 
 
+def one_torch_thread() -> None:
+    """Q-networks compute on one thread per process (unless OMP_NUM_THREADS says otherwise):
+    the workers are the parallelism, and a worker answers one request at a time anyway. With
+    torch's default, a thread per core in every worker, the workers' threads fought over the
+    cores: under 32 clients the sorting DQN answered 68 requests a second instead of 1,400."""
+    os.environ.setdefault("OMP_NUM_THREADS", "1")  # for torch imported later, and workers
+    if "torch" in sys.modules:  # imported already (the demo's registration, say)
+        sys.modules["torch"].set_num_threads(int(os.environ["OMP_NUM_THREADS"]))
+
+
 def tune_collector() -> None:
     """Freeze what is alive now (the start-up), and collect the youngest generation every
     10,000 new objects rather than 700: a request's objects mostly die with it, so fewer
@@ -117,6 +127,7 @@ def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "t
     import uvicorn
 
     configure_logging(log_format, log_level)
+    one_torch_thread()
     if workers == 1:
         uvicorn.run(made_and_frozen(app, str(app_dir) if app_dir else None), host=host,
                     port=port, log_config=None, log_level=log_level, access_log=access_log)

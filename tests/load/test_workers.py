@@ -119,3 +119,17 @@ def test_a_worker_makes_the_app_then_freezes_the_collectors_view_of_it():
     name, frozen, tracked, threshold = out.stdout.split()
     assert name == "FastAPI" and threshold == "10000"
     assert int(frozen) > 50_000 and int(tracked) < int(frozen) // 10, out.stdout
+
+
+def test_a_server_computes_q_networks_on_one_thread_per_process():
+    # Workers are the parallelism: torch's default (a thread per core in every worker) made
+    # the workers fight over the cores. OMP_NUM_THREADS, when set, still decides.
+    code = ("import os, torch; from service.serving import one_torch_thread; "
+            "one_torch_thread(); print(torch.get_num_threads(), os.environ['OMP_NUM_THREADS'])")
+    env = {k: v for k, v in os.environ.items() if k != "OMP_NUM_THREADS"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, env=env)
+    assert out.returncode == 0 and out.stdout.split() == ["1", "1"], out.stderr
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, env={**env, "OMP_NUM_THREADS": "2"})
+    assert out.returncode == 0 and out.stdout.split() == ["2", "2"], out.stderr
