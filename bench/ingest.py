@@ -90,13 +90,9 @@ def raw_batches(engine: Engine, episodes: list[EpisodeIn], batch: int) -> list[B
         artifact_ids = dict(session.execute(select(Artifact.kind, Artifact.id).where(
             Artifact.version_id == version_id, Artifact.kind.in_(["t_total", "t_success"]))).all())
     actions = {a: i for i, a in enumerate(ACTIONS)}
-    # The timestamps as the column stores them, converted once, as record_episodes does (on
-    # SQLite a datetime would go through sqlite3's Python adapter, twice a row).
-    now: Any = datetime.now(UTC)
-    to_db = Episode.__table__.c.created_at.type.dialect_impl(engine.dialect).bind_processor(
-        engine.dialect)
-    if to_db is not None:
-        now = to_db(now)
+    # The timestamps converted once, as record_episodes does (on SQLite a datetime would go
+    # through sqlite3's Python adapter, twice a row).
+    now = registry.stored_timestamp(engine.dialect, datetime.now(UTC))
     batches = []
     total = np.zeros((N_STATES, len(ACTIONS)), np.int64)
     success = np.zeros_like(total)

@@ -150,8 +150,9 @@ class AnswerCache:
     """The last `size` answers of /explain, least recently used out.
 
     An answer is a pure function of the version's tables, the memory counts and the request,
-    so the key holds the agent's id, the version number and the memory stamp (checked on every
-    request) beside the request's own fields: a new version, alias or episode is never hidden.
+    so the key holds the loaded version's `token` (a new one whenever the agent's stamp makes
+    it load again) and its memory stamp beside the request's own fields: a new version, alias
+    or episode is never hidden.
     Robots ask about the same few states again and again; this spares recomputing them.
     """
 

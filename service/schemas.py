@@ -52,7 +52,8 @@ def _no_nul(v: str) -> str:
 
 
 StoredText = Annotated[str, AfterValidator(_no_nul)]
-"""Text stored in a text column (names, descriptions, goals, episode ids)."""
+"""Text stored in a text column: descriptions, goals (AgentCreate checks its own), episode
+ids. Agent and alias names are held to NAME_PATTERN instead."""
 State = Int | str | list[Any]
 """A state id or label (discrete agents), or an array / base64 PNG (box agents)."""
 
@@ -224,8 +225,9 @@ class StepIn(Input):
 
 
 class EpisodeIn(Input):
-    episode_id: StoredText = Field(min_length=1, max_length=128,
-                            description="Chosen by the client; re-sending it changes nothing.")
+    episode_id: StoredText = Field(
+        min_length=1, max_length=128,
+        description="Chosen by the client; re-sending it changes nothing.")
     steps: list[StepIn] = Field(max_length=1_000_000,
                                 description="The state-action pairs, in order.")
     success: bool = Field(description="Whether the episode reached the goal.")
@@ -239,8 +241,8 @@ class EpisodesIn(Input):
 
 
 def _episodes_shape(v: Any) -> str:
-    return "EpisodesIn" if isinstance(v, dict | EpisodesIn) and (
-        isinstance(v, EpisodesIn) or "episodes" in v) else "EpisodeIn"
+    batch = isinstance(v, EpisodesIn) or (isinstance(v, dict) and "episodes" in v)
+    return "EpisodesIn" if batch else "EpisodeIn"
 
 
 EpisodesBody = Annotated[Annotated[EpisodesIn, Tag("EpisodesIn")]

@@ -68,9 +68,6 @@ class DQNConfig:
     """torch intra-op threads; 2 halves an update on an idle 2-core machine but is several
     times slower than 1 when other processes share the cores."""
 
-    def to_json(self) -> str:
-        return json.dumps(asdict(self))
-
 
 def to_tensor(obs: NDArray[np.uint8]) -> torch.Tensor:
     """(N, 64, 64, 3) uint8 images -> (N, 3, 64, 64) floats in [0, 1], as the paper feeds them."""

@@ -380,6 +380,16 @@ def train_agents(agents: int, episodes: int, seed: int, out: Path | str,
 COLOURS = ("tab:green", "tab:purple", "tab:blue", "tab:red")
 
 
+def _save(fig: Any, path: Path) -> str:
+    """Lay out, write and close a figure; the file's name."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path.name
+
+
 def plot_results(summary: dict[str, Any], out: Path) -> list[str]:
     """Figures like the paper's sorting results, plus calibration against the rollouts."""
     import matplotlib
@@ -418,11 +428,7 @@ def plot_results(summary: dict[str, Any], out: Path) -> list[str]:
     np.atleast_1d(axes)[0].legend(fontsize=8)
     fig.suptitle(f"Sorting task, {summary['agents']} agents, smoothed (Savitzky-Golay 15/3); "
                  "dots: Monte-Carlo success rate", fontsize=10)
-    fig.tight_layout()
-    path = out / "sorting_results.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    files.append(path.name)
+    files.append(_save(fig, out / "sorting_results.png"))
 
     if cks:
         fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.8))
@@ -446,11 +452,7 @@ def plot_results(summary: dict[str, Any], out: Path) -> list[str]:
         for ax in (ax1, ax2):
             ax.grid(alpha=0.3)
             ax.legend(fontsize=8)
-        fig.tight_layout()
-        path = out / "sorting_calibration.png"
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        files.append(path.name)
+        files.append(_save(fig, out / "sorting_calibration.png"))
 
     fig, ax = plt.subplots(figsize=(5, 3.5))
     ep = np.arange(1, len(summary["return"]["raw"]) + 1)
@@ -463,9 +465,5 @@ def plot_results(summary: dict[str, Any], out: Path) -> list[str]:
     ax.set_title("learning curve (mean over agents)", fontsize=10)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    path = out / "sorting_learning.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    files.append(path.name)
+    files.append(_save(fig, out / "sorting_learning.png"))
     return files
