@@ -27,8 +27,8 @@ router = APIRouter(prefix="/v1/agents/{name}/episodes", tags=["episodes"],
 async def report_episodes(name: str, body: EpisodesBody, request: Request) -> EpisodesResult:
     """Report one or many finished episodes; they update memory counts (idempotent by id)."""
     episodes = body.episodes if isinstance(body, EpisodesIn) else [body]
-    # The session's whole life in one trip to the thread pool: as a dependency (SessionDep) it
-    # would take three, opening and closing it on their own, and each trip costs about as
+    # The session's whole life in one trip to the thread pool: with the session dependency
+    # (SessionDep) the work and the closing would take a trip each, and a trip costs about as
     # much as recording one episode.
     results = await run_in_threadpool(_record, request.app.state.sessions, name, episodes)
     recorded = sum(r.status == "recorded" for r in results)
