@@ -99,7 +99,7 @@ def raw_batches(engine: Engine, episodes: list[EpisodeIn], batch: int) -> list[B
     for i in range(0, len(episodes), batch):
         rows = []
         for ep in episodes[i:i + batch]:
-            pairs = [[s.state, actions[s.action]] for s in ep.steps]
+            pairs = [[s["state"], actions[s["action"]]] for s in ep.steps]
             for s, a in pairs:
                 total[s, a] += 1
                 success[s, a] += ep.success

@@ -529,10 +529,24 @@ def _methods(d: AgentDef, lv: LoadedVersion,
     return list(dict.fromkeys(methods)), methods[0]
 
 
-def explain(d: AgentDef, lv: LoadedVersion, states: list[Any], actions: list[str] | None,
-            chosen_actions: list[str] | None, methods: Sequence[str] | None, style: Style,
-            batch: bool) -> bytes:
-    """The JSON body of /explain (batch=False, one state) or /explain/batch."""
+@dataclass
+class Asked:
+    """An /explain question checked against the agent, its states parsed."""
+
+    methods: list[str]
+    """The estimates to give, the lead method (the one the sentences quote) first."""
+    lead: str
+    compared: list[int]
+    """The actions compared (indices, ascending)."""
+    chosen: NDArray[np.int64] | None
+    """The chosen action of each state, when the request names them."""
+    x: NDArray[Any]
+    """State ids (N,) of a discrete agent, observations (N, *shape) of a box agent."""
+
+
+def ask(d: AgentDef, lv: LoadedVersion, states: list[Any], actions: list[str] | None,
+        chosen_actions: list[str] | None, methods: Sequence[str] | None, batch: bool) -> Asked:
+    """Check an /explain (batch=False, one state) or /explain/batch question; raises its 4xx."""
     methods_out, lead = _methods(d, lv, methods)
     n_actions = len(d.action_ids)
     compared_set = set(_action_indices(d, actions, "actions", True) if actions
@@ -546,12 +560,21 @@ def explain(d: AgentDef, lv: LoadedVersion, states: list[Any], actions: list[str
             d, chosen_actions, "chosen_actions" if batch else "chosen_action", batch),
             dtype=np.int64)
         compared_set.update(chosen_given.tolist())
-    compared = sorted(compared_set)
-    x = parse_states(d, states, batch)
+    return Asked(methods_out, lead, sorted(compared_set), chosen_given,
+                 parse_states(d, states, batch))
 
+
+def explain(d: AgentDef, lv: LoadedVersion, states: list[Any], actions: list[str] | None,
+            chosen_actions: list[str] | None, methods: Sequence[str] | None, style: Style,
+            batch: bool) -> bytes:
+    """The JSON body of /explain (batch=False, one state) or /explain/batch."""
+    asked = ask(d, lv, states, actions, chosen_actions, methods, batch)
+    if not batch:
+        return answers(d, lv, asked, style)[0]
     # Rows that are the same question (same state, same chosen action) are answered once.
+    x, chosen_given = asked.x, asked.chosen
     if d.discrete and len(x) > 1:
-        key = x * (n_actions + 1) + (0 if chosen_given is None else chosen_given + 1)
+        key = x * (len(d.action_ids) + 1) + (0 if chosen_given is None else chosen_given + 1)
         _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
         inverse = inverse.reshape(-1)
         ux = x[first]
@@ -559,40 +582,67 @@ def explain(d: AgentDef, lv: LoadedVersion, states: list[Any], actions: list[str
         first = np.arange(len(states))
         inverse = first
         ux = x
-
-    numbers = _numbers(d, lv, ux, methods_out)
-    q_full = numbers["q"]
-    cols = np.asarray(compared)
-    if chosen_given is not None:
-        chosen = chosen_given[first]
-    else:
-        chosen = cols[np.argmax(q_full[:, cols], axis=1)]
-    values = (q_full if style == "q_value" else numbers[lead])[:, cols]
-    evidence = lv.memory.t_total[ux][:, cols] if (lv.memory is not None and d.discrete) else None
-    head = json.dumps({"agent": d.name, "version": lv.number, "method": lead, "style": style,
-                       "count": len(states)})[:-1] + ', "results": ['
-    if batch and FAST_BATCH and fastjson.fits(*[numbers[k] for k in ("q", "distance")]):
-        return _fast_batch(d, ux, chosen, compared, numbers, methods_out, values, evidence,
-                           style, inverse, head)
-    places: Any = (d.labels or _StateNames()) if d.discrete else None
-    explanations, counterfactuals = explain_rows(
-        d.templates, chosen, compared, values, style, evidence, d.min_evidence,
-        places, ux if d.discrete else None)
-    rows = _rows(d, ux, chosen, compared, numbers, methods_out, explanations, counterfactuals)
+    numbers, chosen, values, evidence = _answer(
+        d, lv, asked, ux, None if chosen_given is None else chosen_given[first], style)
+    head = json.dumps({"agent": d.name, "version": lv.number, "method": asked.lead,
+                       "style": style, "count": len(states)})[:-1] + ', "results": ['
+    if FAST_BATCH and fastjson.fits(*[numbers[k] for k in ("q", "distance")]):
+        return _fast_batch(d, ux, chosen, asked.compared, numbers, asked.methods, values,
+                           evidence, style, inverse, head)
+    rows = _sentenced_rows(d, asked, ux, numbers, chosen, values, evidence, style)
     try:
-        if not batch:
-            body = {"agent": d.name, "version": lv.number, "method": lead, "style": style,
-                    **rows[0]}
-            return json.dumps(body, allow_nan=False).encode()
         frags = [json.dumps(r, allow_nan=False) for r in rows]
     except ValueError as e:
-        raise errors.InvalidInput("state" if not batch else "states", "the agent's Q-network "
-                                  "gives non-finite values for this input") from e
+        raise errors.InvalidInput("states", "the agent's Q-network gives non-finite values "
+                                  "for this input") from e
     encoded = [f.encode() for f in frags]
     parts = [encoded[i] for i in inverse.tolist()]
     parts[0] = head.encode() + parts[0]  # one join, so the (large) body is copied once
     parts[-1] = parts[-1] + b"]}"
     return b", ".join(parts)
+
+
+def answers(d: AgentDef, lv: LoadedVersion, asked: Asked, style: Style) -> list[bytes]:
+    """The /explain body of each state of `asked`, as if each had been asked on its own.
+
+    Several states: questions that came together (see `service.batching`), the Q-network run
+    once for all of them.
+    """
+    numbers, chosen, values, evidence = _answer(d, lv, asked, asked.x, asked.chosen, style)
+    rows = _sentenced_rows(d, asked, asked.x, numbers, chosen, values, evidence, style)
+    head = {"agent": d.name, "version": lv.number, "method": asked.lead, "style": style}
+    try:
+        return [json.dumps({**head, **row}, allow_nan=False).encode() for row in rows]
+    except ValueError as e:
+        raise errors.InvalidInput("state", "the agent's Q-network gives non-finite values "
+                                  "for this input") from e
+
+
+def _answer(d: AgentDef, lv: LoadedVersion, asked: Asked, ux: NDArray[Any],
+            chosen_given: NDArray[np.int64] | None, style: Style) -> tuple[
+                dict[str, Any], NDArray[np.int64], NDArray[np.float64], NDArray[np.int64] | None]:
+    """For the states `ux`: the numbers, the chosen actions, the values the sentences quote
+    and the evidence behind them."""
+    numbers = _numbers(d, lv, ux, asked.methods)
+    cols = np.asarray(asked.compared)
+    if chosen_given is not None:
+        chosen = chosen_given
+    else:
+        chosen = cols[np.argmax(numbers["q"][:, cols], axis=1)]
+    values = (numbers["q"] if style == "q_value" else numbers[asked.lead])[:, cols]
+    evidence = lv.memory.t_total[ux][:, cols] if (lv.memory is not None and d.discrete) else None
+    return numbers, chosen, values, evidence
+
+
+def _sentenced_rows(d: AgentDef, asked: Asked, ux: NDArray[Any], numbers: dict[str, Any],
+                    chosen: NDArray[np.int64], values: NDArray[np.float64],
+                    evidence: NDArray[np.int64] | None, style: Style) -> list[dict[str, Any]]:
+    places: Any = (d.labels or _StateNames()) if d.discrete else None
+    explanations, counterfactuals = explain_rows(
+        d.templates, chosen, asked.compared, values, style, evidence, d.min_evidence,
+        places, ux if d.discrete else None)
+    return _rows(d, ux, chosen, asked.compared, numbers, asked.methods, explanations,
+                 counterfactuals)
 
 
 FAST_BATCH = True

@@ -21,6 +21,7 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from service import db, errors
 from service.api.main import ROUTERS, api_router
 from service.api.routes import explain as explain_routes
+from service.batching import NetworkBatcher
 from service.inference import AgentCache, AnswerCache
 from service.middleware import LimitsAndTiming
 from service.observability import RequestContext, metrics_body
@@ -77,6 +78,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.sessions = db.session_factory(engine)
     app.state.cache = AgentCache(engine)
     app.state.answers = AnswerCache(settings.explain_cache_size)
+    app.state.batcher = NetworkBatcher()
     app.include_router(api_router)
     explain_routes.install_fast_path(app)
     # Outermost last: Server-Timing covers request ids, metrics and the rate limit too.

@@ -44,6 +44,9 @@ CACHE = Counter("xrl_agent_cache", "Loaded-agent cache lookups.", ["result"])
 ANSWERS = Counter("xrl_explain_answer_cache", "/explain answers found already made, or not.",
                   ["result"])
 EPISODES = Counter("xrl_episodes_ingested", "Episodes reported, by outcome.", ["status"])
+NETWORK_BATCH = Histogram("xrl_explain_network_batch_size",
+                          "/explain questions about a Q-network answered by one forward pass.",
+                          buckets=(1, 2, 4, 8, 16, 32, 64))
 
 
 def metrics_body() -> tuple[bytes, str]:

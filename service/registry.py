@@ -391,7 +391,7 @@ def _pairs(agent: _EpisodeAgent, ep: EpisodeIn, e: int, actions: dict[str, int],
     n = agent.observation["n"]
     pairs = []
     for t, step in enumerate(ep.steps):
-        s = step.state
+        s = step["state"]
         if isinstance(s, str):
             if s not in labels:
                 raise errors.StateOutOfRange(s, n, list(labels),
@@ -399,10 +399,10 @@ def _pairs(agent: _EpisodeAgent, ep: EpisodeIn, e: int, actions: dict[str, int],
             s = labels[s]
         elif not 0 <= s < n:
             raise errors.StateOutOfRange(s, n, list(labels), ["episodes", e, "steps", t, "state"])
-        if step.action not in actions:
-            raise errors.UnknownAction(step.action, list(actions),
+        if step["action"] not in actions:
+            raise errors.UnknownAction(step["action"], list(actions),
                                        ["episodes", e, "steps", t, "action"])
-        pairs.append([s, actions[step.action]])
+        pairs.append([s, actions[step["action"]]])
     return pairs
 
 
@@ -417,12 +417,12 @@ def _steps(agent: _EpisodeAgent,
     actions, labels = _index_maps(agent)
     n, k = agent.observation["n"], len(actions)
     bounds = [0, *itertools.accumulate(len(ep.steps) for ep in episodes)]
-    states = [step.state for ep in episodes for step in ep.steps]
+    states = [step["state"] for ep in episodes for step in ep.steps]
     try:
         s = np.array(states, dtype=None if states else np.int64)
         if s.dtype != np.int64:  # labels (str), or integers beyond int64
             s = np.array([labels[x] if isinstance(x, str) else x for x in states], dtype=np.int64)
-        a = np.array([actions[step.action] for ep in episodes for step in ep.steps],
+        a = np.array([actions[step["action"]] for ep in episodes for step in ep.steps],
                      dtype=np.int64)
         valid = not ((s < 0) | (s >= n)).any()
     except (KeyError, OverflowError):  # an unknown label or action, an integer beyond int64

@@ -5,6 +5,8 @@ from __future__ import annotations
 from datetime import UTC, datetime
 from typing import Annotated, Any, Literal
 
+from typing_extensions import TypedDict
+
 from pydantic import (
     AfterValidator,
     BaseModel,
@@ -219,9 +221,12 @@ class AliasPublic(BaseModel):
     version: int
 
 
-class StepIn(Input):
-    state: Int | str = Field(description="State id or label.")
-    action: str = Field(description="Action id.")
+class StepIn(TypedDict):
+    # A dict, not a model: an episode has many steps, and pydantic makes a dict in about a
+    # third of a model's time.
+    __pydantic_config__ = ConfigDict(strict=True)  # type: ignore[misc]
+    state: Annotated[Int | str, Field(description="State id or label.")]
+    action: Annotated[str, Field(description="Action id.")]
 
 
 class EpisodeIn(Input):
@@ -254,7 +259,8 @@ UNION_TAGS = frozenset({"EpisodesIn", "EpisodeIn"})
 """Tags of the unions above, which a field's place in a 422 message leaves out."""
 
 
-class EpisodeResult(BaseModel):
+class EpisodeResult(TypedDict):
+    # A dict, as StepIn: a batch answers one per episode.
     episode_id: str
     status: Literal["recorded", "already recorded"]
     version: int

@@ -31,7 +31,7 @@ async def report_episodes(name: str, body: EpisodesBody, request: Request) -> Ep
     # (SessionDep) the work and the closing would take a trip each, and a trip costs about as
     # much as recording one episode.
     results = await run_in_threadpool(_record, request.app.state.sessions, name, episodes)
-    recorded = sum(r.status == "recorded" for r in results)
+    recorded = sum(r["status"] == "recorded" for r in results)
     if recorded:
         child(EPISODES, "recorded").inc(recorded)
     if len(results) - recorded:

@@ -1,0 +1,123 @@
+"""/explain questions about a Q-network that wait together, answered with one forward pass.
+
+A worker answers /explain on its event loop. While it computes answers, the requests of other
+clients wait in their sockets; once it is done, the loop reads them, and each reaches
+`NetworkBatcher.answer` two turns of the loop after its socket was read. The first question
+to arrive starts the count of turns: the flush waits until QUIET_TURNS turns in a row brought
+no new question (or MAX_BATCH are waiting), so that all the requests already read get in,
+then answers the questions that ask the same of the same loaded version in one call to
+`inference.answers`. A turn of an otherwise idle loop is a poll of the sockets, some 10 us:
+a lone question waits that long, never for more questions to come.
+
+A camera image costs the sorting DQN about 1 ms on its own, most of it per call rather than per
+image (torch's per-layer calls, the sentences, the numpy set-up); at 16 images a call it is
+about 0.4 ms an image. A batched answer equals the one the image gets alone up to float32
+rounding: the network's arithmetic is not bit-for-bit the same at every batch size.
+"""
+
+from __future__ import annotations
+
+import asyncio
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from service import inference
+from service.observability import NETWORK_BATCH
+from xrl_core.explain import Style
+
+MAX_BATCH = 32
+"""Questions answered by one call at most: this many waiting are answered at once."""
+QUIET_TURNS = 2
+"""Turns of the event loop without a new question before those waiting are answered."""
+
+
+@dataclass
+class _Group:
+    """Questions waiting that can share a call: same loaded version, same options."""
+
+    definition: inference.AgentDef
+    version: inference.LoadedVersion
+    style: Style
+    waiting: list[tuple[inference.Asked, asyncio.Future[bytes]]] = field(default_factory=list)
+
+
+class NetworkBatcher:
+    """Answers a worker's /explain questions about Q-networks, those waiting together at once.
+
+    Lives on one event loop (one per worker) and is only touched from it.
+    """
+
+    def __init__(self, max_batch: int = MAX_BATCH, quiet_turns: int = QUIET_TURNS):
+        self.max_batch = max_batch
+        self.quiet_turns = quiet_turns
+        self._groups: dict[tuple[Any, ...], _Group] = {}
+        self._waiting = 0
+        self._arrived = False  # a question came since the last turn
+        self._quiet = 0  # turns in a row without one
+        self._ticking = False
+
+    async def answer(self, d: inference.AgentDef, lv: inference.LoadedVersion,
+                     asked: inference.Asked, style: Style) -> bytes:
+        """The /explain body of `asked` (one checked state), as `inference.answers` makes it."""
+        loop = asyncio.get_running_loop()
+        future: asyncio.Future[bytes] = loop.create_future()
+        key = (lv.token, tuple(asked.methods), tuple(asked.compared), style,
+               asked.chosen is None)
+        group = self._groups.get(key)
+        if group is None:
+            group = self._groups[key] = _Group(d, lv, style)
+        group.waiting.append((asked, future))
+        self._waiting += 1
+        self._arrived = True
+        if self._waiting >= self.max_batch:
+            self._flush()
+        elif not self._ticking:
+            self._ticking = True
+            self._quiet = 0
+            loop.call_soon(self._tick)
+        return await future
+
+    def _tick(self) -> None:
+        """Once a turn of the loop while questions wait: answer them when it has gone quiet."""
+        if not self._waiting:  # answered already (MAX_BATCH reached)
+            self._ticking = False
+            return
+        self._quiet = 0 if self._arrived else self._quiet + 1
+        self._arrived = False
+        if self._quiet < self.quiet_turns:
+            asyncio.get_running_loop().call_soon(self._tick)
+            return
+        self._ticking = False
+        self._flush()
+
+    def _flush(self) -> None:
+        groups, self._groups, self._waiting = self._groups, {}, 0
+        for group in groups.values():
+            for i in range(0, len(group.waiting), self.max_batch):
+                self._answer(group, group.waiting[i:i + self.max_batch])
+
+    def _answer(self, group: _Group,
+                waiting: list[tuple[inference.Asked, asyncio.Future[bytes]]]) -> None:
+        waiting = [(asked, f) for asked, f in waiting if not f.done()]  # not the cancelled
+        if not waiting:
+            return
+        first = waiting[0][0]
+        together = inference.Asked(
+            first.methods, first.lead, first.compared,
+            None if first.chosen is None else np.concatenate([a.chosen for a, _ in waiting]),
+            np.concatenate([a.x for a, _ in waiting]))
+        try:
+            bodies = inference.answers(group.definition, group.version, together, group.style)
+        except Exception as e:  # noqa: BLE001 - it goes to the request(s) it belongs to
+            if len(waiting) == 1:
+                waiting[0][1].set_exception(e)
+                return
+            # One image is at fault (say, non-finite Q-values): each alone, so only it fails.
+            for one in waiting:
+                self._answer(group, [one])
+            return
+        NETWORK_BATCH.observe(len(waiting))
+        for (_, future), body in zip(waiting, bodies, strict=True):
+            future.set_result(body)

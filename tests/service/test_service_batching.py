@@ -1,0 +1,239 @@
+"""Questions about a Q-network that wait together share one forward pass (service.batching),
+and each still gets the answer, or the error, it would have got alone."""
+
+from __future__ import annotations
+
+import asyncio
+import base64
+import io
+import json
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import httpx  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+import torch  # noqa: E402
+from PIL import Image  # noqa: E402
+from prometheus_client import REGISTRY  # noqa: E402
+
+from service import errors, inference  # noqa: E402
+from service.batching import NetworkBatcher  # noqa: E402
+from xrl_core.agents.networks import MLP, weights_to_bytes  # noqa: E402
+
+
+def mlp_agent(client, name: str, net: MLP) -> None:
+    r = client.post("/v1/agents", json={
+        "name": name, "goal": "sorting all the objects",
+        "actions": [{"id": f"a{i}", "phrase": f"grab object {i}"} for i in range(3)],
+        "observation": {"type": "box", "shape": [4], "dtype": "float32"},
+        "r_t": 1.0, "gamma": 0.9})
+    assert r.status_code == 201, r.text
+    r = client.post(f"/v1/agents/{name}/versions/network",
+                    data={"architecture": "mlp", "spec": json.dumps(
+                        {"n_inputs": 4, "n_actions": 3, "hidden": [8], "success_head": True})},
+                    files={"weights": ("w", weights_to_bytes(net))})
+    assert r.status_code == 201, r.text
+
+
+def batches() -> tuple[float, float]:
+    """(calls, questions) the batcher has answered in this process so far."""
+    get = REGISTRY.get_sample_value
+    return (get("xrl_explain_network_batch_size_count") or 0.0,
+            get("xrl_explain_network_batch_size_sum") or 0.0)
+
+
+def same_answer(batched: bytes, alone: bytes) -> None:
+    """Equal but for float32 rounding: the network's sums are not bit-for-bit the same at
+    every batch size."""
+    a, b = json.loads(batched), json.loads(alone)
+    for row_a, row_b in zip(a.pop("actions"), b.pop("actions"), strict=True):
+        assert row_a["action"] == row_b["action"]
+        assert row_a["q_value"] == pytest.approx(row_b["q_value"], abs=1e-5)
+        for m, p in row_a["probabilities"].items():
+            assert p["p"] == pytest.approx(row_b["probabilities"][m]["p"], abs=1e-5)
+    assert a == b  # the sentences, the chosen action, the method
+
+
+def ask(d, lv, state, chosen=None):
+    return inference.ask(d, lv, [state], None, None if chosen is None else [chosen], None,
+                         batch=False)
+
+
+@pytest.fixture
+def mlp(app, client):
+    torch.manual_seed(0)
+    mlp_agent(client, "mlp", MLP(4, 3, hidden=[8], success_head=True))
+    return app.state.cache.get("mlp", None, None)
+
+
+def test_questions_waiting_together_share_one_call(mlp):
+    d, lv = mlp
+    states = np.random.default_rng(0).normal(size=(8, 4)).tolist()
+    before = batches()
+
+    async def together():
+        batcher = NetworkBatcher()
+        return await asyncio.gather(*(batcher.answer(d, lv, ask(d, lv, s), "probability")
+                                      for s in states))
+
+    bodies = asyncio.run(together())
+    calls, questions = (x - y for x, y in zip(batches(), before, strict=True))
+    assert (calls, questions) == (1, 8)
+    for s, body in zip(states, bodies, strict=True):
+        same_answer(body, inference.explain(d, lv, [s], None, None, None, "probability",
+                                            batch=False))
+
+
+def test_only_questions_asking_the_same_share_a_call(mlp):
+    d, lv = mlp
+    states = np.random.default_rng(1).normal(size=(6, 4)).tolist()
+    before = batches()
+
+    async def together():
+        batcher = NetworkBatcher()
+        return await asyncio.gather(
+            batcher.answer(d, lv, ask(d, lv, states[0]), "probability"),
+            batcher.answer(d, lv, ask(d, lv, states[1]), "q_value"),
+            batcher.answer(d, lv, ask(d, lv, states[2], chosen="a2"), "probability"),
+            batcher.answer(d, lv, ask(d, lv, states[3], chosen="a0"), "probability"),
+            batcher.answer(d, lv, ask(d, lv, states[4]), "probability"),
+            batcher.answer(d, lv, ask(d, lv, states[5]), "q_value"))
+
+    bodies = asyncio.run(together())
+    calls, questions = (x - y for x, y in zip(batches(), before, strict=True))
+    assert (calls, questions) == (3, 6)  # plain, q_value style, with a chosen action
+    asked = [(None, "probability"), (None, "q_value"), ("a2", "probability"),
+             ("a0", "probability"), (None, "probability"), (None, "q_value")]
+    for s, (chosen, style), body in zip(states, asked, bodies, strict=True):
+        alone = inference.explain(d, lv, [s], None, None if chosen is None else [chosen], None,
+                                  style, batch=False)
+        same_answer(body, alone)
+        if chosen is not None:
+            assert json.loads(body)["chosen_action"] == chosen
+
+
+def test_a_full_batch_is_answered_at_once(mlp):
+    d, lv = mlp
+    states = np.random.default_rng(2).normal(size=(10, 4)).tolist()
+    before = batches()
+
+    async def together():
+        batcher = NetworkBatcher(max_batch=4)
+        return await asyncio.gather(*(batcher.answer(d, lv, ask(d, lv, s), "probability")
+                                      for s in states))
+
+    assert len(asyncio.run(together())) == 10
+    calls, questions = (x - y for x, y in zip(batches(), before, strict=True))
+    assert (calls, questions) == (3, 10)  # 4, 4, then the 2 left once the loop went quiet
+
+
+def test_a_lone_question_is_not_kept_waiting(mlp):
+    d, lv = mlp
+    before = batches()
+
+    async def alone():
+        batcher = NetworkBatcher()
+        loop = asyncio.get_running_loop()
+        start = loop.time()
+        await batcher.answer(d, lv, ask(d, lv, [0.1, 0.2, 0.3, 0.4]), "probability")
+        return loop.time() - start
+
+    assert asyncio.run(alone()) < 0.5  # a few turns of an idle loop, and one forward pass
+    assert tuple(x - y for x, y in zip(batches(), before, strict=True)) == (1, 1)
+
+
+def test_a_bad_question_fails_alone(app, client):
+    # Weights of 1: an input of 3e38 overflows float32 to inf, so that state has no answer.
+    net = MLP(4, 3, hidden=[8], success_head=True)
+    with torch.no_grad():
+        for p in net.parameters():
+            p.fill_(1.0)
+    mlp_agent(client, "overflow", net)
+    d, lv = app.state.cache.get("overflow", None, None)
+    good = [[0.1, 0.2, 0.3, 0.4], [0.0, 1.0, 0.0, 1.0]]
+    before = batches()
+
+    async def together():
+        batcher = NetworkBatcher()
+        return await asyncio.gather(
+            batcher.answer(d, lv, ask(d, lv, good[0]), "probability"),
+            batcher.answer(d, lv, ask(d, lv, [3e38] * 4), "probability"),
+            batcher.answer(d, lv, ask(d, lv, good[1]), "probability"),
+            return_exceptions=True)
+
+    first, bad, second = asyncio.run(together())
+    assert isinstance(bad, errors.InvalidInput) and "non-finite" in bad.message
+    for s, body in zip(good, (first, second), strict=True):
+        same_answer(body, inference.explain(d, lv, [s], None, None, None, "probability",
+                                            batch=False))
+    # The call of three failed; each was then answered on its own (the failed one counts not).
+    assert tuple(x - y for x, y in zip(batches(), before, strict=True)) == (2, 2)
+    # Over HTTP the same state is a 422 naming it, as without batching.
+    r = client.post("/explain", json={"agent": "overflow", "state": [3e38] * 4})
+    assert r.status_code == 422 and "non-finite" in r.text, r.text
+
+
+def test_a_question_whose_client_left_is_dropped(mlp):
+    d, lv = mlp
+    before = batches()
+
+    async def one_leaves():
+        batcher = NetworkBatcher()
+        gone = asyncio.create_task(batcher.answer(d, lv, ask(d, lv, [0.0] * 4), "probability"))
+        stays = asyncio.create_task(batcher.answer(d, lv, ask(d, lv, [1.0] * 4), "probability"))
+        await asyncio.sleep(0)  # both wait now
+        gone.cancel()
+        return await stays, await asyncio.gather(gone, return_exceptions=True)
+
+    body, (gone,) = asyncio.run(one_leaves())
+    assert isinstance(gone, asyncio.CancelledError)
+    assert json.loads(body)["explanation"]
+    assert tuple(x - y for x, y in zip(batches(), before, strict=True)) == (1, 1)
+
+
+def camera_image(seed: int) -> str:
+    import gymnasium as gym
+
+    import xrl_core.envs  # noqa: F401
+
+    env = gym.make("xrl/ObjectSorting-v0")
+    obs, _ = env.reset(seed=seed)
+    env.close()
+    buf = io.BytesIO()
+    Image.fromarray(obs).save(buf, format="PNG")
+    return base64.b64encode(buf.getvalue()).decode()
+
+
+def metric(text: str, name: str) -> float:
+    return sum(float(line.split()[-1]) for line in text.splitlines() if line.startswith(name))
+
+
+def test_the_live_server_batches_camera_images_of_concurrent_clients(live_server):
+    images = [camera_image(seed) for seed in range(12)]
+    with httpx.Client(base_url=live_server, timeout=30) as c:
+        alone = []
+        for img in images:
+            r = c.post("/explain", json={"agent": "sorting", "state": img})
+            assert r.status_code == 200, r.text
+            alone.append(r.content)
+        before = c.get("/metrics").text
+
+    async def clients():
+        async with httpx.AsyncClient(base_url=live_server, timeout=30) as ac:
+            for _ in range(3):
+                rs = await asyncio.gather(*(ac.post("/explain", json={
+                    "agent": "sorting", "state": img}) for img in images))
+                for r, expected in zip(rs, alone, strict=True):
+                    assert r.status_code == 200, r.text
+                    same_answer(r.content, expected)
+
+    asyncio.run(clients())
+    after = httpx.get(f"{live_server}/metrics").text
+    calls = (metric(after, "xrl_explain_network_batch_size_count")
+             - metric(before, "xrl_explain_network_batch_size_count"))
+    questions = (metric(after, "xrl_explain_network_batch_size_sum")
+                 - metric(before, "xrl_explain_network_batch_size_sum"))
+    assert questions == 36
+    assert calls < questions  # some images went through the network together
