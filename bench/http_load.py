@@ -217,6 +217,7 @@ def run(name: str, url: str, args: argparse.Namespace, camera: list[dict]) -> No
               ("explain, sorting DQN", "/explain", camera, "ceiling, camera images"))
     uncached = (("explain, no answer cache", "/explain", BODIES, "ceiling"),)
     ceilings = {}
+    batched = None
     for cache_size, runs in ((10_000, served), (0, uncached)):
         server, base = serve(url, fixed, args.workers, cache_size)
         try:
@@ -231,6 +232,8 @@ def run(name: str, url: str, args: argparse.Namespace, camera: list[dict]) -> No
                                              args.duration, tmp, bodies))
             for label, rs in rounds.items():
                 results[label] = {k: statistics.median(r[k] for r in rs) for k in rs[0]}
+            if runs is served:  # the warm-up's images count too: the same load
+                batched = network_batches(base)
         finally:
             server.terminate()
             server.wait(timeout=30)
@@ -240,7 +243,22 @@ def run(name: str, url: str, args: argparse.Namespace, camera: list[dict]) -> No
         print(f"{name:>10} {label:>25} {r['rps']:>9.0f} {r['p50']:>8.2f} {r['p99']:>8.2f} "
               f"{r['p999']:>8.2f} {r['wrk_p99']:>11.2f} {ratio:>6.0%} {r['non_2xx']:>7}",
               flush=True)
+    if batched:
+        print(f"{name:>10} sorting DQN: {batched:.1f} images a forward pass on average "
+              "(xrl_explain_network_batch_size)", flush=True)
     shutil.rmtree(tmp, ignore_errors=True)
+
+
+def network_batches(base: str) -> float | None:
+    """The mean number of camera images the workers put through one forward pass so far (the
+    server's /metrics, summed over its workers), or None when there were none."""
+    text = httpx.get(f"{base}/metrics", timeout=10).text
+    total = {"count": 0.0, "sum": 0.0}
+    for line in text.splitlines():
+        for kind in total:
+            if line.startswith(f"xrl_explain_network_batch_size_{kind} "):
+                total[kind] += float(line.split()[-1])
+    return total["sum"] / total["count"] if total["count"] else None
 
 
 def main() -> None:
