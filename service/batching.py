@@ -6,8 +6,8 @@ clients wait in their sockets; once it is done, the loop reads them, and each re
 to arrive starts the count of turns: the flush waits until QUIET_TURNS turns in a row brought
 no new question (or MAX_BATCH are waiting), so that all the requests already read get in,
 then answers the questions that ask the same of the same loaded version in one call to
-`inference.answers`. A turn of an otherwise idle loop is a poll of the sockets, some 10 us:
-a lone question waits that long, never for more questions to come.
+`inference.answers`. A turn of an otherwise idle loop is little more than a poll of the
+sockets: a lone question waits about 30 us in all, never for more questions to come.
 
 A camera image costs the sorting DQN about 1 ms on its own, most of it per call rather than per
 image (torch's per-layer calls, the sentences, the numpy set-up); at 16 images a call it is
@@ -46,7 +46,8 @@ class _Group:
 class NetworkBatcher:
     """Answers a worker's /explain questions about Q-networks, those waiting together at once.
 
-    Lives on one event loop (one per worker) and is only touched from it.
+    Lives on one event loop (one per worker) and is only touched from it; on another loop (a
+    test client's next portal, say) it starts afresh, since the old loop's turns are over.
     """
 
     def __init__(self, max_batch: int = MAX_BATCH, quiet_turns: int = QUIET_TURNS):
@@ -57,13 +58,16 @@ class NetworkBatcher:
         self._arrived = False  # a question came since the last turn
         self._quiet = 0  # turns in a row without one
         self._ticking = False
+        self._loop: asyncio.AbstractEventLoop | None = None
 
     async def answer(self, d: inference.AgentDef, lv: inference.LoadedVersion,
                      asked: inference.Asked, style: Style) -> bytes:
         """The /explain body of `asked` (one checked state), as `inference.answers` makes it."""
         loop = asyncio.get_running_loop()
+        if loop is not self._loop:
+            self._loop, self._groups, self._waiting, self._ticking = loop, {}, 0, False
         future: asyncio.Future[bytes] = loop.create_future()
-        key = (lv.token, tuple(asked.methods), tuple(asked.compared), style,
+        key = (lv.token, asked.lead, tuple(asked.methods), tuple(asked.compared), style,
                asked.chosen is None)
         group = self._groups.get(key)
         if group is None:

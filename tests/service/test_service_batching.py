@@ -56,8 +56,8 @@ def same_answer(batched: bytes, alone: bytes) -> None:
     assert a == b  # the sentences, the chosen action, the method
 
 
-def ask(d, lv, state, chosen=None):
-    return inference.ask(d, lv, [state], None, None if chosen is None else [chosen], None,
+def ask(d, lv, state, chosen=None, methods=None):
+    return inference.ask(d, lv, [state], None, None if chosen is None else [chosen], methods,
                          batch=False)
 
 
@@ -88,30 +88,32 @@ def test_questions_waiting_together_share_one_call(mlp):
 
 def test_only_questions_asking_the_same_share_a_call(mlp):
     d, lv = mlp
-    states = np.random.default_rng(1).normal(size=(6, 4)).tolist()
+    states = np.random.default_rng(1).normal(size=(8, 4)).tolist()
+    # The same estimates as by default, but the sentences quoting the learning-based one.
+    learning_first = ["learning", "introspection"]
+    assert ask(d, lv, states[0]).methods == learning_first
+    asked = [(None, "probability", None), (None, "q_value", None), ("a2", "probability", None),
+             ("a0", "probability", None), (None, "probability", None), (None, "q_value", None),
+             (None, "probability", learning_first), (None, "probability", learning_first)]
     before = batches()
 
     async def together():
         batcher = NetworkBatcher()
-        return await asyncio.gather(
-            batcher.answer(d, lv, ask(d, lv, states[0]), "probability"),
-            batcher.answer(d, lv, ask(d, lv, states[1]), "q_value"),
-            batcher.answer(d, lv, ask(d, lv, states[2], chosen="a2"), "probability"),
-            batcher.answer(d, lv, ask(d, lv, states[3], chosen="a0"), "probability"),
-            batcher.answer(d, lv, ask(d, lv, states[4]), "probability"),
-            batcher.answer(d, lv, ask(d, lv, states[5]), "q_value"))
+        return await asyncio.gather(*(
+            batcher.answer(d, lv, ask(d, lv, s, chosen, methods), style)
+            for s, (chosen, style, methods) in zip(states, asked, strict=True)))
 
     bodies = asyncio.run(together())
     calls, questions = (x - y for x, y in zip(batches(), before, strict=True))
-    assert (calls, questions) == (3, 6)  # plain, q_value style, with a chosen action
-    asked = [(None, "probability"), (None, "q_value"), ("a2", "probability"),
-             ("a0", "probability"), (None, "probability"), (None, "q_value")]
-    for s, (chosen, style), body in zip(states, asked, bodies, strict=True):
-        alone = inference.explain(d, lv, [s], None, None if chosen is None else [chosen], None,
-                                  style, batch=False)
+    # plain, q_value style, with a chosen action, learning-based sentences
+    assert (calls, questions) == (4, 8)
+    for s, (chosen, style, methods), body in zip(states, asked, bodies, strict=True):
+        alone = inference.explain(d, lv, [s], None, None if chosen is None else [chosen],
+                                  methods, style, batch=False)
         same_answer(body, alone)
         if chosen is not None:
             assert json.loads(body)["chosen_action"] == chosen
+        assert json.loads(body)["method"] == ("learning" if methods else "introspection")
 
 
 def test_a_full_batch_is_answered_at_once(mlp):
@@ -237,3 +239,26 @@ def test_the_live_server_batches_camera_images_of_concurrent_clients(live_server
                  - metric(before, "xrl_explain_network_batch_size_sum"))
     assert questions == 36
     assert calls < questions  # some images went through the network together
+
+
+def test_a_batcher_left_waiting_by_a_stopped_loop_answers_on_the_next(mlp):
+    d, lv = mlp
+    batcher = NetworkBatcher()
+
+    async def left():  # the loop ends while the question waits for its turn
+        task = asyncio.get_running_loop().create_task(
+            batcher.answer(d, lv, ask(d, lv, [0.0] * 4), "probability"))
+        await asyncio.sleep(0)  # it is waiting now
+        return task
+
+    loop = asyncio.new_event_loop()
+    loop.set_exception_handler(lambda _loop, _context: None)  # "Task was destroyed ..."
+    pending = loop.run_until_complete(left())
+    assert not pending.done()
+    loop.close()
+
+    async def next_one():
+        return await asyncio.wait_for(
+            batcher.answer(d, lv, ask(d, lv, [1.0] * 4), "probability"), timeout=5)
+
+    assert json.loads(asyncio.run(next_one()))["explanation"]
