@@ -4,7 +4,7 @@ A worker answers /explain on its event loop. While it computes answers, the requ
 clients wait in their sockets; once it is done, the loop reads them, and each reaches
 `NetworkBatcher.answer` two turns of the loop after its socket was read. The first question
 to arrive starts the count of turns: the flush waits until QUIET_TURNS turns in a row brought
-no new question (or MAX_BATCH are waiting), so that all the requests already read get in,
+no new question (or `max_batch` are waiting), so that all the requests already read get in,
 then answers the questions that ask the same of the same loaded version in one call to
 `inference.answers`. A turn of an otherwise idle loop is little more than a poll of the
 sockets: a lone question waits about 30 us in all, never for more questions to come.
@@ -28,7 +28,8 @@ from service.observability import NETWORK_BATCH
 from xrl_core.explain import Style
 
 MAX_BATCH = 32
-"""Questions answered by one call at most: this many waiting are answered at once."""
+"""Questions answered by one call at most (XRL_NETWORK_BATCH_SIZE): this many waiting are
+answered at once."""
 QUIET_TURNS = 2
 """Turns of the event loop without a new question before those waiting are answered."""
 
@@ -85,7 +86,7 @@ class NetworkBatcher:
 
     def _tick(self) -> None:
         """Once a turn of the loop while questions wait: answer them when it has gone quiet."""
-        if not self._waiting:  # answered already (MAX_BATCH reached)
+        if not self._waiting:  # answered already (max_batch reached)
             self._ticking = False
             return
         self._quiet = 0 if self._arrived else self._quiet + 1

@@ -78,7 +78,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.sessions = db.session_factory(engine)
     app.state.cache = AgentCache(engine)
     app.state.answers = AnswerCache(settings.explain_cache_size)
-    app.state.batcher = NetworkBatcher()
+    app.state.batcher = NetworkBatcher(settings.network_batch_size)
     app.include_router(api_router)
     explain_routes.install_fast_path(app)
     # Outermost last: Server-Timing covers request ids, metrics and the rate limit too.

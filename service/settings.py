@@ -35,6 +35,9 @@ class Settings(BaseSettings):
     agent, version and memory stamp as well as the request, so a change is never hidden."""
     max_batch_states: int = 100_000
     """Most states one /explain/batch call may ask about."""
+    network_batch_size: int = Field(default=32, ge=1)
+    """Most /explain questions about a Q-network that, waiting together in a worker, share one
+    forward pass (service.batching); 1 answers each alone (bit-for-bit the same answers)."""
     max_network_parameters: int = 50_000_000
     """Largest Q-network (in parameters) a version may declare."""
     auto_migrate: bool = False

@@ -262,3 +262,31 @@ def test_a_batcher_left_waiting_by_a_stopped_loop_answers_on_the_next(mlp):
             batcher.answer(d, lv, ask(d, lv, [1.0] * 4), "probability"), timeout=5)
 
     assert json.loads(asyncio.run(next_one()))["explanation"]
+
+
+def test_a_batch_size_of_one_answers_each_alone(database_url):
+    from fastapi.testclient import TestClient
+
+    from service.main import create_app
+    from service.settings import Settings
+
+    app = create_app(Settings(database_url=database_url, network_batch_size=1))
+    with TestClient(app) as client:
+        torch.manual_seed(0)
+        mlp_agent(client, "mlp", MLP(4, 3, hidden=[8], success_head=True))
+        d, lv = app.state.cache.get("mlp", None, None)
+        states = np.random.default_rng(3).normal(size=(5, 4)).tolist()
+        before = batches()
+
+        async def together():
+            batcher = app.state.batcher
+            return await asyncio.gather(*(batcher.answer(d, lv, ask(d, lv, s), "probability")
+                                          for s in states))
+
+        bodies = asyncio.run(together())
+        assert tuple(x - y for x, y in zip(batches(), before, strict=True)) == (5, 5)
+        for s, body in zip(states, bodies, strict=True):  # the very bytes of a lone answer
+            assert body == inference.explain(d, lv, [s], None, None, None, "probability",
+                                             batch=False)
+    with pytest.raises(ValueError, match="network_batch_size"):
+        Settings(database_url=database_url, network_batch_size=0)
