@@ -13,6 +13,10 @@ once (by the service) and the tables ANALYZEd, as autovacuum does on a live data
 statistics PostgreSQL answers the idempotency lookup by scanning all of the agent's episodes
 instead of probing the (agent_id, episode_id) index.
 
+"at best" is the ratio a service would reach if all it did in Python were the least any
+implementation must: read each step out of the parsed episodes, write and hash its pairs
+(`least_python`, added to the raw writes' time); every statement, row and result costs more.
+
     .venv/bin/python bench/ingest.py
     scripts/with-postgres.sh .venv/bin/python bench/ingest.py
 """
@@ -31,6 +35,7 @@ import tempfile
 import time
 from datetime import UTC, datetime
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import httpx
@@ -133,6 +138,24 @@ def raw_path(engine: Engine, batches: list[Batch]) -> float:
     return elapsed
 
 
+def least_python(episodes: list[EpisodeIn], batch: int) -> float:
+    """The least Python work any implementation of the service path does, timed alone: read
+    every step's state and action out of the parsed episodes, then write and hash each
+    episode's pairs, with the registry's own vectorised code for it. The raw writes plus this
+    are the best the service could do in Python: "at best" in the table."""
+    agent = SimpleNamespace(id=0, observation={"type": "discrete", "n": N_STATES},
+                            actions=[{"id": a} for a in ACTIONS])
+    shape = (N_STATES, len(ACTIONS))
+    start = time.perf_counter()
+    for i in range(0, len(episodes), batch):
+        chunk = episodes[i:i + batch]
+        flat, bounds = registry._steps(agent, chunk)
+        texts = registry._pairs_json(flat, bounds, shape)
+        for ep, pairs in zip(chunk, texts, strict=True):
+            registry.sha256(f"[{pairs}, {'true' if ep.success else 'false'}]".encode())
+    return time.perf_counter() - start
+
+
 def http_path(url: str, episodes: list[EpisodeIn], batch: int) -> float:
     """The same episodes posted to `xrl serve` (one worker, on the same database) by one client
     on one keep-alive connection, a request after the other. The bodies are encoded beforehand
@@ -193,7 +216,7 @@ def main() -> None:
     print(f"{args.episodes} episodes of {args.steps} steps (batch 1: at most 500); "
           f"best of {args.repeat} runs")
     print(f"{'database':>10} {'batch':>6} {'service ep/s':>13} {'raw ep/s':>10} {'ratio':>7}"
-          + (f" {'HTTP ep/s':>10} {'ratio':>6}" if args.http else ""))
+          f" {'at best':>7}" + (f" {'HTTP ep/s':>10} {'ratio':>6}" if args.http else ""))
     for name, url in urls.items():
         for batch in args.batch:
             n = args.episodes if batch > 1 else min(args.episodes, 500)
@@ -204,19 +227,21 @@ def main() -> None:
             batches = raw_batches(engine, episodes, batch)
             with engine.begin() as conn:
                 conn.execute(text("ANALYZE"))
-            t_service = t_raw = t_http = float("inf")
+            t_service = t_raw = t_http = t_least = float("inf")
             for _ in range(args.repeat):  # alternating, so that all see the same machine
                 clear_episodes(engine)
                 t_service = min(t_service, service_path(engine, episodes, batch))
                 clear_episodes(engine)
                 t_raw = min(t_raw, raw_path(engine, batches))
+                t_least = min(t_least, least_python(episodes, batch))
                 if args.http:
                     clear_episodes(engine)
                     t_http = min(t_http, http_path(url, episodes, batch))
             engine.dispose()
             http = f"{n / t_http:>10.0f} {t_raw / t_http:>6.0%}" if args.http else ""
             print(f"{name:>10} {batch:>6} {n / t_service:>13.0f} {n / t_raw:>10.0f} "
-                  f"{t_raw / t_service:>6.0%} {http}", flush=True)
+                  f"{t_raw / t_service:>6.0%} {t_raw / (t_raw + t_least):>7.0%} {http}",
+                  flush=True)
 
 
 if __name__ == "__main__":
