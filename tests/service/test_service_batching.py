@@ -46,14 +46,23 @@ def batches() -> tuple[float, float]:
 
 def same_answer(batched: bytes, alone: bytes) -> None:
     """Equal but for float32 rounding: the network's sums are not bit-for-bit the same at
-    every batch size."""
-    a, b = json.loads(batched), json.loads(alone)
-    for row_a, row_b in zip(a.pop("actions"), b.pop("actions"), strict=True):
-        assert row_a["action"] == row_b["action"]
-        assert row_a["q_value"] == pytest.approx(row_b["q_value"], abs=1e-5)
-        for m, p in row_a["probabilities"].items():
-            assert p["p"] == pytest.approx(row_b["probabilities"][m]["p"], abs=1e-5)
-    assert a == b  # the sentences, the chosen action, the method
+    every batch size. The sentences, ids and methods are equal outright."""
+
+    def close(x, y, where):
+        if isinstance(x, float) or isinstance(y, float):
+            assert x == pytest.approx(y, abs=1e-5), where
+        elif isinstance(x, dict):
+            assert isinstance(y, dict) and x.keys() == y.keys(), where
+            for k in x:
+                close(x[k], y[k], f"{where}.{k}")
+        elif isinstance(x, list):
+            assert isinstance(y, list) and len(x) == len(y), where
+            for i, (u, v) in enumerate(zip(x, y, strict=True)):
+                close(u, v, f"{where}.{i}")
+        else:
+            assert x == y, where
+
+    close(json.loads(batched), json.loads(alone), "answer")
 
 
 def ask(d, lv, state, chosen=None, methods=None):
