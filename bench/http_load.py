@@ -159,10 +159,11 @@ def wrk(url: str, connections: int, duration: int, tmp: Path, bodies: list[dict]
             "non_2xx": int(errors.group(1)) if errors else 0}
 
 
-def serve(url: str, fixed: dict[str, Path], workers: int,
-          cache_size: int) -> tuple[subprocess.Popen, str]:
+def serve(url: str, fixed: dict[str, Path], workers: int, cache_size: int,
+          network_batch: int) -> tuple[subprocess.Popen, str]:
     port = free_port()
     env = {**os.environ, "XRL_DATABASE_URL": url, "XRL_EXPLAIN_CACHE_SIZE": str(cache_size),
+           "XRL_NETWORK_BATCH_SIZE": str(network_batch),
            "XRL_BENCH_FIXED_BODY": str(fixed["tabular"]),
            "XRL_BENCH_FIXED_SORTING_BODY": str(fixed["sorting"])}
     # As `xrl serve --workers N` runs the service (service.serving), with another app factory.
@@ -208,18 +209,20 @@ def run(name: str, url: str, args: argparse.Namespace, camera: list[dict]) -> No
     results = {}
     # Each endpoint with the questions it is asked, and the ceiling its ratio is taken against.
     # The tabular ceiling and /explain as served (answer cache on), the sorting DQN's (an image
-    # is never cached), then /explain with every tabular answer computed afresh
-    # (XRL_EXPLAIN_CACHE_SIZE=0).
+    # is never cached, and the images waiting together share a forward pass), then a server
+    # that computes every tabular answer afresh (XRL_EXPLAIN_CACHE_SIZE=0) and answers each
+    # image alone (XRL_NETWORK_BATCH_SIZE=1).
     served = (("ceiling", "/bench/fixed", BODIES, "ceiling"),
               ("explain", "/explain", BODIES, "ceiling"),
               ("ceiling, camera images", "/bench/fixed-sorting", camera,
                "ceiling, camera images"),
               ("explain, sorting DQN", "/explain", camera, "ceiling, camera images"))
-    uncached = (("explain, no answer cache", "/explain", BODIES, "ceiling"),)
+    uncached = (("explain, no answer cache", "/explain", BODIES, "ceiling"),
+                ("sorting DQN, no batching", "/explain", camera, "ceiling, camera images"))
     ceilings = {}
     batched = None
-    for cache_size, runs in ((10_000, served), (0, uncached)):
-        server, base = serve(url, fixed, args.workers, cache_size)
+    for cache_size, network_batch, runs in ((10_000, 32, served), (0, 1, uncached)):
+        server, base = serve(url, fixed, args.workers, cache_size, network_batch)
         try:
             for bodies in (BODIES, camera):  # warm every worker
                 wrk(f"{base}/explain", args.connections, 2, tmp, bodies)

@@ -16,6 +16,7 @@ import schemathesis
 from dbkit import empty_database
 from fastapi.testclient import TestClient
 from hypothesis import HealthCheck, settings
+from schemathesis.config import SchemathesisConfig
 from schemathesis.specs.openapi.checks import positive_data_acceptance
 
 from service.demo import ensure_demo_agents
@@ -40,7 +41,14 @@ async def app_under_test(scope: Any, receive: Any, send: Any) -> None:
     await _live["app"](scope, receive, send)
 
 
-schema = schemathesis.openapi.from_path(ROOT / "openapi" / "openapi.json")
+# An invalid body is rejected with a 4xx. One over XRL_MAX_BODY_BYTES (say, more episodes than
+# `maxItems` allows) gets 413 before it is parsed, as the spec documents; schemathesis's own
+# list of the statuses that reject invalid data has no 413.
+REJECTED = ["400", "401", "403", "404", "405", "406", "409", "413", "415", "422", "428", "429",
+            "5xx"]
+CONFIG = SchemathesisConfig.from_dict({"checks": {"negative_data_rejection": {
+    "expected-statuses": REJECTED}}})
+schema = schemathesis.openapi.from_path(ROOT / "openapi" / "openapi.json", config=CONFIG)
 schema.app = app_under_test
 
 
