@@ -27,9 +27,6 @@ from service import inference
 from service.observability import NETWORK_BATCH
 from xrl_core.explain import Style
 
-MAX_BATCH = 32
-"""Questions answered by one call at most (XRL_NETWORK_BATCH_SIZE): this many waiting are
-answered at once."""
 QUIET_TURNS = 2
 """Turns of the event loop without a new question before those waiting are answered."""
 
@@ -51,7 +48,9 @@ class NetworkBatcher:
     test client's next portal, say) it starts afresh, since the old loop's turns are over.
     """
 
-    def __init__(self, max_batch: int = MAX_BATCH, quiet_turns: int = QUIET_TURNS):
+    def __init__(self, max_batch: int, quiet_turns: int = QUIET_TURNS):
+        """`max_batch` (XRL_NETWORK_BATCH_SIZE): questions answered by one call at most; this
+        many waiting are answered at once."""
         self.max_batch = max_batch
         self.quiet_turns = quiet_turns
         self._groups: dict[tuple[Any, ...], _Group] = {}

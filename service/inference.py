@@ -534,8 +534,10 @@ class Asked:
     """An /explain question checked against the agent, its states parsed."""
 
     methods: list[str]
-    """The estimates to give, the lead method (the one the sentences quote) first."""
+    """The estimates to give, in the order the answer lists them."""
     lead: str
+    """The method the sentences quote: the first asked for, else the agent's default (which
+    need not be first in `methods`)."""
     compared: list[int]
     """The actions compared (indices, ascending)."""
     chosen: NDArray[np.int64] | None

@@ -14,7 +14,7 @@ import hashlib
 import io
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime
 from typing import Any, Protocol
@@ -442,7 +442,7 @@ def _pairs_json(flat: NDArray[np.int64], bounds: list[int], shape: tuple[int, in
         text = _pair_texts(n, k)[flat].tolist()
     else:  # a large state space: the text of the distinct pairs of this batch only
         distinct, which = np.unique(flat, return_inverse=True)
-        text = np.array([f"[{p // k}, {p % k}]" for p in distinct.tolist()], object)[which].tolist()
+        text = _texts(distinct.tolist(), k)[which].tolist()
     return ["[" + ", ".join(text[i:j]) + "]" for i, j in itertools.pairwise(bounds)]
 
 
@@ -453,7 +453,12 @@ _PAIR_TEXTS_MAX = 1 << 14
 def _pair_texts(n: int, k: int) -> NDArray[np.object_]:
     """The text of every pair of an n-state, k-action space, by flat index (at most about 1 MB
     for the largest space kept, 16 spaces kept)."""
-    return np.array([f"[{p // k}, {p % k}]" for p in range(n * k)], dtype=object)
+    return _texts(range(n * k), k)
+
+
+def _texts(flat: Iterable[int], k: int) -> NDArray[np.object_]:
+    """The text json.dumps gives each pair [state, action] of flat indices state * k + action."""
+    return np.array([f"[{p // k}, {p % k}]" for p in flat], dtype=object)
 
 
 # The statements of record_episodes, built once: Core, so that neither building them nor the

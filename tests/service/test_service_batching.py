@@ -83,7 +83,7 @@ def test_questions_waiting_together_share_one_call(mlp):
     before = batches()
 
     async def together():
-        batcher = NetworkBatcher()
+        batcher = NetworkBatcher(max_batch=32)
         return await asyncio.gather(*(batcher.answer(d, lv, ask(d, lv, s), "probability")
                                       for s in states))
 
@@ -107,7 +107,7 @@ def test_only_questions_asking_the_same_share_a_call(mlp):
     before = batches()
 
     async def together():
-        batcher = NetworkBatcher()
+        batcher = NetworkBatcher(max_batch=32)
         return await asyncio.gather(*(
             batcher.answer(d, lv, ask(d, lv, s, chosen, methods), style)
             for s, (chosen, style, methods) in zip(states, asked, strict=True)))
@@ -145,10 +145,11 @@ def test_a_lone_question_is_not_kept_waiting(mlp):
     before = batches()
 
     async def alone():
-        batcher = NetworkBatcher()
+        batcher = NetworkBatcher(max_batch=32)
         loop = asyncio.get_running_loop()
         start = loop.time()
-        await batcher.answer(d, lv, ask(d, lv, [0.1, 0.2, 0.3, 0.4]), "probability")
+        await asyncio.wait_for(
+            batcher.answer(d, lv, ask(d, lv, [0.1, 0.2, 0.3, 0.4]), "probability"), timeout=5)
         return loop.time() - start
 
     assert asyncio.run(alone()) < 0.5  # a few turns of an idle loop, and one forward pass
@@ -167,7 +168,7 @@ def test_a_bad_question_fails_alone(app, client):
     before = batches()
 
     async def together():
-        batcher = NetworkBatcher()
+        batcher = NetworkBatcher(max_batch=32)
         return await asyncio.gather(
             batcher.answer(d, lv, ask(d, lv, good[0]), "probability"),
             batcher.answer(d, lv, ask(d, lv, [3e38] * 4), "probability"),
@@ -191,7 +192,7 @@ def test_a_question_whose_client_left_is_dropped(mlp):
     before = batches()
 
     async def one_leaves():
-        batcher = NetworkBatcher()
+        batcher = NetworkBatcher(max_batch=32)
         gone = asyncio.create_task(batcher.answer(d, lv, ask(d, lv, [0.0] * 4), "probability"))
         stays = asyncio.create_task(batcher.answer(d, lv, ask(d, lv, [1.0] * 4), "probability"))
         await asyncio.sleep(0)  # both wait now
@@ -252,7 +253,7 @@ def test_the_live_server_batches_camera_images_of_concurrent_clients(live_server
 
 def test_a_batcher_left_waiting_by_a_stopped_loop_answers_on_the_next(mlp):
     d, lv = mlp
-    batcher = NetworkBatcher()
+    batcher = NetworkBatcher(max_batch=32)
 
     async def left():  # the loop ends while the question waits for its turn
         task = asyncio.get_running_loop().create_task(

@@ -74,12 +74,10 @@ async def answer(request: Request, body: ExplainRequest) -> Response:
             _observe(d, lv, body.methods, start)
             return Response(content, media_type="application/json")
     chosen = [body.chosen_action] if body.chosen_action is not None else None
+    asked = inference.ask(d, lv, [body.state], body.actions, chosen, body.methods, batch=False)
     if d.discrete:
-        content = inference.explain(d, lv, [body.state], body.actions, chosen, body.methods,
-                                    body.style, batch=False)
+        content = inference.answers(d, lv, asked, body.style)[0]
     else:  # a Q-network: the questions waiting together share one forward pass
-        asked = inference.ask(d, lv, [body.state], body.actions, chosen, body.methods,
-                              batch=False)
         content = await state.batcher.answer(d, lv, asked, body.style)
     _observe(d, lv, body.methods, start)
     if key is not None:
