@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/explain.py [--repeats 300] [--batch 10000]
 
-Targets (issue #3): under 1 ms of server time per explanation, and a batch of 10,000 states
+Targets: under 1 ms of server time per explanation, and a batch of 10,000 states
 under 50 ms. Server time is the service's own `Server-Timing` header: from the request's
 arrival to the response's start (routing, parsing, the stamp query, the work, serialising).
 Baselines, measured in the same run on the same server:
@@ -26,16 +26,25 @@ from pathlib import Path
 import httpx
 import numpy as np
 import uvicorn
-from fastapi import Request, Response
-from starlette.routing import Route
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from service import db, inference, registry  # noqa: E402
+from load_server import ceiling_router  # noqa: E402
+
+from service import db  # noqa: E402
+from service.app import create_app  # noqa: E402
 from service.demo import navigation_agent, register_navigation  # noqa: E402
-from service.main import create_app  # noqa: E402
-from service.schemas import DiscreteObservation, VersionCreate  # noqa: E402
-from service.serving import tune_collector  # noqa: E402
+from service.explain import answers  # noqa: E402
+from service.explain.cache import AnswerCache  # noqa: E402
+from service.registry import crud  # noqa: E402
+from service.runtime.serving import tune_collector  # noqa: E402
+from service.schemas import (  # noqa: E402
+    DiscreteObservation,
+    ExplainBatchRequest,
+    ExplainRequest,
+    VersionCreate,
+)
 from service.settings import Settings  # noqa: E402
 from xrl_core.success import (  # noqa: E402
     IntrospectionEstimator,
@@ -92,10 +101,10 @@ def main() -> int:
         register_navigation(s, AGENT, 0.1)
         wide = navigation_agent(WIDE, 0.1).model_copy(
             update={"observation": DiscreteObservation(n=args.batch)})
-        registry.create_agent(s, wide)
+        crud.create_agent(s, wide)
         rng0 = np.random.default_rng(1)
         tries = rng0.integers(0, 60, (args.batch, 3))
-        registry.add_tabular_version(s, WIDE, VersionCreate(
+        crud.add_tabular_version(s, WIDE, VersionCreate(
             q_table=(rng0.random((args.batch, 3)) * 1.5 - 0.5).tolist(),
             p_table=rng0.random((args.batch, 3)).tolist(),
             t_total=tries.tolist(), t_success=(tries // 2).tolist()))
@@ -108,24 +117,16 @@ def main() -> int:
     distinct = {"agent": WIDE, "states": list(range(args.batch))}
 
     d, lv = app.state.cache.get(AGENT, None, None)
-    single_body = inference.explain(d, lv, ["room 0"], None, ["right"], None, "probability",
+    single_body = answers.explain(d, lv, ["room 0"], None, ["right"], None, "probability",
                                     False)
-    batch_body = inference.explain(d, lv, batch_states, None, None, None, "probability", True)
+    batch_body = answers.explain(d, lv, batch_states, None, None, None, "probability", True)
 
-    async def fixed_single(request: Request) -> Response:
-        await request.body()
-        return Response(single_body, media_type="application/json")
-
-    async def fixed_batch(request: Request) -> Response:
-        await request.body()
-        return Response(batch_body, media_type="application/json")
-
-    # Plain Starlette routes first in the table, as POST /explain is served.
-    app.router.routes.insert(0, Route("/bench/fixed-single", fixed_single, methods=["POST"]))
-    app.router.routes.insert(0, Route("/bench/fixed-batch", fixed_batch, methods=["POST"]))
+    # Built as the API's routes are: the same body models, the same auth dependency.
+    app.include_router(ceiling_router({"/bench/fixed-single": (single_body, ExplainRequest),
+                                       "/bench/fixed-batch": (batch_body, ExplainBatchRequest)}))
 
     # The bare estimator calls, in-process: what /explain adds everything else to.
-    q, p = lv.q_table, lv.learning.p.table  # type: ignore[union-attr]
+    q, p = lv.q_table, lv.p_table  # type: ignore[attr-defined]
     mem = MemoryEstimator(lv.memory.t_total, lv.memory.t_success)  # type: ignore[union-attr]
     learn, intro = LearningEstimator(p), IntrospectionEstimator(q, 1.0, 0.1)
 
@@ -138,9 +139,9 @@ def main() -> int:
     one, many = np.array([0]), np.asarray(batch_states)
     bare_single = timed(lambda: bare(one), args.repeats)
     bare_batch = timed(lambda: bare(many), args.batch_repeats)
-    inproc_single = timed(lambda: inference.explain(d, lv, ["room 0"], None, ["right"], None,
+    inproc_single = timed(lambda: answers.explain(d, lv, ["room 0"], None, ["right"], None,
                                                     "probability", False), args.repeats)
-    inproc_batch = timed(lambda: inference.explain(d, lv, batch_states, None, None, None,
+    inproc_batch = timed(lambda: answers.explain(d, lv, batch_states, None, None, None,
                                                    "probability", True), args.batch_repeats)
 
     port = _free_port()
@@ -161,7 +162,7 @@ def main() -> int:
             # The same question answered again comes from the answer cache; measure the
             # computed answer too, with the cache off.
             cached_s, cached_w = ex_s, ex_w
-            app.state.answers = inference.AnswerCache(0)
+            app.state.answers = AnswerCache(0)
             ex_s, ex_w = http_times(c, "/explain", single, args.repeats)
             fx_s, fx_w = http_times(c, "/bench/fixed-single", single, args.repeats)
             bx_s, bx_w = http_times(c, "/explain/batch", batch, args.batch_repeats)
@@ -183,7 +184,7 @@ def main() -> int:
     print(f"{'figure':<52}{'median ms':>11}{'p95 ms':>9}")
     rows = [
         ("bare estimator calls, 1 state (in-process)", bare_single),
-        ("inference.explain, 1 state (in-process, no HTTP)", inproc_single),
+        ("answers.explain, 1 state (in-process, no HTTP)", inproc_single),
         ("/explain server time (computed, no answer cache)", ex_s),
         ("/explain server time (the same question again: cached)", cached_s),
         ("fixed-body endpoint server time (same size)", fx_s),
@@ -191,7 +192,7 @@ def main() -> int:
         ("/explain round trip (cached)", cached_w),
         ("fixed-body endpoint round trip", fx_w),
         (f"bare estimator calls, {args.batch} states", bare_batch),
-        (f"inference.explain, {args.batch} states (no HTTP)", inproc_batch),
+        (f"answers.explain, {args.batch} states (no HTTP)", inproc_batch),
         (f"/explain/batch server time, {args.batch} states", bx_s),
         ("fixed-body batch endpoint server time (same size)", bf_s),
         ("/explain/batch round trip", bx_w),

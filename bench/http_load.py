@@ -1,9 +1,9 @@
 """HTTP load on POST /explain from a separate process (wrk), next to a same-run ceiling.
 
-The server runs with several workers as `xrl serve` runs them (service.serving: a socket per
+The server runs with several workers as `xrl serve` runs them (service.runtime.serving: a socket per
 worker); the ceiling is an endpoint of the same server that returns a fixed body of the same
 size as the real answer (bench/load_server.py). Both are driven by `wrk` with the same
-connections and duration, one after the other. Targets (issue #5): /explain reaches at least 70%
+connections and duration, one after the other. Targets: /explain reaches at least 70%
 of the ceiling's throughput, and its p99 stays under 20 ms at 32 concurrent clients.
 
 Each client is a connection on its own wrk thread that sends its next request when it has the
@@ -42,8 +42,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from service import db  # noqa: E402
+from service.app import create_app  # noqa: E402
 from service.demo import register_navigation, register_sorting  # noqa: E402
-from service.main import create_app  # noqa: E402
 from service.settings import Settings  # noqa: E402
 
 AGENT = "navigation-stochastic"
@@ -166,8 +166,9 @@ def serve(url: str, fixed: dict[str, Path], workers: int, cache_size: int,
            "XRL_NETWORK_BATCH_SIZE": str(network_batch),
            "XRL_BENCH_FIXED_BODY": str(fixed["tabular"]),
            "XRL_BENCH_FIXED_SORTING_BODY": str(fixed["sorting"])}
-    # As `xrl serve --workers N` runs the service (service.serving), with another app factory.
-    launch = ("import sys; from service.serving import serve; "
+    # As `xrl serve --workers N` runs the service (service.runtime.serving), with another
+    # app factory.
+    launch = ("import sys; from service.runtime.serving import serve; "
               f"sys.exit(serve('load_server:create', '127.0.0.1', {port}, {workers}, "
               f"log_level='warning', access_log=False, app_dir={str(ROOT / 'bench')!r}))")
     server = subprocess.Popen([sys.executable, "-c", launch], cwd=ROOT, env=env)

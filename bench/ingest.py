@@ -1,8 +1,9 @@
 """Episodes ingested per second by the registry, next to a raw executemany of the same rows.
 
-The service path is `registry.record_episodes` (what `POST /v1/agents/{name}/episodes` runs once
-the body is parsed: validation, the idempotency check, the rows, the memory counts, one
-transaction per batch). The baseline writes the very same rows (made beforehand) into the same
+The service path is `service.registry.episodes.record_episodes` (what `POST
+/v1/agents/{name}/episodes` runs once the body is parsed: validation, the idempotency check,
+the rows, the memory counts, one transaction per batch). The baseline writes the very same rows
+(made beforehand) into the same
 tables with the driver's `executemany`, the same batches, one commit per batch, and nothing
 else: per batch, the episode rows (same ids, same content), the two memory-count rows of the
 version (t_total and t_success, their new bytes) and the agent's row (its memory stamp). Both
@@ -42,8 +43,10 @@ import httpx
 import numpy as np
 from sqlalchemy import Engine, delete, select, text
 
-from service import db, registry
+from service import db
 from service.models import Agent, Artifact, Episode, Version
+from service.registry import artifacts, crud
+from service.registry import episodes as ingestion
 from service.schemas import ActionSpec, AgentCreate, DiscreteObservation, EpisodeIn, VersionCreate
 
 N_STATES, ACTIONS = 50, ["left", "right", "stay"]
@@ -63,12 +66,12 @@ def setup(url: str) -> None:
     db.upgrade(url)
     engine = db.make_engine(url)
     with db.session_factory(engine)() as session:
-        registry.create_agent(session, AgentCreate(
+        crud.create_agent(session, AgentCreate(
             name="bench", goal="finishing", r_t=1.0, gamma=0.9,
             observation=DiscreteObservation(n=N_STATES),
             actions=[ActionSpec(id=a, phrase=f"go {a}") for a in ACTIONS]))
         session.commit()
-        registry.add_tabular_version(session, "bench", VersionCreate(
+        crud.add_tabular_version(session, "bench", VersionCreate(
             q_table=[[0.0] * len(ACTIONS)] * N_STATES, aliases=["production"]))
         session.commit()
     engine.dispose()
@@ -79,7 +82,7 @@ def service_path(engine: Engine, episodes: list[EpisodeIn], batch: int) -> float
     start = time.perf_counter()
     for i in range(0, len(episodes), batch):
         with factory() as session:
-            registry.record_episodes(session, "bench", episodes[i:i + batch])
+            ingestion.record_episodes(session, "bench", episodes[i:i + batch])
     return time.perf_counter() - start
 
 
@@ -97,7 +100,7 @@ def raw_batches(engine: Engine, episodes: list[EpisodeIn], batch: int) -> list[B
     actions = {a: i for i, a in enumerate(ACTIONS)}
     # The timestamps converted once, as record_episodes does (on SQLite a datetime would go
     # through sqlite3's Python adapter, twice a row).
-    now = registry.stored_timestamp(engine.dialect, datetime.now(UTC))
+    now = ingestion.stored_timestamp(engine.dialect, datetime.now(UTC))
     batches = []
     total = np.zeros((N_STATES, len(ACTIONS)), np.int64)
     success = np.zeros_like(total)
@@ -110,10 +113,10 @@ def raw_batches(engine: Engine, episodes: list[EpisodeIn], batch: int) -> list[B
                 success[s, a] += ep.success
             rows.append((agent_id, version_id, ep.episode_id, ep.success, len(pairs),
                          json.dumps(pairs),
-                         registry.sha256(json.dumps([pairs, ep.success]).encode()), now, now))
-        counts = [(data, registry.sha256(data), artifact_ids[kind]) for kind, data in (
-            ("t_total", registry.array_to_npy(total)),
-            ("t_success", registry.array_to_npy(success)))]
+                         artifacts.sha256(json.dumps([pairs, ep.success]).encode()), now, now))
+        counts = [(data, artifacts.sha256(data), artifact_ids[kind]) for kind, data in (
+            ("t_total", artifacts.array_to_npy(total)),
+            ("t_success", artifacts.array_to_npy(success)))]
         batches.append((rows, counts, agent_id))
     return batches
 
@@ -149,10 +152,10 @@ def least_python(episodes: list[EpisodeIn], batch: int) -> float:
     start = time.perf_counter()
     for i in range(0, len(episodes), batch):
         chunk = episodes[i:i + batch]
-        flat, bounds = registry._steps(agent, chunk)
-        texts = registry._pairs_json(flat, bounds, shape)
+        flat, bounds = ingestion._steps(agent, chunk)
+        texts = ingestion._pairs_json(flat, bounds, shape)
         for ep, pairs in zip(chunk, texts, strict=True):
-            registry.sha256(f"[{pairs}, {'true' if ep.success else 'false'}]".encode())
+            artifacts.sha256(f"[{pairs}, {'true' if ep.success else 'false'}]".encode())
     return time.perf_counter() - start
 
 

@@ -1,39 +1,53 @@
-"""The service plus a ceiling endpoint, for bench/http_load.py (run by uvicorn's workers).
+"""The service plus ceiling endpoints, for bench/http_load.py and bench/explain.py.
 
-`POST /bench/fixed` reads the request body and returns the bytes of XRL_BENCH_FIXED_BODY
-(a real /explain answer saved by the benchmark): the cost of HTTP and the server alone.
-`POST /bench/fixed-sorting` does the same with XRL_BENCH_FIXED_SORTING_BODY, the answer about a
-camera image of the sorting DQN. They are plain Starlette routes, like the one that serves
-POST /explain, and sit first in the table.
+A ceiling is an endpoint built the way the API's routes are built (a FastAPI route with the
+same body model and the same auth dependency as POST /explain) that returns a fixed body of
+the same size as the real answer: the cost of HTTP, the framework and the request's
+validation, without the explanation. `POST /bench/fixed` returns XRL_BENCH_FIXED_BODY (a real
+/explain answer saved by the benchmark), `POST /bench/fixed-sorting` XRL_BENCH_FIXED_SORTING_BODY
+(the answer about a camera image of the sorting DQN).
 """
 
 from __future__ import annotations
 
+import inspect
 import os
 from collections.abc import Awaitable, Callable
 from pathlib import Path
+from typing import Any
 
-from fastapi import FastAPI, Request, Response
-from starlette.routing import Route
+from fastapi import APIRouter, FastAPI, Response
+from pydantic import BaseModel
 
-from service.main import create_app
+from service.api.deps import ReadAuth
+from service.app import create_app
+from service.schemas import ExplainRequest
 
 
 def create() -> FastAPI:
     app = create_app()
-    for path, variable in (("/bench/fixed", "XRL_BENCH_FIXED_BODY"),
-                           ("/bench/fixed-sorting", "XRL_BENCH_FIXED_SORTING_BODY")):
-        if os.environ.get(variable):
-            app.router.routes.insert(0, Route(path, fixed_body(os.environ[variable]),
-                                              methods=["POST"]))
+    bodies = {path: Path(os.environ[variable]).read_bytes()
+              for path, variable in (("/bench/fixed", "XRL_BENCH_FIXED_BODY"),
+                                     ("/bench/fixed-sorting", "XRL_BENCH_FIXED_SORTING_BODY"))
+              if os.environ.get(variable)}
+    app.include_router(ceiling_router({p: (b, ExplainRequest) for p, b in bodies.items()}))
     return app
 
 
-def fixed_body(path: str) -> Callable[[Request], Awaitable[Response]]:
-    fixed = Path(path).read_bytes()
+def ceiling_router(bodies: dict[str, tuple[bytes, type[BaseModel]]]) -> APIRouter:
+    """POST routes answering path -> (fixed body, after validating the request as model)."""
+    router = APIRouter(dependencies=[ReadAuth], include_in_schema=False)
+    for path, (content, model) in bodies.items():
+        router.add_api_route(path, fixed_endpoint(content, model), methods=["POST"])
+    return router
 
-    async def bench_fixed(request: Request) -> Response:
-        await request.body()
-        return Response(fixed, media_type="application/json")
 
+def fixed_endpoint(content: bytes, model: type[BaseModel]) -> Callable[..., Awaitable[Response]]:
+    async def bench_fixed(body: Any) -> Response:
+        return Response(content, media_type="application/json")
+
+    # The body parameter as the routes declare theirs, so FastAPI parses and validates it.
+    bench_fixed.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
+        [inspect.Parameter("body", inspect.Parameter.POSITIONAL_OR_KEYWORD, annotation=model)],
+        return_annotation=Response)
     return bench_fixed

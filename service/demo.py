@@ -10,8 +10,8 @@ from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 import xrl_core
-from service import registry
 from service.models import Agent
+from service.registry import crud
 from service.schemas import (
     ActionSpec,
     AgentCreate,
@@ -57,9 +57,9 @@ def register_navigation(session: Session, name: str, sigma: float, episodes: int
                         seed: int = 0, tables: dict[str, Any] | None = None) -> int:
     """Create the agent if absent, add a trained version, point `production` at it."""
     if session.scalar(select(Agent.id).where(Agent.name == name)) is None:
-        registry.create_agent(session, navigation_agent(name, sigma))
+        crud.create_agent(session, navigation_agent(name, sigma))
     t = tables if tables is not None else train_navigation(sigma, episodes, seed)
-    version = registry.add_tabular_version(session, name, VersionCreate(
+    version = crud.add_tabular_version(session, name, VersionCreate(
         description=f"SARSA, {episodes} episodes, seed {seed}",
         q_table=t["q_table"].tolist(), p_table=t["p_table"].tolist(),
         t_total=t["t_total"].tolist(), t_success=t["t_success"].tolist(),
@@ -98,8 +98,8 @@ def register_sorting(session: Session, name: str = SORTING_DEMO,
     """Create the sorting agent if absent and add the shipped network as `production`."""
     meta = json.loads((folder / "agent.json").read_text())
     if session.scalar(select(Agent.id).where(Agent.name == name)) is None:
-        registry.create_agent(session, sorting_agent(name))
-    version = registry.add_network_version(
+        crud.create_agent(session, sorting_agent(name))
+    version = crud.add_network_version(
         session, name, meta["architecture"], meta["spec"],
         (folder / "weights.safetensors").read_bytes(),
         f"DQN, {meta['episodes']} episodes, seed {meta['seed']} (xrl train sorting)",

@@ -2,16 +2,24 @@
 
 Invalid input answers 422 in FastAPI's own shape (`{"detail": [{"loc", "msg", "type"}]}`),
 so clients see one format for schema errors and for the registry's checks; the rest answer
-`{"detail": "..."}` with 401, 404 or 409 (413 comes from service.middleware).
+`{"detail": "..."}` with 401, 404 or 409 (413 comes from service.runtime.middleware).
 """
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Sequence
 from typing import Any
 
 from fastapi import FastAPI, Request
-from fastapi.responses import JSONResponse
+from fastapi.exception_handlers import http_exception_handler
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse, Response
+from fastapi.routing import APIRoute
+from sqlalchemy.exc import DataError, InterfaceError, OperationalError
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+log = logging.getLogger("xrl.service")
 
 
 class ServiceError(Exception):
@@ -116,8 +124,63 @@ class MethodUnavailable(InvalidInput):
     type = "method_unavailable"
 
 
-def install_handlers(app: FastAPI) -> None:
+def install_handlers(app: FastAPI, routes: Sequence[APIRoute],
+                     union_tags: frozenset[str] = frozenset()) -> None:
+    """Every error the app answers, in one shape per kind. `routes`: the API's routes (a 405
+    names every method of the path); `union_tags`: the tags of tagged unions in the schemas,
+    which 422 messages leave out of the field's path."""
+    from service.registry.artifacts import ArtifactCorrupt
+
     @app.exception_handler(ServiceError)
     async def _service_error(_request: Request, exc: ServiceError) -> JSONResponse:
         headers = {"WWW-Authenticate": "Bearer"} if isinstance(exc, Unauthorized) else None
         return JSONResponse(exc.body(), status_code=exc.status_code, headers=headers)
+
+    @app.exception_handler(RequestValidationError)
+    async def _validation(_request: Request, exc: RequestValidationError) -> JSONResponse:
+        # FastAPI's shape, each message naming its field, without echoing the input back.
+        detail = []
+        for e in exc.errors():
+            loc = [x for x in e.get("loc", ()) if x != "body" and x not in union_tags] or ["body"]
+            where = ".".join(str(x) for x in loc)
+            detail.append({"loc": list(e.get("loc", ())), "msg": f"{where}: {e.get('msg')}",
+                           "type": e.get("type", "invalid")})
+        return JSONResponse({"detail": detail}, status_code=422)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http_error(request: Request, exc: StarletteHTTPException) -> Response:
+        if exc.status_code == 405:
+            # Starlette names only the first route that matched the path; a path served by
+            # several routes (GET and POST /v1/agents) allows all of their methods.
+            path = request.url.path
+            allowed = {m for route in routes if route.path_regex.match(path)
+                       for m in route.methods or () if m != "HEAD"}
+            headers = {**(exc.headers or {}), "Allow": ", ".join(sorted(allowed))}
+            exc = StarletteHTTPException(405, exc.detail, headers=headers)
+        elif exc.status_code == 400:  # a body that is not JSON (bad UTF-8, say): bad input
+            return JSONResponse({"detail": [{
+                "loc": ["body"], "msg": f"body: could not be parsed ({exc.detail})",
+                "type": "body_unparsable"}]}, status_code=422)
+        return await http_exception_handler(request, exc)
+
+    @app.exception_handler(DataError)
+    async def _unstorable(_request: Request, exc: DataError) -> JSONResponse:
+        # A value the database refuses to store or compare (PostgreSQL text cannot hold NUL
+        # characters, say): the client's input, and nothing was written (the transaction is
+        # rolled back with its session).
+        reason = str(exc.orig).splitlines()[0] if exc.orig is not None else "invalid value"
+        return JSONResponse({"detail": f"a value in the request cannot be stored: {reason}"},
+                            status_code=422)
+
+    @app.exception_handler(OperationalError)
+    @app.exception_handler(InterfaceError)
+    async def _database_down(_request: Request, exc: Exception) -> JSONResponse:
+        # The database is unreachable (network, disk, server down): not the client's fault,
+        # and worth retrying. The pool drops broken connections, so recovery needs no restart.
+        log.error("database unavailable: %s", exc)
+        return JSONResponse({"detail": "the database is unavailable; retry shortly"},
+                            status_code=503, headers={"Retry-After": "5"})
+
+    @app.exception_handler(ArtifactCorrupt)
+    async def _corrupt(_request: Request, exc: ArtifactCorrupt) -> JSONResponse:
+        return JSONResponse({"detail": str(exc)}, status_code=500)

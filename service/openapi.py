@@ -7,7 +7,7 @@ from pathlib import Path
 
 
 def openapi_text() -> str:
-    from service.main import openapi_document
+    from service.app import openapi_document
 
     return json.dumps(openapi_document(), indent=2, ensure_ascii=False) + "\n"
 

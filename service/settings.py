@@ -46,6 +46,9 @@ class Settings(BaseSettings):
     """Requests a minute per API key (or address without one); 0 turns the limit off."""
     log_format: str = "text"
     """`xrl serve`'s logs: "text", or "json" (one object a line, with request ids)."""
+    access_log: bool = True
+    """A log line per request (method, path, status, server time, request id), written by a
+    thread of its own, off the event loop."""
 
     @property
     def keys(self) -> tuple[str, ...]:

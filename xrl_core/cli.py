@@ -69,9 +69,9 @@ def serve(
         typer.echo(f"refusing to serve on {host} without API keys: set XRL_API_KEYS "
                    "(comma-separated) or serve on 127.0.0.1 (local mode)", err=True)
         raise typer.Exit(2)
-    from service.observability import configure_logging
+    from service.runtime.observability import configure_logging
 
-    configure_logging(settings.log_format)
+    configure_logging(settings.log_format, access_log=settings.access_log)
     if workers > 1 and not os.environ.get("PROMETHEUS_MULTIPROC_DIR"):
         import tempfile
 
@@ -103,9 +103,10 @@ def serve(
         typer.echo(f"local mode: no API keys configured, serving on {host} only")
     typer.echo(f"xrl-explain on http://{host}:{port} (docs at http://{host}:{port}/docs), "
                f"database {settings.database_url}")
-    from service import serving
+    from service.runtime import serving
 
-    status = serving.serve("service.main:create_app", host, port, workers, settings.log_format)
+    status = serving.serve("service.app:create_app", host, port, workers, settings.log_format,
+                           access_log=settings.access_log)
     if status:
         raise typer.Exit(status)
 

@@ -1,18 +1,21 @@
-"""Shared dependencies: settings, sessions, the agent cache, and API-key checks."""
+"""Shared dependencies: settings, the session policy (`Db`), the agent cache, API-key checks."""
 
 from __future__ import annotations
 
 import hmac
-from collections.abc import AsyncIterator
-from typing import Annotated
+from collections.abc import Callable
+from typing import Annotated, Concatenate, ParamSpec, TypeVar
 
-import anyio
 from fastapi import Depends, Request
-from sqlalchemy.orm import Session
+from sqlalchemy.orm import Session, sessionmaker
+from starlette.concurrency import run_in_threadpool
 
 from service import errors
-from service.inference import AgentCache
+from service.explain.cache import AgentCache
 from service.settings import Settings
+
+P = ParamSpec("P")
+T = TypeVar("T")
 
 
 async def get_app_settings(request: Request) -> Settings:
@@ -20,19 +23,27 @@ async def get_app_settings(request: Request) -> Settings:
     return settings
 
 
-async def get_session(request: Request) -> AsyncIterator[Session]:
-    """A session for one request. Made here: a new session does no I/O until its first query
-    (in the route, in the thread pool). Closed in the thread pool, since handing its connection
-    back may talk to the database, with a limiter of its own as FastAPI closes sync
-    dependencies: a request waiting for a pool thread must not keep its connection from the
-    requests that hold the threads. A sync generator would cost a trip to the thread pool
-    for the opening as well, and a trip costs about as much as a small query."""
-    session = request.app.state.sessions()
-    try:
-        yield session
-    finally:
-        with anyio.CancelScope(shield=True):
-            await anyio.to_thread.run_sync(session.close, limiter=anyio.CapacityLimiter(1))
+class Db:
+    """The session policy of every route: `run(fn, *args)` calls `fn(session, *args)` in the
+    thread pool, the session opened, used and closed in that one trip (closing it hands its
+    connection back, which may talk to the database). A trip costs about as much as a small
+    query, so a route makes one."""
+
+    def __init__(self, sessions: sessionmaker[Session]):
+        self.sessions = sessions
+
+    async def run(self, fn: Callable[Concatenate[Session, P], T], *args: P.args,
+                  **kwargs: P.kwargs) -> T:
+        def call() -> T:
+            with self.sessions() as session:
+                return fn(session, *args, **kwargs)
+
+        return await run_in_threadpool(call)
+
+
+async def get_db(request: Request) -> Db:
+    db: Db = request.app.state.db
+    return db
 
 
 async def get_cache(request: Request) -> AgentCache:
@@ -41,7 +52,7 @@ async def get_cache(request: Request) -> AgentCache:
 
 
 SettingsDep = Annotated[Settings, Depends(get_app_settings)]
-SessionDep = Annotated[Session, Depends(get_session)]
+DbDep = Annotated[Db, Depends(get_db)]
 CacheDep = Annotated[AgentCache, Depends(get_cache)]
 
 

@@ -19,8 +19,8 @@ from hypothesis import HealthCheck, settings
 from schemathesis.config import SchemathesisConfig
 from schemathesis.specs.openapi.checks import positive_data_acceptance
 
+from service.app import create_app
 from service.demo import ensure_demo_agents
-from service.main import create_app
 from service.settings import Settings
 
 ROOT = Path(__file__).resolve().parents[2]

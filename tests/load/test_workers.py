@@ -1,4 +1,4 @@
-"""`xrl serve --workers N` (service.serving): connections spread over the workers, a dead
+"""`xrl serve --workers N` (service.runtime.serving): connections spread over the workers, a dead
 worker is replaced, stopping the service stops every worker, and the workers enforce one
 rate limit between them. The server's JSON log says which process served each request."""
 
@@ -109,8 +109,8 @@ def test_a_worker_makes_the_app_then_freezes_the_collectors_view_of_it():
     # What each worker (and a one-process server) runs before serving: the start-up objects
     # are frozen, so full collections no longer walk them, and young objects are collected in
     # larger batches.
-    code = ("import gc; from service.serving import made_and_frozen; "
-            "app = made_and_frozen('service.main:create_app', None); "
+    code = ("import gc; from service.runtime.serving import made_and_frozen; "
+            "app = made_and_frozen('service.app:create_app', None); "
             "print(type(app).__name__, gc.get_freeze_count(), len(gc.get_objects()), "
             "gc.get_threshold()[0])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
@@ -124,7 +124,7 @@ def test_a_worker_makes_the_app_then_freezes_the_collectors_view_of_it():
 def test_a_server_computes_q_networks_on_one_thread_per_process():
     # Workers are the parallelism: torch's default (a thread per core in every worker) made
     # the workers fight over the cores. OMP_NUM_THREADS, when set, still decides.
-    code = ("import os, torch; from service.serving import one_torch_thread; "
+    code = ("import os, torch; from service.runtime.serving import one_torch_thread; "
             "one_torch_thread(); print(torch.get_num_threads(), os.environ['OMP_NUM_THREADS'])")
     env = {k: v for k, v in os.environ.items() if k != "OMP_NUM_THREADS"}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

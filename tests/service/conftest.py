@@ -22,8 +22,8 @@ from fastapi.testclient import TestClient
 from service_helpers import free_port
 
 from service import db
+from service.app import create_app
 from service.demo import DEMO_AGENTS, register_navigation, train_navigation
-from service.main import create_app
 from service.settings import Settings
 
 ROOT = Path(__file__).resolve().parents[2]

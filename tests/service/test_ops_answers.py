@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from fastapi.testclient import TestClient
 
-from service.inference import AnswerCache
-from service.main import create_app
+from service.app import create_app
+from service.explain.cache import AnswerCache
 
 
 def test_least_recently_used_answers_go_first():

@@ -7,7 +7,7 @@ import logging
 
 from prometheus_client.parser import text_string_to_metric_families
 
-from service.observability import JsonFormatter, request_id
+from service.runtime.observability import JsonFormatter, request_id
 
 
 def samples(client) -> dict[tuple[str, tuple], float]:

@@ -13,8 +13,8 @@ from fastapi.testclient import TestClient
 from sqlalchemy.engine import make_url
 
 from service import db
+from service.app import create_app
 from service.demo import ensure_demo_agents
-from service.main import create_app
 from service.settings import Settings
 
 

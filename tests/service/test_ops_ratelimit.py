@@ -12,8 +12,8 @@ import time
 import pytest
 from fastapi.testclient import TestClient
 
-from service.main import create_app
-from service.ratelimit import Buckets
+from service.app import create_app
+from service.runtime.ratelimit import Buckets
 
 
 @pytest.fixture(params=["local", "shared file"])
@@ -61,7 +61,7 @@ def test_processes_that_attach_one_table_share_one_limit(tmp_path):
         start = time.time() + 3  # all four started and imported: they take together
         code = f"""
             import time
-            from service.ratelimit import Buckets
+            from service.runtime.ratelimit import Buckets
             b = Buckets.attach({path!r})
             time.sleep(max(0.0, {start!r} - time.time()))
             print(sum(b.take("key:robot", rate=1e-9, burst=1000, now=1.0) == 0.0
@@ -76,14 +76,14 @@ def test_processes_that_attach_one_table_share_one_limit(tmp_path):
         # A process killed while it holds the lock does not block the others.
         killed = run_python(f"""
             import os, signal
-            from service.ratelimit import Buckets
+            from service.runtime.ratelimit import Buckets
             b = Buckets.attach({path!r})
             b.lock.__enter__()
             os.kill(os.getpid(), signal.SIGKILL)
         """)
         assert killed.returncode == -9
         after = run_python(f"""
-            from service.ratelimit import Buckets
+            from service.runtime.ratelimit import Buckets
             print(Buckets.attach({path!r}).take("key:other", rate=1.0, burst=5, now=2.0))
         """, timeout=20)
         assert after.returncode == 0 and after.stdout.strip() == "0.0", after.stderr

@@ -14,7 +14,7 @@ import asyncio
 from sqlalchemy import update
 
 from service import db
-from service.inference import AgentCache
+from service.explain.cache import AgentCache
 from service.models import Agent
 
 

@@ -5,7 +5,7 @@ import io
 import numpy as np
 import pytest
 
-from service.registry import ArtifactCorrupt, array_to_npy, npy_to_array, sha256
+from service.registry.artifacts import ArtifactCorrupt, array_to_npy, npy_to_array, sha256
 
 ARRAYS = [
     np.arange(150, dtype=np.int64).reshape(50, 3),

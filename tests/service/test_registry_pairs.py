@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from service.registry import _PAIR_TEXTS_MAX, _pairs_json
+from service.registry.episodes import _PAIR_TEXTS_MAX, _pairs_json
 
 
 @pytest.mark.parametrize("shape", [(7, 3), (1, 1), (_PAIR_TEXTS_MAX // 4, 4),

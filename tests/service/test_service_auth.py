@@ -3,7 +3,7 @@ from fastapi.testclient import TestClient
 from service_helpers import tabular_agent
 from typer.testing import CliRunner
 
-from service.main import create_app
+from service.app import create_app
 from xrl_core.cli import app as cli
 
 

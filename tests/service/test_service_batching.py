@@ -18,8 +18,9 @@ import torch  # noqa: E402
 from PIL import Image  # noqa: E402
 from prometheus_client import REGISTRY  # noqa: E402
 
-from service import errors, inference  # noqa: E402
-from service.batching import NetworkBatcher  # noqa: E402
+from service import errors  # noqa: E402
+from service.explain import answers, questions  # noqa: E402
+from service.explain.batching import NetworkBatcher  # noqa: E402
 from xrl_core.agents.networks import MLP, weights_to_bytes  # noqa: E402
 
 
@@ -66,7 +67,7 @@ def same_answer(batched: bytes, alone: bytes) -> None:
 
 
 def ask(d, lv, state, chosen=None, methods=None):
-    return inference.ask(d, lv, [state], None, None if chosen is None else [chosen], methods,
+    return questions.ask(d, lv, [state], None, None if chosen is None else [chosen], methods,
                          batch=False)
 
 
@@ -91,7 +92,7 @@ def test_questions_waiting_together_share_one_call(mlp):
     calls, questions = (x - y for x, y in zip(batches(), before, strict=True))
     assert (calls, questions) == (1, 8)
     for s, body in zip(states, bodies, strict=True):
-        same_answer(body, inference.explain(d, lv, [s], None, None, None, "probability",
+        same_answer(body, answers.explain(d, lv, [s], None, None, None, "probability",
                                             batch=False))
 
 
@@ -117,7 +118,7 @@ def test_only_questions_asking_the_same_share_a_call(mlp):
     # plain, q_value style, with a chosen action, learning-based sentences
     assert (calls, questions) == (4, 8)
     for s, (chosen, style, methods), body in zip(states, asked, bodies, strict=True):
-        alone = inference.explain(d, lv, [s], None, None if chosen is None else [chosen],
+        alone = answers.explain(d, lv, [s], None, None if chosen is None else [chosen],
                                   methods, style, batch=False)
         same_answer(body, alone)
         if chosen is not None:
@@ -178,7 +179,7 @@ def test_a_bad_question_fails_alone(app, client):
     first, bad, second = asyncio.run(together())
     assert isinstance(bad, errors.InvalidInput) and "non-finite" in bad.message
     for s, body in zip(good, (first, second), strict=True):
-        same_answer(body, inference.explain(d, lv, [s], None, None, None, "probability",
+        same_answer(body, answers.explain(d, lv, [s], None, None, None, "probability",
                                             batch=False))
     # The call of three failed; each was then answered on its own (the failed one counts not).
     assert tuple(x - y for x, y in zip(batches(), before, strict=True)) == (2, 2)
@@ -277,7 +278,7 @@ def test_a_batcher_left_waiting_by_a_stopped_loop_answers_on_the_next(mlp):
 def test_a_batch_size_of_one_answers_each_alone(database_url):
     from fastapi.testclient import TestClient
 
-    from service.main import create_app
+    from service.app import create_app
     from service.settings import Settings
 
     app = create_app(Settings(database_url=database_url, network_batch_size=1))
@@ -296,7 +297,7 @@ def test_a_batch_size_of_one_answers_each_alone(database_url):
         bodies = asyncio.run(together())
         assert tuple(x - y for x, y in zip(batches(), before, strict=True)) == (5, 5)
         for s, body in zip(states, bodies, strict=True):  # the very bytes of a lone answer
-            assert body == inference.explain(d, lv, [s], None, None, None, "probability",
+            assert body == answers.explain(d, lv, [s], None, None, None, "probability",
                                              batch=False)
     with pytest.raises(ValueError, match="network_batch_size"):
         Settings(database_url=database_url, network_batch_size=0)

@@ -1,7 +1,7 @@
 from fastapi.testclient import TestClient
 from service_helpers import tables, tabular_agent
 
-from service.main import create_app
+from service.app import create_app
 
 
 def q_of(out, action):

@@ -38,7 +38,7 @@ def test_db_upgrade_train_and_register(monkeypatch, tmp_path):
 
     from fastapi.testclient import TestClient
 
-    from service.main import create_app
+    from service.app import create_app
     from service.settings import Settings
 
     with TestClient(create_app(Settings(database_url=url))) as c:

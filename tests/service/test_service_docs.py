@@ -1,4 +1,4 @@
-from service.main import STATIC
+from service.app import STATIC
 
 
 def test_swagger_ui_is_served_from_the_package(client):

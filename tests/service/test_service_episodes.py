@@ -139,7 +139,7 @@ def test_memory_counts_stay_integers(client, nav_tables, app):
     from sqlalchemy import select
 
     from service.models import Artifact
-    from service.registry import npy_to_array
+    from service.registry.artifacts import npy_to_array
 
     with app.state.sessions() as s:
         art = s.scalars(select(Artifact).where(Artifact.kind == "t_total")).one()
@@ -154,7 +154,7 @@ def test_concurrent_uploads_count_every_episode_once(client, nav_tables, setting
 
     from fastapi.testclient import TestClient
 
-    from service.main import create_app
+    from service.app import create_app
 
     t = setup_agent(client, nav_tables)
     before = memory(client)["left"]["evidence"]

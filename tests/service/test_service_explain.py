@@ -8,7 +8,7 @@ import pytest
 from PIL import Image
 from service_helpers import messages, tables, tabular_agent
 
-from service.main import create_app
+from service.app import create_app
 from xrl_core.agents.networks import MLP, PaperCNN, weights_to_bytes
 from xrl_core.explain import format_percent, format_q
 from xrl_core.success import IntrospectionEstimator, MemoryEstimator
@@ -364,7 +364,7 @@ def big_tabular(client, name, n, rng, labels=True, memory=True, temperature=0.25
 @pytest.mark.parametrize("case", ["labels-memory", "no-labels", "q_value", "subset", "methods",
                                   "no-temperature", "chosen", "repeats"])
 def test_fast_batch_encoder_gives_the_same_json(client, monkeypatch, case):
-    from service import inference
+    from service.explain import answers as inference
 
     rng = np.random.default_rng(0)
     big_tabular(client, "big", 300, rng, labels=case != "no-labels",
@@ -397,7 +397,7 @@ def test_fast_batch_encoder_gives_the_same_json(client, monkeypatch, case):
 
 
 def test_fast_batch_for_box_agents_and_huge_numbers(client, monkeypatch):
-    from service import inference
+    from service.explain import answers as inference
 
     box_agent(client, "mlp2", [3], "float32", actions=3)
     net = MLP(3, 3, hidden=[4])

@@ -3,7 +3,7 @@ from fastapi.testclient import TestClient
 from sqlalchemy import inspect
 
 from service import db
-from service.main import create_app
+from service.app import create_app
 from service.settings import Settings
 
 

@@ -8,7 +8,7 @@ sys.path.insert(0, str(ROOT / "openapi"))
 
 import generate  # noqa: E402
 
-from service.main import openapi_document  # noqa: E402
+from service.app import openapi_document  # noqa: E402
 from service.openapi import openapi_text  # noqa: E402
 
 

@@ -1,9 +1,10 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Query, status
+from sqlalchemy.orm import Session
 
-from service import registry
-from service.api.deps import ReadAuth, SessionDep, WriteAuth
+from service.api.deps import DbDep, ReadAuth, WriteAuth
+from service.registry import crud
 from service.schemas import MAX_INT, AgentCreate, AgentPublic, AgentsPublic, error_responses
 
 router = APIRouter(prefix="/v1/agents", tags=["agents"],
@@ -11,27 +12,32 @@ router = APIRouter(prefix="/v1/agents", tags=["agents"],
 
 
 @router.post("", status_code=status.HTTP_201_CREATED, dependencies=[WriteAuth])
-def create_agent(body: AgentCreate, session: SessionDep) -> AgentPublic:
+async def create_agent(body: AgentCreate, db: DbDep) -> AgentPublic:
     """Register an agent: its name, the task's words for explanations, and its parameters."""
-    agent = registry.create_agent(session, body)
-    return registry.agent_public(session, agent)
+    def work(s: Session) -> AgentPublic:
+        return crud.agent_public(s, crud.create_agent(s, body))
+    return await db.run(work)
 
 
 @router.get("", dependencies=[ReadAuth])
-def list_agents(session: SessionDep, skip: int = Query(0, ge=0, le=MAX_INT),
-                limit: int = Query(100, ge=1, le=1000)) -> AgentsPublic:
+async def list_agents(db: DbDep, skip: int = Query(0, ge=0, le=MAX_INT),
+                      limit: int = Query(100, ge=1, le=1000)) -> AgentsPublic:
     """List agents by name, a page at a time."""
-    agents, count = registry.list_agents(session, skip, limit)
-    return AgentsPublic(data=[registry.agent_public(session, a) for a in agents], count=count)
+    def work(s: Session) -> AgentsPublic:
+        agents, count = crud.list_agents(s, skip, limit)
+        return AgentsPublic(data=[crud.agent_public(s, a) for a in agents], count=count)
+    return await db.run(work)
 
 
 @router.get("/{name}", dependencies=[ReadAuth])
-def get_agent(name: str, session: SessionDep) -> AgentPublic:
+async def get_agent(name: str, db: DbDep) -> AgentPublic:
     """Get one agent, with its version count and aliases."""
-    return registry.agent_public(session, registry.get_agent(session, name))
+    def work(s: Session) -> AgentPublic:
+        return crud.agent_public(s, crud.get_agent(s, name))
+    return await db.run(work)
 
 
 @router.delete("/{name}", status_code=status.HTTP_204_NO_CONTENT, dependencies=[WriteAuth])
-def delete_agent(name: str, session: SessionDep) -> None:
+async def delete_agent(name: str, db: DbDep) -> None:
     """Delete an agent with all its versions, aliases and episodes."""
-    registry.delete_agent(session, name)
+    await db.run(crud.delete_agent, name)

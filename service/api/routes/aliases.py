@@ -3,9 +3,10 @@ from __future__ import annotations
 from typing import Annotated
 
 from fastapi import APIRouter, Path, status
+from sqlalchemy.orm import Session
 
-from service import registry
-from service.api.deps import ReadAuth, SessionDep, WriteAuth
+from service.api.deps import DbDep, ReadAuth, WriteAuth
+from service.registry import crud
 from service.schemas import NAME_PATTERN, AliasesPublic, AliasPublic, AliasSet, error_responses
 
 AliasName = Annotated[str, Path(pattern=NAME_PATTERN, description="URL-safe alias name.")]
@@ -15,30 +16,31 @@ router = APIRouter(prefix="/v1/agents/{name}/aliases", tags=["aliases"],
 
 
 @router.get("", dependencies=[ReadAuth])
-def list_aliases(name: str, session: SessionDep) -> AliasesPublic:
+async def list_aliases(name: str, db: DbDep) -> AliasesPublic:
     """List an agent's aliases, `latest` included."""
-    agent = registry.get_agent(session, name)
-    aliases = registry.aliases_of(session, agent.id)
+    def work(s: Session) -> dict[str, int]:
+        return crud.aliases_of(s, crud.get_agent(s, name).id)
+    aliases = await db.run(work)
     return AliasesPublic(data=[AliasPublic(agent=name, alias=a, version=v)
                                for a, v in aliases.items()], count=len(aliases))
 
 
 @router.put("/{alias}", dependencies=[WriteAuth])
-def set_alias(name: str, alias: AliasName, body: AliasSet,
-              session: SessionDep) -> AliasPublic:
+async def set_alias(name: str, alias: AliasName, body: AliasSet, db: DbDep) -> AliasPublic:
     """Point an alias (e.g. `production`) at a version."""
-    registry.set_alias(session, name, alias, body.version)
+    await db.run(crud.set_alias, name, alias, body.version)
     return AliasPublic(agent=name, alias=alias, version=body.version)
 
 
 @router.get("/{alias}", dependencies=[ReadAuth])
-def resolve_alias(name: str, alias: str, session: SessionDep) -> AliasPublic:
+async def resolve_alias(name: str, alias: str, db: DbDep) -> AliasPublic:
     """Resolve an alias to its version number."""
-    agent = registry.get_agent(session, name)
-    return AliasPublic(agent=name, alias=alias, version=registry.resolve(session, agent, alias))
+    def work(s: Session) -> int:
+        return crud.resolve(s, crud.get_agent(s, name), alias)
+    return AliasPublic(agent=name, alias=alias, version=await db.run(work))
 
 
 @router.delete("/{alias}", status_code=status.HTTP_204_NO_CONTENT, dependencies=[WriteAuth])
-def delete_alias(name: str, alias: str, session: SessionDep) -> None:
+async def delete_alias(name: str, alias: str, db: DbDep) -> None:
     """Remove an alias (the version stays)."""
-    registry.delete_alias(session, name, alias)
+    await db.run(crud.delete_alias, name, alias)

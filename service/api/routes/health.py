@@ -3,9 +3,10 @@ from __future__ import annotations
 from typing import Any
 
 from fastapi import APIRouter, Request
-from fastapi.responses import JSONResponse
+from fastapi.responses import JSONResponse, Response
 
 from service import db
+from service.runtime.observability import metrics_body
 from service.schemas import ErrorPublic, Health, Ready
 
 router = APIRouter(tags=["health"])
@@ -31,3 +32,10 @@ def readyz(request: Request) -> Any:
         return JSONResponse({"detail": f"database unreachable: {type(e).__name__}: {e}"},
                             status_code=503)
     return Ready(status="ready", revision=head)
+
+
+@router.get("/metrics", include_in_schema=False)
+def metrics() -> Response:
+    """Prometheus metrics of this process, or of every worker (service.runtime.observability)."""
+    body, content_type = metrics_body()
+    return Response(body, media_type=content_type)

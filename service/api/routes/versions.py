@@ -5,9 +5,11 @@ import re
 from typing import Annotated, Any
 
 from fastapi import APIRouter, File, Form, Path, Query, UploadFile, status
+from sqlalchemy.orm import Session
 
-from service import errors, registry
-from service.api.deps import ReadAuth, SessionDep, SettingsDep, WriteAuth
+from service import errors
+from service.api.deps import DbDep, ReadAuth, SettingsDep, WriteAuth
+from service.registry import crud
 from service.schemas import (
     MAX_INT,
     NAME_PATTERN,
@@ -23,17 +25,18 @@ router = APIRouter(prefix="/v1/agents/{name}/versions", tags=["versions"],
 
 
 @router.post("", status_code=status.HTTP_201_CREATED, dependencies=[WriteAuth])
-def add_version(name: str, body: VersionCreate, session: SessionDep) -> VersionPublic:
+async def add_version(name: str, body: VersionCreate, db: DbDep) -> VersionPublic:
     """Add a tabular version: Q-table, optional P-table and memory counts, as JSON arrays."""
-    agent = registry.get_agent(session, name)
-    version = registry.add_tabular_version(session, name, body)
-    return registry.version_public(session, agent, version)
+    def work(s: Session) -> VersionPublic:
+        agent = crud.get_agent(s, name)
+        return crud.version_public(s, agent, crud.add_tabular_version(s, name, body))
+    return await db.run(work)
 
 
 @router.post("/network", status_code=status.HTTP_201_CREATED, dependencies=[WriteAuth])
-def add_network_version(
+async def add_network_version(
     name: str,
-    session: SessionDep,
+    db: DbDep,
     settings: SettingsDep,
     architecture: Annotated[str, Form(min_length=1, description="`paper-cnn` or `mlp`.")],
     weights: Annotated[UploadFile, File(description="The weights, as a safetensors file.")],
@@ -53,27 +56,33 @@ def add_network_version(
     for i, a in enumerate(names):
         if not re.match(NAME_PATTERN, a):
             raise errors.InvalidInput(["aliases", i], f"alias {a!r} is not URL-safe")
-    agent = registry.get_agent(session, name)
-    data = weights.file.read()
-    version = registry.add_network_version(session, name, architecture, spec_obj, data,
+
+    def work(s: Session) -> VersionPublic:
+        agent = crud.get_agent(s, name)
+        version = crud.add_network_version(s, name, architecture, spec_obj, weights.file.read(),
                                            description, names, settings.max_network_parameters)
-    return registry.version_public(session, agent, version)
+        return crud.version_public(s, agent, version)
+    return await db.run(work)
 
 
 @router.get("", dependencies=[ReadAuth])
-def list_versions(name: str, session: SessionDep, skip: int = Query(0, ge=0, le=MAX_INT),
-                  limit: int = Query(100, ge=1, le=1000)) -> VersionsPublic:
+async def list_versions(name: str, db: DbDep, skip: int = Query(0, ge=0, le=MAX_INT),
+                        limit: int = Query(100, ge=1, le=1000)) -> VersionsPublic:
     """List an agent's versions, oldest first."""
-    agent = registry.get_agent(session, name)
-    versions, count = registry.list_versions(session, agent, skip, limit)
-    aliases = registry.aliases_of(session, agent.id)
-    return VersionsPublic(data=[registry.version_public(session, agent, v, aliases)
-                                for v in versions], count=count)
+    def work(s: Session) -> VersionsPublic:
+        agent = crud.get_agent(s, name)
+        versions, count = crud.list_versions(s, agent, skip, limit)
+        aliases = crud.aliases_of(s, agent.id)
+        return VersionsPublic(data=[crud.version_public(s, agent, v, aliases)
+                                    for v in versions], count=count)
+    return await db.run(work)
 
 
 @router.get("/{number:int}", dependencies=[ReadAuth])
-def get_version(name: str, number: Annotated[int, Path(ge=1, le=MAX_INT)],
-                session: SessionDep) -> VersionPublic:
+async def get_version(name: str, number: Annotated[int, Path(ge=1, le=MAX_INT)],
+                      db: DbDep) -> VersionPublic:
     """Get one version: its artifacts (with sha256), aliases and available methods."""
-    agent = registry.get_agent(session, name)
-    return registry.version_public(session, agent, registry.get_version(session, agent, number))
+    def work(s: Session) -> VersionPublic:
+        agent = crud.get_agent(s, name)
+        return crud.version_public(s, agent, crud.get_version(s, agent, number))
+    return await db.run(work)

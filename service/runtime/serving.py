@@ -1,18 +1,17 @@
 """Several uvicorn workers, each with its own listening socket on the same port (SO_REUSEPORT).
 
 uvicorn's own `--workers` has every worker accept from one shared socket, and an idle worker
-accepts every connection waiting at once (asyncio takes up to the backlog per wake-up): 32
-robots that connect together can all land on one worker while the others idle, for as long
-as their keep-alive connections last. With a socket per worker the kernel spreads new
-connections over the workers by a hash of their addresses. `bench/http_load.py` showed the
-difference: with two workers, one worker held all 32 connections in some runs and throughput
-halved.
+accepts every connection waiting at once (asyncio takes up to the backlog per wake-up): robots
+that connect together can all land on one worker while the others idle, for as long as their
+keep-alive connections last. With a socket per worker the kernel spreads new connections over
+the workers by a hash of their addresses (the README's "Speed of the service" has the
+measurement: with a shared socket throughput halved in some runs).
 
 The parent only supervises: it starts the workers, starts a new one when one dies, and on
 SIGTERM or SIGINT stops them all (uvicorn's graceful shutdown, then SIGKILL after
 `GRACE_S`). It also makes the table of rate-limit buckets, in shared memory, that its workers
-share (service.ratelimit). Each worker (or the one process, with one worker) makes the app
-itself and then freezes the garbage collector's view of it (`made_and_frozen`). Where the
+share (service.runtime.ratelimit). Each worker (or the one process, with one worker) makes the
+app itself and then freezes the garbage collector's view of it (`made_and_frozen`). Where the
 platform lacks SO_REUSEPORT, `serve` falls back to uvicorn's workers, which make the app
 their own way (nothing frozen) and each keep their own buckets.
 """
@@ -31,9 +30,9 @@ from multiprocessing.process import BaseProcess
 from pathlib import Path
 from typing import Any
 
-from service import ratelimit
-from service.observability import configure_logging
-from service.ratelimit import Buckets
+from service.runtime import ratelimit
+from service.runtime.observability import configure_logging
+from service.runtime.ratelimit import Buckets
 
 log = logging.getLogger("xrl.serving")
 
@@ -65,11 +64,10 @@ def made_and_frozen(app: str, app_dir: str | None) -> Any:
     """The app made by the factory `app` ("module:function"), with everything alive then moved
     out of the garbage collector's sight (gc.freeze), and the collector tuned for requests.
 
-    A request that makes many objects (a batch of episodes: some 10,000) triggers full
-    collections, and each one walks every object the process holds: the ~120,000 of the
-    modules and the app, about 35 ms a time on this machine, several times a second while
-    episodes come in (parsing 100 episodes took 7.4 ms instead of 2.3). Frozen, the
-    start-up objects are never walked again; they live as long as the process anyway."""
+    A request that makes many objects (a batch of episodes) triggers full collections, and
+    each one walks every object the process holds, the modules' and the app's included, several
+    times a second while episodes come in. Frozen, the start-up objects are never walked
+    again; they live as long as the process anyway."""
     import uvicorn.importer
 
     if app_dir:
@@ -82,8 +80,8 @@ def made_and_frozen(app: str, app_dir: str | None) -> Any:
 def one_torch_thread() -> None:
     """Q-networks compute on one thread per process (unless OMP_NUM_THREADS says otherwise):
     the workers are the parallelism, and a worker answers one request at a time anyway. With
-    torch's default, a thread per core in every worker, the workers' threads fought over the
-    cores: under 32 clients the sorting DQN answered 68 requests a second instead of 1,400."""
+    torch's default, a thread per core in every worker, the workers' threads fight over the
+    cores."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")  # for torch imported later, and workers
     if "torch" in sys.modules:  # imported already (the demo's registration, say)
         sys.modules["torch"].set_num_threads(int(os.environ["OMP_NUM_THREADS"]))
@@ -92,7 +90,7 @@ def one_torch_thread() -> None:
 def tune_collector() -> None:
     """Freeze what is alive now (the start-up), and collect the youngest generation every
     10,000 new objects rather than 700: a request's objects mostly die with it, so fewer
-    collections free as much (an HTTP batch of 100 episodes went 12% faster)."""
+    collections free as much."""
     gc.collect()  # the garbage of the start-up is freed, not frozen
     gc.freeze()
     gc.set_threshold(10_000, 10, 10)
@@ -106,12 +104,12 @@ def _worker(app: str, host: str, port: int, options: dict[str, Any], buckets: st
     ratelimit.use_shared(Buckets.attach(buckets))
     # The parent handles Ctrl-C for everyone: a worker stops on the SIGTERM it sends.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    configure_logging(options["log_format"], options["log_level"])
+    configure_logging(options["log_format"], options["log_level"], options["access_log"])
     instance = made_and_frozen(app, options["app_dir"])
     sock = _shared_port_socket(host, port)
     sock.listen(2048)
     config = uvicorn.Config(instance, log_config=None, log_level=options["log_level"],
-                            access_log=options["access_log"])
+                            access_log=False)  # ours (service.runtime.observability) instead
     uvicorn.Server(config).run(sockets=[sock])
 
 
@@ -126,15 +124,15 @@ def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "t
     until SIGTERM or SIGINT; returns the exit status. One worker runs in this process."""
     import uvicorn
 
-    configure_logging(log_format, log_level)
+    configure_logging(log_format, log_level, access_log)
     one_torch_thread()
     if workers == 1:
         uvicorn.run(made_and_frozen(app, str(app_dir) if app_dir else None), host=host,
-                    port=port, log_config=None, log_level=log_level, access_log=access_log)
+                    port=port, log_config=None, log_level=log_level, access_log=False)
         return 0
     if not can_reuse_port():  # uvicorn's workers make the app themselves (nothing frozen)
         uvicorn.run(app, factory=True, host=host, port=port, workers=workers, log_config=None,
-                    log_level=log_level, access_log=access_log,
+                    log_level=log_level, access_log=False,
                     app_dir=str(app_dir) if app_dir else "")
         return 0
     if port == 0:

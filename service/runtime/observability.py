@@ -6,11 +6,14 @@ at a fresh folder before they start, and `/metrics` then sums every worker's val
 
 from __future__ import annotations
 
+import atexit
 import contextvars
 import functools
 import json
 import logging
+import logging.handlers
 import os
+import queue
 import re
 import time
 import uuid
@@ -26,7 +29,6 @@ from prometheus_client import (
 )
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-REQUEST_ID_HEADER = "X-Request-ID"
 _VALID_ID = re.compile(r"^[A-Za-z0-9._:-]{1,128}$")
 request_id: contextvars.ContextVar[str] = contextvars.ContextVar("request_id", default="-")
 
@@ -90,24 +92,55 @@ class JsonFormatter(logging.Formatter):
         return json.dumps(entry, separators=(",", ":"))
 
 
-def configure_logging(fmt: str = "json", level: str = "info") -> None:
+class TextFormatter(logging.Formatter):
+    """One line per record; an access-log line says the request in a few words."""
+
+    def __init__(self) -> None:
+        super().__init__("%(asctime)s %(levelname)s %(name)s: %(message)s")
+
+    def format(self, record: logging.LogRecord) -> str:
+        if record.name == "xrl.access" and hasattr(record, "status"):
+            r = record.__dict__
+            record.msg = (f'{r.get("client") or "-"} "{r["method"]} {r["path"]}" {r["status"]} '
+                          f'{r["duration_ms"]} ms {r.get("request_id", "")}')
+            record.args = None
+        return super().format(record)
+
+
+class _Enqueue(logging.handlers.QueueHandler):
+    """Hands records to the writer thread as they are: formatting and writing happen there,
+    not on the event loop (a blocked stderr would otherwise stall every request)."""
+
+    def prepare(self, record: logging.LogRecord) -> logging.LogRecord:
+        return record
+
+
+_listener: logging.handlers.QueueListener | None = None
+
+
+def configure_logging(fmt: str = "json", level: str = "info", access_log: bool = True) -> None:
     """Send the service's, uvicorn's and SQLAlchemy's logs through one handler: JSON lines with
-    request ids, or text. Every worker process calls it (service.serving): a spawned process
-    starts with no logging set up."""
+    request ids, or text, written by a thread of their own. Every worker process calls it
+    (service.runtime.serving): a spawned process starts with no logging set up.
+
+    The access log is ours (one line per request from `RequestContext`, with its request id),
+    in both formats; uvicorn's is off. `access_log=False` (XRL_ACCESS_LOG) leaves it out."""
+    global _listener
+    if _listener is not None:
+        _listener.stop()
     handler = logging.StreamHandler()
-    handler.setFormatter(JsonFormatter() if fmt == "json" else logging.Formatter(
-        "%(asctime)s %(levelname)s %(name)s: %(message)s"))
+    handler.setFormatter(JsonFormatter() if fmt == "json" else TextFormatter())
+    _listener = logging.handlers.QueueListener(queue.SimpleQueue(), handler)
+    _listener.start()
+    atexit.register(_listener.stop)  # what is still queued is written before the process ends
     root = logging.getLogger()
-    root.handlers = [handler]
+    root.handlers = [_Enqueue(_listener.queue)]
     root.setLevel(level.upper())
     for name in ("uvicorn", "uvicorn.error", "uvicorn.access"):
         logging.getLogger(name).handlers = []
         logging.getLogger(name).propagate = True
-    if fmt == "json":
-        # Our access log below replaces uvicorn's, which has no request id.
-        logging.getLogger("uvicorn.access").disabled = True
-    else:
-        logging.getLogger("xrl.access").setLevel(logging.WARNING)  # uvicorn's says it
+    logging.getLogger("uvicorn.access").disabled = True
+    logging.getLogger("xrl.access").disabled = not access_log
 
 
 access_log = logging.getLogger("xrl.access")

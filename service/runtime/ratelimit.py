@@ -116,7 +116,7 @@ _shared: Buckets | None = None
 
 
 def use_shared(buckets: Buckets) -> None:
-    """Make `buckets` (Buckets.attach) this worker process's table: service.serving calls it
+    """Make `buckets` (Buckets.attach) this worker process's table: service.runtime.serving calls it
     in each worker before the app is made."""
     global _shared
     _shared = buckets

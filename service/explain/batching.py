@@ -6,13 +6,14 @@ clients wait in their sockets; once it is done, the loop reads them, and each re
 to arrive starts the count of turns: the flush waits until QUIET_TURNS turns in a row brought
 no new question (or `max_batch` are waiting), so that all the requests already read get in,
 then answers the questions that ask the same of the same loaded version in one call to
-`inference.answers`. A turn of an otherwise idle loop is little more than a poll of the
-sockets: a lone question waits about 30 us in all, never for more questions to come.
+`answers.answers`. A turn of an otherwise idle loop is little more than a poll of the
+sockets: a lone question waits a few tens of microseconds, never for more questions to come.
 
-A camera image costs the sorting DQN about 1 ms on its own, most of it per call rather than per
-image (torch's per-layer calls, the sentences, the numpy set-up); at 16 images a call it is
-about 0.4 ms an image. A batched answer equals the one the image gets alone up to float32
-rounding: the network's arithmetic is not bit-for-bit the same at every batch size.
+Most of what a camera image costs is per call rather than per image (torch's per-layer calls,
+the sentences, numpy's set-up), so the images waiting together share one call (the README's
+"Speed of the service" has the figures). A batched answer equals the one the image gets
+alone up to float32 rounding: the network's arithmetic is not bit-for-bit the same at every
+batch size.
 """
 
 from __future__ import annotations
@@ -23,8 +24,10 @@ from typing import Any
 
 import numpy as np
 
-from service import inference
-from service.observability import NETWORK_BATCH
+from service.explain import answers
+from service.explain.loaded import AgentDef, LoadedVersion
+from service.explain.questions import Asked
+from service.runtime.observability import NETWORK_BATCH
 from xrl_core.explain import Style
 
 QUIET_TURNS = 2
@@ -35,10 +38,10 @@ QUIET_TURNS = 2
 class _Group:
     """Questions waiting that can share a call: same loaded version, same options."""
 
-    definition: inference.AgentDef
-    version: inference.LoadedVersion
+    definition: AgentDef
+    version: LoadedVersion
     style: Style
-    waiting: list[tuple[inference.Asked, asyncio.Future[bytes]]] = field(default_factory=list)
+    waiting: list[tuple[Asked, asyncio.Future[bytes]]] = field(default_factory=list)
 
 
 class NetworkBatcher:
@@ -60,9 +63,9 @@ class NetworkBatcher:
         self._ticking = False
         self._loop: asyncio.AbstractEventLoop | None = None
 
-    async def answer(self, d: inference.AgentDef, lv: inference.LoadedVersion,
-                     asked: inference.Asked, style: Style) -> bytes:
-        """The /explain body of `asked` (one checked state), as `inference.answers` makes it."""
+    async def answer(self, d: AgentDef, lv: LoadedVersion,
+                     asked: Asked, style: Style) -> bytes:
+        """The /explain body of `asked` (one checked state), as `answers.answers` makes it."""
         loop = asyncio.get_running_loop()
         if loop is not self._loop:
             self._loop, self._groups, self._waiting, self._ticking = loop, {}, 0, False
@@ -103,22 +106,22 @@ class NetworkBatcher:
                 self._answer(group, group.waiting[i:i + self.max_batch])
 
     def _answer(self, group: _Group,
-                waiting: list[tuple[inference.Asked, asyncio.Future[bytes]]]) -> None:
+                waiting: list[tuple[Asked, asyncio.Future[bytes]]]) -> None:
         waiting = [(asked, f) for asked, f in waiting if not f.done()]  # not the cancelled
         if not waiting:
             return
         first = waiting[0][0]
-        together = inference.Asked(
+        together = Asked(
             first.methods, first.lead, first.compared,
             None if first.chosen is None else np.concatenate([a.chosen for a, _ in waiting]),
             np.concatenate([a.x for a, _ in waiting]))
         try:
-            bodies = inference.answers(group.definition, group.version, together, group.style)
+            bodies = answers.answers(group.definition, group.version, together, group.style)
         except Exception as e:  # noqa: BLE001 - it goes to the request(s) it belongs to
             if len(waiting) == 1:
                 waiting[0][1].set_exception(e)
                 return
-            # One image is at fault (say, non-finite Q-values): each alone, so only it fails.
+            # One image is at fault (non-finite Q-values, say): each alone, so only it fails.
             for one in waiting:
                 self._answer(group, [one])
             return

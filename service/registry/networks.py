@@ -1,4 +1,5 @@
-"""Q-networks of box-observation agents: validation of uploads and observation conversion.
+"""Q-networks of box-observation agents: uploads checked, stored weights loaded, and
+observations turned into the network's input.
 
 Only the architectures of `xrl_core.agents.networks` can be built, from a JSON spec; weights
 come as safetensors. Nothing a client sends is unpickled or executed.
@@ -6,9 +7,6 @@ come as safetensors. Nothing a client sends is unpickled or executed.
 
 from __future__ import annotations
 
-import base64
-import binascii
-import io
 from typing import Any
 
 import numpy as np
@@ -84,29 +82,8 @@ def validate_network(architecture: str, spec: dict[str, Any], weights: bytes,
             "success_head": p is not None}
 
 
-def decode_png(text: str, shape: list[int], field: Any) -> NDArray[np.uint8]:
-    """A base64 PNG (optionally a data: URL) as an (H, W[, C]) uint8 array of `shape`."""
-    from PIL import Image, UnidentifiedImageError
+def load_network(meta: dict[str, Any], weights: bytes) -> Any:
+    """The stored network (`meta` as `validate_network` made it) with its weights, in eval mode."""
+    from xrl_core.agents.networks import build_network, load_weights
 
-    if text.startswith("data:"):
-        text = text.partition(",")[2]
-    try:
-        raw = base64.b64decode(text, validate=True)
-    except (binascii.Error, ValueError) as e:
-        raise errors.BadShape(field, "expected an array or a base64-encoded PNG image") from e
-    try:
-        img = Image.open(io.BytesIO(raw))
-        if img.format != "PNG":
-            raise errors.BadShape(field, f"expected a PNG image, got {img.format}")
-        h, w = shape[0], shape[1] if len(shape) > 1 else 1
-        if img.size != (w, h):
-            raise errors.BadShape(field, f"image is {img.size[0]}x{img.size[1]}; expected "
-                                         f"{w}x{h} (shape {shape})")
-        channels = shape[2] if len(shape) == 3 else 1
-        mode = {1: "L", 3: "RGB", 4: "RGBA"}.get(channels)
-        if mode is None:
-            raise errors.BadShape(field, f"images need 1, 3 or 4 channels, not shape {shape}")
-        arr = np.asarray(img.convert(mode), dtype=np.uint8)
-    except (UnidentifiedImageError, OSError, Image.DecompressionBombError) as e:
-        raise errors.BadShape(field, f"not a readable PNG image: {e}") from e
-    return arr.reshape(shape)
+    return load_weights(build_network(meta["architecture"], meta["spec"]), weights)

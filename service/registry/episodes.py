@@ -1,19 +1,13 @@
-"""The registry: agents, versions and their artifacts, aliases, and transition logs.
+"""Episode ingestion: transition logs stored, and added to the memory counts (Algorithm 1).
 
-Every write runs in one transaction and validates everything before it commits, so a bad
-request never leaves a half-written agent or version behind. Writes that change what
-/explain answers bump the agent's `stamp` (versions, aliases) or `memory_stamp` (episodes);
-the first statement of such a transaction is that UPDATE, which also serialises concurrent
-writers of one agent on SQLite and PostgreSQL alike.
+A batch of episodes is one transaction: validated as a whole, recorded, and counted into
+each version's memory, or nothing. Episode ids make uploads idempotent (robots retry).
 """
 
 from __future__ import annotations
 
 import functools
-import hashlib
-import io
 import itertools
-import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime
@@ -31,7 +25,6 @@ from sqlalchemy import (
     and_,
     any_,
     bindparam,
-    delete,
     false,
     func,
     insert,
@@ -41,25 +34,13 @@ from sqlalchemy import (
     update,
 )
 from sqlalchemy.engine import Connection, Dialect
-from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from service import errors
 from service.models import Agent, Alias, Artifact, Base, Episode, Version, utcnow
-from service.schemas import (
-    AgentCreate,
-    AgentPublic,
-    ArtifactPublic,
-    EpisodeIn,
-    EpisodeResult,
-    VersionCreate,
-    VersionPublic,
-)
-
-LATEST = "latest"
-PRODUCTION = "production"
-TABLE_KINDS = ("q_table", "p_table", "t_total", "t_success")
-MEMORY_KINDS = ("t_total", "t_success")
+from service.registry.artifacts import MEMORY_KINDS, array_to_npy, npy_to_array, sha256
+from service.registry.rules import PRODUCTION
+from service.schemas import EpisodeIn, EpisodeResult
 
 
 class _EpisodeAgent(Protocol):
@@ -74,310 +55,6 @@ def _core_table(model: type[Base]) -> Table:
     table = model.__table__
     assert isinstance(table, Table)
     return table
-
-
-def sha256(data: bytes) -> str:
-    return hashlib.sha256(data).hexdigest()
-
-
-def array_to_npy(a: NDArray[Any]) -> bytes:
-    """The .npy bytes np.save writes for `a` (never pickles); plain numeric arrays are written
-    as a cached header and their bytes, several times faster than np.save for small tables."""
-    a = np.ascontiguousarray(a)
-    if a.dtype.isbuiltin and not a.dtype.hasobject:
-        return _npy_header(a.dtype.str, a.shape) + a.tobytes()
-    buf = io.BytesIO()
-    np.save(buf, a, allow_pickle=False)
-    return buf.getvalue()
-
-
-@functools.lru_cache(maxsize=256)
-def _npy_header(descr: str, shape: tuple[int, ...]) -> bytes:
-    buf = io.BytesIO()
-    np.lib.format.write_array_header_1_0(buf, {"descr": descr, "fortran_order": False,
-                                               "shape": shape})
-    return buf.getvalue()
-
-
-@functools.lru_cache(maxsize=256)
-def _npy_layout(header: bytes) -> tuple[np.dtype[Any], tuple[int, ...], bool]:
-    """dtype, shape and Fortran order of a version 1.0 .npy header, parsed by numpy."""
-    fp = io.BytesIO(header)
-    np.lib.format.read_magic(fp)
-    shape, fortran, dtype = np.lib.format.read_array_header_1_0(fp)
-    return dtype, shape, fortran
-
-
-def npy_to_array(data: bytes, expected_sha: str, what: str) -> NDArray[Any]:
-    """Load .npy bytes (never pickles) after checking their sha256. Headers already seen are
-    not parsed again; anything but a plain numeric version 1.0 file goes through np.load."""
-    if sha256(data) != expected_sha:
-        raise ArtifactCorrupt(what)
-    if data[:8] == b"\x93NUMPY\x01\x00" and len(data) >= 10:
-        end = 10 + int.from_bytes(data[8:10], "little")
-        dtype, shape, fortran = _npy_layout(bytes(data[:end]))
-        if (dtype.isbuiltin and not dtype.hasobject
-                and len(data) - end == dtype.itemsize * math.prod(shape)):
-            flat = np.frombuffer(data, dtype, offset=end).copy()
-            return flat.reshape(shape, order="F" if fortran else "C")
-    return np.load(io.BytesIO(data), allow_pickle=False)
-
-
-class ArtifactCorrupt(RuntimeError):
-    def __init__(self, what: str):
-        super().__init__(f"artifact {what} does not match its sha256: the stored bytes changed")
-
-
-def get_agent(session: Session, name: str) -> Agent:
-    agent = session.scalar(select(Agent).where(Agent.name == name))
-    if agent is None:
-        raise errors.UnknownAgent(name)
-    return agent
-
-
-def _bump(session: Session, agent: Agent, memory: bool = False) -> None:
-    col = Agent.memory_stamp if memory else Agent.stamp
-    session.execute(update(Agent).where(Agent.id == agent.id).values({col: col + 1}))
-
-
-def aliases_of(session: Session, agent_id: int) -> dict[str, int]:
-    """Alias -> version number, `latest` included (the newest version)."""
-    rows = session.execute(
-        select(Alias.name, Version.number).join(Version, Alias.version_id == Version.id)
-        .where(Alias.agent_id == agent_id)
-    ).all()
-    out = {name: number for name, number in rows}
-    latest = session.scalar(select(func.max(Version.number)).where(Version.agent_id == agent_id))
-    if latest is not None:
-        out[LATEST] = latest
-    return dict(sorted(out.items()))
-
-
-def agent_public(session: Session, agent: Agent) -> AgentPublic:
-    n = session.scalar(select(func.count()).select_from(Version)
-                       .where(Version.agent_id == agent.id)) or 0
-    return AgentPublic.model_validate({
-        "name": agent.name, "description": agent.description, "goal": agent.goal,
-        "actions": agent.actions, "observation": agent.observation, "r_t": agent.r_t,
-        "sigma": agent.sigma, "gamma": agent.gamma, "temperature": agent.temperature,
-        "r_min": agent.r_min, "default_method": agent.default_method,
-        "min_evidence": agent.min_evidence, "created_at": agent.created_at,
-        "updated_at": agent.updated_at, "versions": n, "aliases": aliases_of(session, agent.id),
-    })
-
-
-def create_agent(session: Session, body: AgentCreate) -> Agent:
-    if session.scalar(select(Agent.id).where(Agent.name == body.name)) is not None:
-        raise errors.AgentExists(body.name)
-    agent = Agent(
-        name=body.name, description=body.description, goal=body.goal,
-        actions=[a.model_dump() for a in body.actions], observation=body.observation.model_dump(),
-        r_t=body.r_t, sigma=body.sigma, gamma=body.gamma, temperature=body.temperature,
-        r_min=body.r_min, default_method=body.default_method, min_evidence=body.min_evidence,
-        stamp=1, memory_stamp=1,
-    )
-    session.add(agent)
-    try:
-        session.commit()
-    except IntegrityError as e:  # a concurrent create of the same name
-        session.rollback()
-        raise errors.AgentExists(body.name) from e
-    return agent
-
-
-def list_agents(session: Session, skip: int, limit: int) -> tuple[list[Agent], int]:
-    count = session.scalar(select(func.count()).select_from(Agent)) or 0
-    agents = session.scalars(select(Agent).order_by(Agent.name).offset(skip).limit(limit)).all()
-    return list(agents), count
-
-
-def delete_agent(session: Session, name: str) -> None:
-    agent = get_agent(session, name)
-    # Children first, so the delete needs no ON DELETE support from the database.
-    session.execute(delete(Episode).where(Episode.agent_id == agent.id))
-    session.execute(delete(Alias).where(Alias.agent_id == agent.id))
-    version_ids = select(Version.id).where(Version.agent_id == agent.id)
-    session.execute(delete(Artifact).where(Artifact.version_id.in_(version_ids)))
-    session.execute(delete(Version).where(Version.agent_id == agent.id))
-    session.execute(delete(Agent).where(Agent.id == agent.id))
-    session.commit()
-
-
-def _table(field: str, rows: Sequence[Sequence[float]] | None, n: int, k: int,
-           integer: bool = False) -> NDArray[Any] | None:
-    if rows is None:
-        return None
-    try:
-        a = np.asarray(rows, dtype=np.int64 if integer else np.float64)
-    except (ValueError, OverflowError) as e:
-        raise errors.BadShape(field, f"expected a rectangular array of shape ({n}, {k})") from e
-    if a.shape != (n, k):
-        raise errors.BadShape(field, f"has shape {list(a.shape)}; expected ({n}, {k}): one row "
-                                     f"per state and one column per action")
-    if not integer and not np.isfinite(a).all():
-        raise errors.NonFinite(field)
-    if integer and (a < 0).any():
-        raise errors.BadShape(field, "counts must be non-negative integers")
-    return a
-
-
-def _new_version(session: Session, agent: Agent, kind: str, description: str) -> Version:
-    _bump(session, agent)  # takes the agent's write lock before reading the numbers
-    number = (session.scalar(select(func.max(Version.number))
-                             .where(Version.agent_id == agent.id)) or 0) + 1
-    version = Version(agent_id=agent.id, number=number, kind=kind, description=description)
-    session.add(version)
-    session.flush()
-    return version
-
-
-def _add_artifact(session: Session, version: Version, kind: str, fmt: str, data: bytes,
-                  meta: dict[str, Any] | None = None) -> None:
-    session.add(Artifact(version_id=version.id, kind=kind, format=fmt, data=data,
-                         sha256=sha256(data), meta=meta or {}))
-
-
-def _check_alias_names(names: Sequence[str]) -> None:
-    for i, a in enumerate(names):
-        if a == LATEST:
-            raise errors.InvalidInput(["aliases", i], "`latest` is maintained by the service "
-                                      "(it always points to the newest version)")
-
-
-def add_tabular_version(session: Session, name: str, body: VersionCreate) -> Version:
-    agent = get_agent(session, name)
-    obs = agent.observation
-    if obs["type"] != "discrete":
-        raise errors.InvalidInput("q_table", "this agent has box observations: add a Q-network "
-                                  "version (POST .../versions/network) instead of tables")
-    n, k = obs["n"], len(agent.actions)
-    _check_alias_names(body.aliases)
-    tables = {
-        "q_table": _table("q_table", body.q_table, n, k),
-        "p_table": _table("p_table", body.p_table, n, k),
-        "t_total": _table("t_total", body.t_total, n, k, integer=True),
-        "t_success": _table("t_success", body.t_success, n, k, integer=True),
-    }
-    if (tables["t_total"] is None) != (tables["t_success"] is None):
-        raise errors.InvalidInput("t_success", "give both memory counts t_total and t_success, "
-                                  "or neither")
-    if tables["t_total"] is not None and (tables["t_success"] > tables["t_total"]).any():
-        raise errors.InvalidInput("t_success", "T_s cannot exceed T_t for any state-action pair")
-    version = _new_version(session, agent, "tabular", body.description)
-    for kind, table in tables.items():
-        if table is not None:
-            _add_artifact(session, version, kind, "npy", array_to_npy(table))
-    _point_aliases(session, agent, version, body.aliases)
-    session.commit()
-    return version
-
-
-def add_network_version(session: Session, name: str, architecture: str, spec: dict[str, Any],
-                        weights: bytes, description: str, aliases: Sequence[str],
-                        max_parameters: int) -> Version:
-    from service.networks import validate_network
-
-    agent = get_agent(session, name)
-    if agent.observation["type"] != "box":
-        raise errors.InvalidInput("architecture", "this agent has discrete states: add a "
-                                  "tabular version (JSON tables) instead of a Q-network")
-    _check_alias_names(aliases)
-    meta = validate_network(architecture, spec, weights, agent.observation,
-                            len(agent.actions), max_parameters)
-    version = _new_version(session, agent, "network", description)
-    _add_artifact(session, version, "q_network", "safetensors", weights, meta)
-    _point_aliases(session, agent, version, aliases)
-    session.commit()
-    return version
-
-
-def _point_aliases(session: Session, agent: Agent, version: Version,
-                   names: Sequence[str]) -> None:
-    for alias in dict.fromkeys(names):
-        row = session.scalar(select(Alias).where(Alias.agent_id == agent.id, Alias.name == alias))
-        if row is None:
-            session.add(Alias(agent_id=agent.id, name=alias, version_id=version.id))
-        else:
-            row.version_id = version.id
-
-
-def get_version(session: Session, agent: Agent, number: int) -> Version:
-    v = session.scalar(select(Version).where(Version.agent_id == agent.id,
-                                             Version.number == number))
-    if v is None:
-        raise errors.UnknownVersion(agent.name, number)
-    return v
-
-
-def version_public(session: Session, agent: Agent, version: Version,
-                   aliases: dict[str, int] | None = None) -> VersionPublic:
-    aliases = aliases if aliases is not None else aliases_of(session, agent.id)
-    arts = session.execute(
-        select(Artifact.kind, Artifact.format, Artifact.sha256, func.length(Artifact.data),
-               Artifact.meta).where(Artifact.version_id == version.id).order_by(Artifact.kind)
-    ).all()
-    kinds = {a[0] for a in arts}
-    methods = ["introspection"]
-    if "p_table" in kinds or any(a[0] == "q_network" and a[4].get("success_head") for a in arts):
-        methods.insert(0, "learning")
-    if "t_total" in kinds:
-        methods.insert(0, "memory")
-    return VersionPublic(
-        agent=agent.name, number=version.number, kind=version.kind,  # type: ignore[arg-type]
-        description=version.description, created_at=version.created_at,
-        aliases=sorted(a for a, n in aliases.items() if n == version.number),
-        artifacts=[ArtifactPublic(kind=k, format=f, sha256=s, size=int(size or 0), meta=m)
-                   for k, f, s, size, m in arts],
-        methods=methods,  # type: ignore[arg-type]
-    )
-
-
-def list_versions(session: Session, agent: Agent, skip: int,
-                  limit: int) -> tuple[list[Version], int]:
-    count = session.scalar(select(func.count()).select_from(Version)
-                           .where(Version.agent_id == agent.id)) or 0
-    rows = session.scalars(select(Version).where(Version.agent_id == agent.id)
-                           .order_by(Version.number).offset(skip).limit(limit)).all()
-    return list(rows), count
-
-
-def set_alias(session: Session, name: str, alias: str, number: int) -> None:
-    agent = get_agent(session, name)
-    if alias == LATEST:
-        raise errors.InvalidInput("alias", "`latest` is maintained by the service (it always "
-                                  "points to the newest version) and cannot be set")
-    version = get_version(session, agent, number)
-    _bump(session, agent)
-    _point_aliases(session, agent, version, [alias])
-    session.commit()
-
-
-def delete_alias(session: Session, name: str, alias: str) -> None:
-    agent = get_agent(session, name)
-    row = session.scalar(select(Alias).where(Alias.agent_id == agent.id, Alias.name == alias))
-    if row is None:
-        raise errors.UnknownAlias(name, alias)
-    _bump(session, agent)
-    session.delete(row)
-    session.commit()
-
-
-def resolve(session: Session, agent: Agent, alias: str) -> int:
-    aliases = aliases_of(session, agent.id)
-    if alias not in aliases:
-        if not aliases:
-            raise errors.NoVersion(agent.name)
-        raise errors.UnknownAlias(agent.name, alias)
-    return aliases[alias]
-
-
-def default_version(aliases: dict[str, int], agent: str) -> int:
-    """The version used when a request names none: `production`, else `latest`."""
-    if PRODUCTION in aliases:
-        return aliases[PRODUCTION]
-    if LATEST in aliases:
-        return aliases[LATEST]
-    raise errors.NoVersion(agent)
 
 
 def _index_maps(agent: _EpisodeAgent) -> tuple[dict[str, int], dict[str, int]]:
@@ -493,7 +170,7 @@ def _known_episodes(dialect: str) -> Select[Any]:
 @functools.cache
 def _memories_query(with_default: bool, with_numbers: bool) -> Select[Any]:
     """The versions named by `numbers` (when asked) and the default one (`production` else
-    `latest`, as `default_version` picks it, when asked), each with its memory-count artifacts.
+    `latest`, as `rules.version_number` picks it, when asked), each with its memory-count artifacts.
     Episodes seldom name a version: that query has no list to expand into the SQL each time."""
     agent_id = bindparam("agent_id", type_=Integer)
     production = (select(_VERSIONS.c.number)

@@ -1,0 +1,96 @@
+"""The FastAPI application: `create_app(settings)` wires it together; `xrl serve` runs it.
+
+Where a request goes: service.runtime (workers, middleware, observability) -> service.api
+(one short handler per endpoint) -> service.explain (answers) or service.registry (storage).
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+from pathlib import Path
+from typing import Any
+
+from fastapi import FastAPI
+from fastapi.routing import APIRoute
+from fastapi.staticfiles import StaticFiles
+
+from service import db, errors
+from service.api.deps import Db
+from service.api.main import ROUTES, api_router
+from service.explain.batching import NetworkBatcher
+from service.explain.cache import AgentCache, AnswerCache
+from service.runtime.middleware import LimitsAndTiming
+from service.runtime.observability import RequestContext
+from service.runtime.ratelimit import RateLimit
+from service.schemas import UNION_TAGS
+from service.settings import Settings, get_settings
+
+log = logging.getLogger("xrl.service")
+STATIC = Path(__file__).parent / "static"
+DESCRIPTION = (
+    "Explanations of reinforcement-learning agents' decisions as probabilities of success "
+    "(Cruz et al., 2021): \"I chose to move to the right because it has a 95.8% probability "
+    "of reaching the table.\""
+)
+
+
+def operation_id(route: APIRoute) -> str:
+    """The endpoint function's name (`create_agent`): clean, stable SDK method names.
+
+    The SDK groups them by tag already (`api.agents.create_agent`); names are unique across
+    routes, which tests/service/test_service_openapi.py checks.
+    """
+    return route.name
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    settings = settings or get_settings()
+    engine = db.make_engine(settings.database_url)
+    head = db.head_revision(settings.database_url)
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        if settings.auto_migrate:
+            db.upgrade(settings.database_url)
+        db.check_migrated(engine, head)  # refuses to start on a database that is behind
+        if settings.local_mode:
+            log.warning("xrl-explain: local mode, no API keys configured (XRL_API_KEYS): "
+                        "write endpoints are open, so serve on 127.0.0.1 only")
+        yield
+        engine.dispose()
+
+    app = FastAPI(
+        title="xrl-explain", version="1.0.0", description=DESCRIPTION,
+        generate_unique_id_function=operation_id, lifespan=lifespan,
+        docs_url=None, redoc_url=None,
+        # FastAPI's own OpenTelemetry hooks look up the global providers on every request;
+        # the service reports through /metrics and its JSON logs instead.
+        telemetry={"tracing": False, "metrics": False, "logs": False},
+    )
+    sessions = db.session_factory(engine)
+    app.state.settings = settings
+    app.state.engine = engine
+    app.state.head = head
+    app.state.sessions = sessions
+    app.state.db = Db(sessions)
+    app.state.cache = AgentCache(engine, sessions)
+    app.state.answers = AnswerCache(settings.explain_cache_size)
+    app.state.batcher = NetworkBatcher(settings.network_batch_size)
+    app.include_router(api_router)
+    # Outermost last: Server-Timing covers request ids, metrics and the rate limit too.
+    if settings.rate_limit_per_minute > 0:
+        app.add_middleware(RateLimit, per_minute=settings.rate_limit_per_minute)
+    app.add_middleware(RequestContext)
+    app.add_middleware(LimitsAndTiming, max_body_bytes=settings.max_body_bytes,
+                       body_idle_timeout_s=settings.body_idle_timeout_s)
+    app.mount("/static", StaticFiles(directory=STATIC), name="static")
+    errors.install_handlers(app, ROUTES, UNION_TAGS)
+    return app
+
+
+def openapi_document() -> dict[str, Any]:
+    """The OpenAPI document, without touching any database."""
+    app = create_app(Settings(database_url="sqlite://"))
+    return app.openapi()

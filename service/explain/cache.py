@@ -1,0 +1,143 @@
+"""The two caches of a worker: loaded agents (`AgentCache`) and made answers (`AnswerCache`).
+
+/explain never reads or deserialises artifacts per request: a loaded agent stays here until
+its stamp row (service.explain.freshness) says that its versions or aliases changed; a
+change of its memory counts (episodes) reloads only the counts.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from typing import Any
+
+from sqlalchemy import Engine, select
+from sqlalchemy.orm import Session, sessionmaker
+
+from service import errors
+from service.db import session_factory
+from service.explain.freshness import CoalescedStamps, SqliteStamps, pooled_stamps
+from service.explain.loaded import AgentDef, LoadedVersion, load_memory, load_version
+from service.models import Agent, Alias, Version
+from service.registry.rules import LATEST, version_number
+from service.runtime.observability import CACHE, child
+
+
+@dataclass
+class AgentEntry:
+    definition: AgentDef
+    stamp: int
+    created: Any
+    """The agent row's created_at: tells a deleted agent from a new one of the same name."""
+    aliases: dict[str, int]
+    version_ids: dict[int, int]
+    versions: dict[int, LoadedVersion] = field(default_factory=dict)
+
+
+class AnswerCache:
+    """The last `size` answers of /explain, least recently used out.
+
+    An answer is a pure function of the version's tables, the memory counts and the request,
+    so the key holds the loaded version's `token` (a new one whenever the agent's stamp makes
+    it load again) and its memory stamp beside the request's own fields: a new version, alias
+    or episode is never hidden.
+    Robots ask about the same few states again and again; this spares recomputing them.
+    """
+
+    def __init__(self, size: int):
+        self.size = size
+        self._answers: OrderedDict[tuple[Any, ...], bytes] = OrderedDict()
+
+    def get(self, key: tuple[Any, ...]) -> bytes | None:
+        answer = self._answers.get(key)
+        if answer is not None:
+            self._answers.move_to_end(key)
+        return answer
+
+    def put(self, key: tuple[Any, ...], answer: bytes) -> None:
+        if self.size <= 0:
+            return
+        self._answers[key] = answer
+        if len(self._answers) > self.size:
+            self._answers.popitem(last=False)
+
+
+_NOT_READ = object()
+
+
+class AgentCache:
+    """In-process cache of loaded agents keyed by name, then version number."""
+
+    def __init__(self, engine: Engine, sessions: sessionmaker[Session] | None = None):
+        """`sessions`: the app's session factory (service.db.session_factory of `engine`)."""
+        self.engine = engine
+        self.sessions = sessions or session_factory(engine)
+        self._fresh: CoalescedStamps | SqliteStamps = (
+            CoalescedStamps(engine.url) if engine.dialect.name == "postgresql"
+            else SqliteStamps(engine))
+        self._entries: dict[str, AgentEntry] = {}
+        self._lock = threading.Lock()
+        self.loads = 0
+        """How many times artifacts were read from the database (tests watch it)."""
+
+    @property
+    def coalesced(self) -> CoalescedStamps | None:
+        return self._fresh if isinstance(self._fresh, CoalescedStamps) else None
+
+    def clear(self) -> None:
+        self._entries.clear()
+
+    async def stamps(self, name: str) -> Any:
+        """The stamp row of `name` for a request on the event loop, read after the request
+        arrived: coalesced on PostgreSQL, from the kept connection on SQLite (a look at shared
+        memory, no query, when nothing changed)."""
+        if isinstance(self._fresh, CoalescedStamps):
+            return await self._fresh.get(name)
+        return self._fresh.get(name)
+
+    def get(self, name: str, version: int | None, alias: str | None,
+            row: Any = _NOT_READ) -> tuple[AgentDef, LoadedVersion]:
+        """The agent's definition and loaded version; `row` is its stamp row when the caller
+        read it already (`stamps`, on the event loop), else it is read here."""
+        if row is _NOT_READ:
+            row = pooled_stamps(self.engine, name)
+        if row is None:
+            self._entries.pop(name, None)
+            raise errors.UnknownAgent(name)
+        agent_id, stamp, memory_stamp, created = row
+        entry = self._entries.get(name)
+        if (entry is None or entry.definition.id != agent_id or entry.stamp != stamp
+                or entry.created != created):
+            child(CACHE, "miss").inc()
+            with self._lock:
+                entry = self._load_entry(name, agent_id, stamp, created)
+                self._entries[name] = entry
+        else:
+            child(CACHE, "hit").inc()
+        number = version_number(entry.aliases, entry.version_ids.keys(), name, version, alias)
+        lv = entry.versions.get(number)
+        if lv is None:
+            with self._lock, self.sessions() as session:
+                self.loads += 1
+                lv = load_version(session, entry.definition, entry.version_ids[number], number)
+                entry.versions[number] = lv
+        if lv.memory_stamp != memory_stamp and entry.definition.discrete:
+            with self._lock, self.sessions() as session:
+                load_memory(session, entry.definition, lv, memory_stamp)
+        return entry.definition, lv
+
+    def _load_entry(self, name: str, agent_id: int, stamp: int, created: Any) -> AgentEntry:
+        with self.sessions() as s:
+            a = s.get(Agent, agent_id)
+            if a is None:  # deleted since its stamp row was read
+                raise errors.UnknownAgent(name)
+            versions = dict(s.execute(select(Version.number, Version.id)
+                                      .where(Version.agent_id == agent_id)).all())
+            aliases = dict(s.execute(select(Alias.name, Version.number)
+                                     .join(Version, Alias.version_id == Version.id)
+                                     .where(Alias.agent_id == agent_id)).all())
+            definition = AgentDef.of(a)
+        if versions:
+            aliases[LATEST] = max(versions)
+        return AgentEntry(definition, stamp, created, aliases, versions)

@@ -1,0 +1,201 @@
+"""Agents and versions as /explain uses them: read from the registry once, then kept.
+
+A version's kind of model plugs in here, behind `LoadedVersion`: it turns a batch of states
+into Q-values (and the learning-based estimates, where it has them). A Q-table and a
+Q-network are the two implementations; everything after the Q-values (the estimators, the
+sentences) is the same for every kind.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from service import errors
+from service.explain import fastjson
+from service.models import Agent, Artifact, Version
+from service.registry.artifacts import MEMORY_KINDS, ArtifactCorrupt, npy_to_array, sha256
+from service.registry.networks import load_network, to_input
+from service.registry.rules import methods_of
+from xrl_core.explain import Templates
+from xrl_core.success import IntrospectionEstimator, MemoryEstimator
+
+
+@dataclass
+class AgentDef:
+    """What an agent's explanations need from its definition, read once per stamp."""
+
+    id: int
+    name: str
+    action_ids: list[str]
+    phrases: list[str]
+    templates: Templates
+    observation: dict[str, Any]
+    labels: list[str] | None
+    label_index: dict[str, int]
+    r_t: float
+    sigma: float
+    gamma: float
+    temperature: float | None
+    r_min: float | None
+    default_method: str
+    min_evidence: int
+
+    def __post_init__(self) -> None:
+        esc = fastjson.escape
+        t = self.templates
+        self.json_templates = Templates(esc(t.goal), tuple(esc(x) for x in t.phrases),
+                                        tuple(esc(x) for x in t.gerunds))
+        """The same templates with JSON-escaped words, for sentences written into JSON."""
+        self.introspection = IntrospectionEstimator(lambda q: q, self.r_t, self.sigma,
+                                                    self.r_min)
+        """Introspection from Q-values (`from_q`), with the agent's R_T, sigma and r_min."""
+        self._json_labels: NDArray[np.object_] | None = None
+        self._json_places: NDArray[np.object_] | None = None
+
+    @classmethod
+    def of(cls, a: Agent) -> AgentDef:
+        labels = a.observation.get("labels")
+        return cls(
+            id=a.id, name=a.name, action_ids=[x["id"] for x in a.actions],
+            phrases=[x["phrase"] for x in a.actions],
+            templates=Templates.from_phrases(a.goal, [x["phrase"] for x in a.actions],
+                                             [x.get("gerund") for x in a.actions]),
+            observation=a.observation, labels=labels,
+            label_index={lab: i for i, lab in enumerate(labels or [])}, r_t=a.r_t,
+            sigma=a.sigma, gamma=a.gamma, temperature=a.temperature, r_min=a.r_min,
+            default_method=a.default_method, min_evidence=a.min_evidence,
+        )
+
+    def json_labels(self) -> NDArray[np.object_]:
+        if self._json_labels is None:
+            self._json_labels = objects([fastjson.js(x).encode() for x in self.labels or []])
+        return self._json_labels
+
+    def json_places(self) -> NDArray[np.object_]:
+        if self._json_places is None:
+            self._json_places = objects(
+                [fastjson.escape("from " + x).encode() for x in self.labels or []])
+        return self._json_places
+
+    @property
+    def discrete(self) -> bool:
+        return bool(self.observation["type"] == "discrete")
+
+    @property
+    def n_states(self) -> int:
+        return int(self.observation.get("n", 0))
+
+
+def objects(items: list[Any]) -> NDArray[np.object_]:
+    """A 1-D object array of `items` (str or bytes), for lookups by index arrays."""
+    out = np.empty(len(items), dtype=object)
+    out[:] = items
+    return out
+
+
+_LOADS = itertools.count()
+
+
+@dataclass(kw_only=True)
+class LoadedVersion:
+    """A version's artifacts, deserialised and checked against their sha256 once.
+
+    Implementations give `values`; the memory counts (discrete agents) are kept beside them
+    and reloaded alone when episodes change them.
+    """
+
+    id: int
+    number: int
+    has_success_estimate: bool = False
+    """Whether `values` gives learning-based estimates (a P-table or a success head)."""
+    memory: MemoryEstimator | None = None
+    memory_stamp: int = -1
+    token: int = field(default_factory=lambda: next(_LOADS))
+    """Unique to this load in this process: answers made from it are keyed by it."""
+
+    def values(self, x: NDArray[Any]) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+        """Q-values (N, n_actions) of the states `x`, and the learning-based estimates (not yet
+        clipped to [0, 1]) where the version has them."""
+        raise NotImplementedError
+
+    @property
+    def methods(self) -> list[str]:
+        return methods_of(self.has_success_estimate, self.memory is not None)
+
+
+@dataclass(kw_only=True)
+class TabularVersion(LoadedVersion):
+    """A Q-table (and optional P-table): states are row indices."""
+
+    q_table: NDArray[np.float64]
+    p_table: NDArray[np.float64] | None = None
+
+    def values(self, x: NDArray[Any]) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+        return self.q_table[x], None if self.p_table is None else self.p_table[x]
+
+
+@dataclass(kw_only=True)
+class NetworkVersion(LoadedVersion):
+    """A Q-network of one of the known architectures (torch): states are observations."""
+
+    net: Any
+    architecture: str
+    dtype: str
+    """The observations' dtype (uint8 images are scaled to [0, 1])."""
+
+    def values(self, x: NDArray[Any]) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+        import torch
+
+        with torch.inference_mode():
+            qt, pt = self.net.forward_both(to_input(x, self.architecture, self.dtype))
+        q = qt.double().numpy()
+        if not np.isfinite(q).all():
+            raise errors.InvalidInput("state", "the agent's Q-network gives non-finite "
+                                               "Q-values for this input")
+        return q, None if pt is None else np.nan_to_num(pt.double().numpy(), nan=0.0)
+
+
+def load_version(session: Session, d: AgentDef, version_id: int, number: int) -> LoadedVersion:
+    """The version's artifacts (but the memory counts: `load_memory`), checked and loaded."""
+    kind = session.scalar(select(Version.kind).where(Version.id == version_id))
+    arts = {a.kind: a for a in session.scalars(select(Artifact).where(
+        Artifact.version_id == version_id, Artifact.kind.not_in(MEMORY_KINDS)))}
+    if kind is None:  # deleted since the stamp was read: the next request reloads
+        raise errors.UnknownVersion(d.name, number)
+
+    def table(k: str) -> NDArray[np.float64] | None:
+        a = arts.get(k)
+        if a is None:
+            return None
+        return npy_to_array(a.data, a.sha256, f"{k} of {d.name} v{number}").astype(np.float64)
+
+    if kind == "tabular":
+        q, p = table("q_table"), table("p_table")
+        if q is None:
+            raise ArtifactCorrupt(f"q_table of {d.name} v{number} (missing)")
+        return TabularVersion(id=version_id, number=number, q_table=q, p_table=p,
+                              has_success_estimate=p is not None)
+    art = arts["q_network"]
+    if sha256(art.data) != art.sha256:
+        raise ArtifactCorrupt(f"q_network of {d.name} v{number}")
+    return NetworkVersion(id=version_id, number=number, net=load_network(art.meta, art.data),
+                          architecture=art.meta["architecture"], dtype=d.observation["dtype"],
+                          has_success_estimate=bool(art.meta.get("success_head")))
+
+
+def load_memory(session: Session, d: AgentDef, lv: LoadedVersion, memory_stamp: int) -> None:
+    """Read the version's memory counts again (episodes changed them)."""
+    arts = {a.kind: a for a in session.scalars(select(Artifact).where(
+        Artifact.version_id == lv.id, Artifact.kind.in_(MEMORY_KINDS)))}
+    if len(arts) == 2:
+        t = {k: npy_to_array(a.data, a.sha256, f"{k} of {d.name} v{lv.number}")
+             for k, a in arts.items()}
+        lv.memory = MemoryEstimator(t["t_total"], t["t_success"])
+    lv.memory_stamp = memory_stamp
