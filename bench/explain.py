@@ -170,6 +170,13 @@ def main() -> int:
             for _ in range(3):
                 c.post("/explain/batch", json=distinct)
             dx_s, dx_w = http_times(c, "/explain/batch", distinct, args.batch_repeats)
+            # What the byte-level batch encoder (service.explain.batch_body) is kept for: the
+            # same distinct batch through the plain per-row json.dumps, in the same run.
+            answers.FAST_BATCH = False
+            try:
+                dp_s, _ = http_times(c, "/explain/batch", distinct, max(3, args.batch_repeats // 4))
+            finally:
+                answers.FAST_BATCH = True
     finally:
         server.should_exit = True
         thread.join(timeout=10)
@@ -181,7 +188,7 @@ def main() -> int:
           f"agent with {args.batch} states asked about each once")
     print(f"response sizes: single {len(single_body)} B, batch {len(batch_body) / 1e6:.1f} MB")
     print()
-    print(f"{'figure':<52}{'median ms':>11}{'p95 ms':>9}")
+    print(f"{'figure':<66}{'median ms':>11}{'p95 ms':>9}")
     rows = [
         ("bare estimator calls, 1 state (in-process)", bare_single),
         ("answers.explain, 1 state (in-process, no HTTP)", inproc_single),
@@ -199,14 +206,17 @@ def main() -> int:
         ("fixed-body batch endpoint round trip", bf_w),
         (f"/explain/batch server time, {args.batch} distinct states", dx_s),
         (f"/explain/batch round trip, {args.batch} distinct states", dx_w),
+        (f"/explain/batch server time, {args.batch} distinct, plain json.dumps", dp_s),
     ]
     for name, xs in rows:
-        print(f"{name:<52}{med(xs):>11.3f}{p95(xs):>9.3f}")
+        print(f"{name:<66}{med(xs):>11.3f}{p95(xs):>9.3f}")
     print()
     print(f"/explain server time / fixed-body server time: {med(ex_s) / med(fx_s):.2f}x; "
           f"/ bare estimators: {med(ex_s) / med(bare_single):.1f}x")
     print(f"/explain/batch server time / fixed-body server time: {med(bx_s) / med(bf_s):.2f}x; "
           f"/ bare estimators: {med(bx_s) / med(bare_batch):.1f}x")
+    print(f"byte-level batch encoder: {med(dp_s) / med(dx_s):.1f}x faster than per-row "
+          f"json.dumps for {args.batch} distinct states")
     ok_single, ok_batch, ok_wide = med(ex_s) < 1.0, med(bx_s) < 50.0, med(dx_s) < 50.0
     print(f"target: /explain server time < 1 ms: {'met' if ok_single else 'NOT met'} "
           f"({med(ex_s):.3f} ms median)")
