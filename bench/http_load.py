@@ -166,12 +166,15 @@ def serve(url: str, fixed: dict[str, Path], workers: int, cache_size: int,
            "XRL_NETWORK_BATCH_SIZE": str(network_batch),
            "XRL_BENCH_FIXED_BODY": str(fixed["tabular"]),
            "XRL_BENCH_FIXED_SORTING_BODY": str(fixed["sorting"])}
-    # As `xrl serve --workers N` runs the service (service.runtime.serving), with another
-    # app factory.
+    # As `xrl serve --workers N` runs the service (service.runtime.serving, with the settings'
+    # log format and access log: a line per request), with an app factory that adds the
+    # ceilings. The logs go to a file, as a service's logs go to a file or a journal.
     launch = ("import sys; from service.runtime.serving import serve; "
+              "from service.settings import get_settings; s = get_settings(); "
               f"sys.exit(serve('load_server:create', '127.0.0.1', {port}, {workers}, "
-              f"log_level='warning', access_log=False, app_dir={str(ROOT / 'bench')!r}))")
-    server = subprocess.Popen([sys.executable, "-c", launch], cwd=ROOT, env=env)
+              f"s.log_format, access_log=s.access_log, app_dir={str(ROOT / 'bench')!r}))")
+    log = (Path(tempfile.gettempdir()) / f"xrl-bench-server-{port}.log").open("w")
+    server = subprocess.Popen([sys.executable, "-c", launch], cwd=ROOT, env=env, stderr=log)
     base = f"http://127.0.0.1:{port}"
     for _ in range(300):
         try:
