@@ -132,6 +132,10 @@ function done(summary, latency, requests)
     for _, v in ipairs(t:get("latencies")) do all[#all + 1] = v end
   end
   table.sort(all)
+  if #all == 0 then  -- no answer came back in time (a warm-up while a worker loads torch)
+    io.write("per-request n=0 p50=0 p99=0 p999=0\\n")
+    return
+  end
   local function pct(p) return all[math.max(1, math.ceil(#all * p))] end
   io.write(string.format("per-request n=%d p50=%.3f p99=%.3f p999=%.3f\\n",
                          #all, pct(0.5), pct(0.99), pct(0.999)))
