@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import base64
+import contextlib
 import io
 import json
 import os
@@ -253,8 +254,62 @@ def run(name: str, url: str, args: argparse.Namespace, camera: list[dict]) -> No
     if batched:
         print(f"{name:>10} sorting DQN: {batched:.1f} images a forward pass on average "
               "(xrl_explain_network_batch_size)", flush=True)
+    if args.peer and name == "sqlite":
+        peer(url, fixed, args, tmp)
     shutil.rmtree(tmp, ignore_errors=True)
 
+
+# --- The peer (--peer): MLServer, bench/mlserver_peer.py ------------------------------------
+
+def peer(url: str, fixed: dict[str, Path], args: argparse.Namespace, tmp: Path) -> None:
+    """MLServer computing the same Q-table's introspection probabilities, next to our /explain
+    with every answer computed (answer cache off); one worker each, the same wrk clients,
+    alternating rounds, medians kept. Prints both rows and ours / MLServer."""
+    import mlserver_peer  # bench/, next to this script
+
+    from service.demo import navigation_agent, train_navigation
+
+    tables = train_navigation(0.1)  # the table prepare() registered (same defaults, same seed)
+    agent = navigation_agent(AGENT, 0.1)
+    states = sorted({int(b["state"].split()[-1]) for b in BODIES})
+    ours, base = serve(url, fixed, 1, 0, 32)
+    try:
+        with contextlib.ExitStack() as stack:
+            peers = {f"MLServer, parallel_workers={n}": stack.enter_context(mlserver_peer.running(
+                tables["q_table"], agent.r_t, agent.sigma or 0.0, parallel_workers=n))
+                for n in (1, 0)}
+            answer = httpx.post(f"{base}/explain", json=BODIES[0], timeout=10).json()
+            mine = [a["probabilities"]["introspection"]["p"] for a in answer["actions"]]
+            for theirs in peers.values():
+                assert [round(p, 6) for p in mlserver_peer.probabilities(theirs, 0)] == mine
+
+            def measure(label: str, duration: int) -> dict:
+                if label in peers:
+                    return mlserver_peer.load(peers[label], wrk, args.connections, duration,
+                                              tmp, states)
+                return wrk(f"{base}/explain", args.connections, duration, tmp, BODIES)
+
+            labels = ["explain, no answer cache", *peers]
+            for label in labels:  # warm-up
+                measure(label, 2)
+            rounds: dict[str, list[dict]] = {label: [] for label in labels}
+            for _ in range(args.rounds):
+                for label in labels:
+                    rounds[label].append(measure(label, args.duration))
+    finally:
+        ours.terminate()
+        ours.wait(timeout=30)
+    print(f"peer: MLServer {mlserver_peer.MLSERVER_VERSION} ({mlserver_peer.SETTINGS}), and ours "
+          "with every answer computed, one worker each:")
+    results = {label: {k: statistics.median(r[k] for r in rs) for k in rs[0]}
+               for label, rs in rounds.items()}
+    for label, r in results.items():
+        print(f"{'':>10} {label:>25} {r['rps']:>9.0f} {r['p50']:>8.2f} {r['p99']:>8.2f} "
+              f"{r['p999']:>8.2f} {r['wrk_p99']:>11.2f} {'':>6} {r['non_2xx']:>7}", flush=True)
+    mine_rps = results["explain, no answer cache"]["rps"]
+    for label in peers:
+        print(f"ours (every answer computed) / {label}: {mine_rps / results[label]['rps']:.2f}x "
+              "(target: at least 2x)", flush=True)
 
 def network_batches(base: str) -> float | None:
     """The mean number of camera images the workers put through one forward pass so far (the
@@ -276,6 +331,9 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=3, help="alternations; medians kept")
     parser.add_argument("--probe", type=float, default=10,
                         help="seconds of the pause probe run first (0: none)")
+    parser.add_argument("--peer", action=argparse.BooleanOptionalAction, default=True,
+                        help="also MLServer next to /explain without its answer cache, one "
+                             "worker each (bench/mlserver_peer.py; makes .venv-mlserver/)")
     args = parser.parse_args()
     if shutil.which("wrk") is None:
         sys.exit("bench/http_load.py needs wrk: apt-get install wrk")
