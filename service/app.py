@@ -18,7 +18,7 @@ from fastapi.staticfiles import StaticFiles
 
 from service import db, errors
 from service.api.deps import Db
-from service.api.main import ROUTES, api_router
+from service.api.main import ROUTERS, ROUTES
 from service.explain.batching import NetworkBatcher
 from service.explain.cache import AgentCache, AnswerCache
 from service.runtime.middleware import LimitsAndTiming
@@ -78,7 +78,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.cache = AgentCache(engine, sessions)
     app.state.answers = AnswerCache(settings.explain_cache_size)
     app.state.batcher = NetworkBatcher(settings.network_batch_size)
-    app.include_router(api_router)
+    for router in ROUTERS:
+        app.include_router(router)
     # Outermost last: Server-Timing covers request ids, metrics and the rate limit too.
     if settings.rate_limit_per_minute > 0:
         app.add_middleware(RateLimit, per_minute=settings.rate_limit_per_minute)

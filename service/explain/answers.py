@@ -8,6 +8,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+import orjson
 from numpy.typing import NDArray
 
 from service import errors
@@ -60,12 +61,7 @@ def explain(d: AgentDef, lv: LoadedVersion, states: list[Any], actions: list[str
         return fast_batch_body(d, ux, chosen, asked.compared, numbers, asked.methods, values,
                            evidence, style, inverse, head)
     rows = _sentenced_rows(d, asked, ux, numbers, chosen, values, evidence, style)
-    try:
-        frags = [json.dumps(r, allow_nan=False) for r in rows]
-    except ValueError as e:
-        raise errors.InvalidInput("states", "the agent's Q-network gives non-finite values "
-                                  "for this input") from e
-    encoded = [f.encode() for f in frags]
+    encoded = [orjson.dumps(r) for r in rows]
     parts = [encoded[i] for i in inverse.tolist()]
     parts[0] = head.encode() + parts[0]  # one join, so the (large) body is copied once
     parts[-1] = parts[-1] + b"]}"
@@ -75,17 +71,13 @@ def explain(d: AgentDef, lv: LoadedVersion, states: list[Any], actions: list[str
 def answers(d: AgentDef, lv: LoadedVersion, asked: Asked, style: Style) -> list[bytes]:
     """The /explain body of each state of `asked`, as if each had been asked on its own.
 
-    Several states: questions that came together (see `service.explain.batching`), the Q-network run
-    once for all of them.
+    Several states: questions that came together (see `service.explain.batching`), the
+    Q-network run once for all of them.
     """
     numbers, chosen, values, evidence = _answer(d, lv, asked, asked.x, asked.chosen, style)
     rows = _sentenced_rows(d, asked, asked.x, numbers, chosen, values, evidence, style)
     head = {"agent": d.name, "version": lv.number, "method": asked.lead, "style": style}
-    try:
-        return [json.dumps({**head, **row}, allow_nan=False).encode() for row in rows]
-    except ValueError as e:
-        raise errors.InvalidInput("state", "the agent's Q-network gives non-finite values "
-                                  "for this input") from e
+    return [orjson.dumps({**head, **row}) for row in rows]
 
 
 def _answer(d: AgentDef, lv: LoadedVersion, asked: Asked, ux: NDArray[Any],
@@ -94,6 +86,10 @@ def _answer(d: AgentDef, lv: LoadedVersion, asked: Asked, ux: NDArray[Any],
     """For the states `ux`: the numbers, the chosen actions, the values the sentences quote
     and the evidence behind them."""
     numbers = _numbers(d, lv, ux, asked.methods)
+    for k, v in numbers.items():  # every number but the distance (infinite: null) is finite
+        if k not in ("distance", "memory_est") and v is not None and not np.isfinite(v).all():
+            raise errors.InvalidInput("states" if asked.batch else "state", "the agent's "
+                                      "Q-network gives non-finite values for this input")
     cols = np.asarray(asked.compared)
     if chosen_given is not None:
         chosen = chosen_given

@@ -112,6 +112,8 @@ class Asked:
     """The chosen action of each state, when the request names them."""
     x: NDArray[Any]
     """State ids (N,) of a discrete agent, observations (N, *shape) of a box agent."""
+    batch: bool = False
+    """Asked by /explain/batch (its fields are `states`, `chosen_actions`)."""
 
 
 def ask(d: AgentDef, lv: LoadedVersion, states: list[Any], actions: list[str] | None,
@@ -131,4 +133,4 @@ def ask(d: AgentDef, lv: LoadedVersion, states: list[Any], actions: list[str] | 
             dtype=np.int64)
         compared_set.update(chosen_given.tolist())
     return Asked(methods_out, lead, sorted(compared_set), chosen_given,
-                 parse_states(d, states, batch))
+                 parse_states(d, states, batch), batch)

@@ -15,6 +15,7 @@ import logging.handlers
 import os
 import queue
 import re
+import sys
 import time
 import uuid
 from typing import Any
@@ -115,6 +116,18 @@ class _Enqueue(logging.handlers.QueueHandler):
         return record
 
 
+class _Stderr(logging.StreamHandler):
+    """Writes to whatever sys.stderr is when the record is written (a test runner swaps it)."""
+
+    @property
+    def stream(self) -> Any:
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, _value: Any) -> None:
+        pass
+
+
 _listener: logging.handlers.QueueListener | None = None
 
 
@@ -128,7 +141,7 @@ def configure_logging(fmt: str = "json", level: str = "info", access_log: bool =
     global _listener
     if _listener is not None:
         _listener.stop()
-    handler = logging.StreamHandler()
+    handler = _Stderr()
     handler.setFormatter(JsonFormatter() if fmt == "json" else TextFormatter())
     _listener = logging.handlers.QueueListener(queue.SimpleQueue(), handler)
     _listener.start()
