@@ -25,18 +25,6 @@ NAVIGATION_PHRASES = {"left": "move to the left", "right": "move to the right",
 DEMO_AGENTS = {"navigation-deterministic": 0.0, "navigation-stochastic": 0.1}
 
 
-def train_navigation(sigma: float, episodes: int = 300, seed: int = 0) -> dict[str, Any]:
-    """One SARSA agent on the six-room task (about a second): its four tables as arrays."""
-    from xrl_core.agents.sarsa import SarsaConfig, TabularModel, VectorSarsa
-    from xrl_core.envs.navigation import GOAL, RoomNavigationEnv
-
-    agent = VectorSarsa(TabularModel.from_gym(RoomNavigationEnv(sigma).P, goal=GOAL), 1,
-                        SarsaConfig(), seed=seed)
-    for _ in range(episodes):
-        agent.run_episode()
-    return agent.agent_tables(0)
-
-
 def navigation_agent(name: str, sigma: float) -> AgentCreate:
     from xrl_core.agents.sarsa import SarsaConfig
     from xrl_core.envs.navigation import ACTIONS, STATE_LABELS
@@ -56,6 +44,8 @@ def navigation_agent(name: str, sigma: float) -> AgentCreate:
 def register_navigation(session: Session, name: str, sigma: float, episodes: int = 300,
                         seed: int = 0, tables: dict[str, Any] | None = None) -> int:
     """Create the agent if absent, add a trained version, point `production` at it."""
+    from xrl_core.experiments.navigation import train_navigation
+
     if session.scalar(select(Agent.id).where(Agent.name == name)) is None:
         registry.create_agent(session, navigation_agent(name, sigma))
     t = tables if tables is not None else train_navigation(sigma, episodes, seed)

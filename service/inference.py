@@ -39,7 +39,7 @@ from service.registry import (
     npy_to_array,
     sha256,
 )
-from xrl_core.agents.sarsa import softmax_policy
+from xrl_core.agents.policy import softmax_policy
 from xrl_core.explain import Style, Templates, explain_rows, sentence_pieces
 from xrl_core.success import (
     METHODS,

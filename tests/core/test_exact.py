@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from xrl_core.agents.sarsa import TabularModel, sample_rows, softmax_policy
+from xrl_core.agents.policy import sample_rows, softmax_policy
+from xrl_core.agents.sarsa import TabularModel
 from xrl_core.envs.navigation import GOAL, LEFT, RIGHT, STAY, RoomNavigationEnv
 from xrl_core.evaluation import exact_success
 

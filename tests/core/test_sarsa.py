@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from xrl_core.agents.sarsa import SarsaConfig, TabularModel, VectorSarsa, softmax_policy
+from xrl_core.agents.policy import softmax_policy
+from xrl_core.agents.sarsa import SarsaConfig, TabularModel, VectorSarsa
 from xrl_core.envs.navigation import GOAL, RoomNavigationEnv
 from xrl_core.evaluation import exact_success
 

@@ -22,9 +22,10 @@ from fastapi.testclient import TestClient
 from service_helpers import free_port
 
 from service import db
-from service.demo import DEMO_AGENTS, register_navigation, train_navigation
+from service.demo import DEMO_AGENTS, register_navigation
 from service.main import create_app
 from service.settings import Settings
+from xrl_core.experiments.navigation import train_navigation
 
 ROOT = Path(__file__).resolve().parents[2]
 

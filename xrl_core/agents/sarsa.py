@@ -6,14 +6,14 @@ episodic memory of Algorithm 1 (as counts) and the P-table of Algorithm 2.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from xrl_core.agents.policy import softmax_policy
 from xrl_core.success.memory import EpisodicMemory
 
 
@@ -29,9 +29,6 @@ class SarsaConfig:
     """Softmax temperature."""
     max_steps: int = 100
     """Steps after which an episode is cut off and counted as a failure."""
-
-    def to_json(self) -> str:
-        return json.dumps(asdict(self))
 
 
 @dataclass(frozen=True)
@@ -74,31 +71,9 @@ class TabularModel:
         return self.transitions.shape[1]
 
 
-def softmax_policy(q: NDArray[np.float64], tau: float) -> NDArray[np.float64]:
-    """pi(a|s) = exp(Q(s,a)/tau) / sum_b exp(Q(s,b)/tau) over the last axis."""
-    z = np.asarray(q, dtype=np.float64) / tau
-    # Column by column: numpy reduces a short last axis row by row, which is slow for
-    # the millions of rows an experiment's snapshots have.
-    top = z[..., 0].copy()
-    for j in range(1, z.shape[-1]):
-        np.maximum(top, z[..., j], out=top)
-    e = np.exp(z - top[..., None])
-    total = e[..., 0].copy()
-    for j in range(1, z.shape[-1]):
-        total += e[..., j]
-    return e / total[..., None]
-
-
-def sample_rows(probs: NDArray[np.float64], rng: np.random.Generator) -> NDArray[np.int64]:
-    """One categorical sample per row of `probs`."""
-    u = rng.random((probs.shape[0], 1))
-    idx = (probs.cumsum(axis=1) < u).sum(axis=1)
-    return np.minimum(idx, probs.shape[1] - 1)
-
-
 @dataclass
-class EpisodeResult:
-    """What happened in one episode of each agent that finished it."""
+class FinishedEpisodes:
+    """The agents that just finished an episode, and how each episode went."""
 
     agents: NDArray[np.int64]
     episode: NDArray[np.int64]
@@ -107,7 +82,7 @@ class EpisodeResult:
     returns: NDArray[np.float64]
 
 
-EpisodeCallback = Callable[["VectorSarsa", EpisodeResult], None]
+EpisodeCallback = Callable[["VectorSarsa", FinishedEpisodes], None]
 
 _BLOCK = 256  # steps of random numbers drawn at once
 
@@ -216,7 +191,7 @@ class VectorSarsa:
                 self.memory._episode[e] = 0
                 self.episodes_done[e] += 1
                 if on_episode is not None:
-                    on_episode(self, EpisodeResult(e, self.episodes_done[e] - 1, success,
+                    on_episode(self, FinishedEpisodes(e, self.episodes_done[e] - 1, success,
                                                    steps[e].copy(), returns[e].copy()))
                 steps[e] = 0
                 returns[e] = 0.0
@@ -226,12 +201,12 @@ class VectorSarsa:
             s, a = s2, a2
             k += 1
 
-    def run_episode(self) -> EpisodeResult:
+    def run_episode(self) -> FinishedEpisodes:
         """One more learning episode for every agent."""
-        results: list[EpisodeResult] = []
+        results: list[FinishedEpisodes] = []
         self.train(1, lambda _, r: results.append(r))
         order = np.argsort(np.concatenate([r.agents for r in results]))
-        return EpisodeResult(*(np.concatenate([getattr(r, f) for r in results])[order]
+        return FinishedEpisodes(*(np.concatenate([getattr(r, f) for r in results])[order]
                                for f in ("agents", "episode", "success", "steps", "returns")))
 
     def agent_tables(self, i: int) -> dict[str, Any]:

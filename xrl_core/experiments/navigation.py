@@ -16,13 +16,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from xrl_core.agents.sarsa import (
-    EpisodeResult,
-    SarsaConfig,
-    TabularModel,
-    VectorSarsa,
-    softmax_policy,
-)
+from xrl_core.agents.policy import softmax_policy
+from xrl_core.agents.sarsa import FinishedEpisodes, SarsaConfig, TabularModel, VectorSarsa
 from xrl_core.envs.navigation import ACTIONS, GOAL, START, RoomNavigationEnv
 from xrl_core.evaluation import exact_success, mse, noisy_control, pearson_matrix
 from xrl_core.success import (
@@ -51,11 +46,6 @@ PAPER_MSE = {
         "introspection": {"left": 0.0058, "right": 0.0068, "stay": 0.0045},
         "noisy": {"left": 0.0271, "right": 0.0166, "stay": 0.0218},
     },
-}
-# Section 5.1-5.2: memory-based probabilities from room 0 after 50 episodes.
-PAPER_EPISODE_50 = {
-    "deterministic": {"left": 0.4809, "right": 0.7046, "stay": 0.6424},
-    "stochastic": {"left": 0.6899, "right": 0.5102, "stay": 0.5865},
 }
 
 Curves = NDArray[np.float64]
@@ -94,7 +84,7 @@ def run_navigation(sigma: float, agents: int, episodes: int,
                    config: SarsaConfig | None = None, exact: bool = True) -> NavigationRun:
     """Train `agents` SARSA agents for `episodes` episodes, recording room 0 after each."""
     config = config or SarsaConfig()
-    env = RoomNavigationEnv(sigma=sigma, max_steps=config.max_steps)
+    env = RoomNavigationEnv(sigma=sigma)
     model = TabularModel.from_gym(env.P, goal=GOAL, start=START)
     # Snapshots are gathered as agents finish episodes and scattered into curves at the end.
     # The exact solutions are batched a few thousand snapshots at a time: one call per episode
@@ -110,7 +100,7 @@ def run_navigation(sigma: float, agents: int, episodes: int,
                                         pi)[:, START])
             pending.clear()
 
-    def record(ag: VectorSarsa, r: EpisodeResult) -> None:
+    def record(ag: VectorSarsa, r: FinishedEpisodes) -> None:
         i = r.agents
         parts["e"].append(r.episode)
         parts["i"].append(i)
@@ -144,6 +134,16 @@ def run_navigation(sigma: float, agents: int, episodes: int,
         truth[e, i] = np.concatenate(truths)
     elapsed = time.perf_counter() - start
     return NavigationRun(sigma, config, q, mem, learn, truth, success, elapsed, agent)
+
+
+def train_navigation(sigma: float, episodes: int = 300, seed: int = 0,
+                     config: SarsaConfig | None = None) -> dict[str, NDArray[Any]]:
+    """One SARSA agent on the six-room task: its Q-table, P-table and memory counts."""
+    model = TabularModel.from_gym(RoomNavigationEnv(sigma=sigma).P, goal=GOAL, start=START)
+    agent = VectorSarsa(model, 1, config or SarsaConfig(), seed=seed)
+    for _ in range(episodes):  # episode by episode, as the registered demo agents were trained
+        agent.run_episode()
+    return agent.agent_tables(0)
 
 
 def _per_action(values: NDArray[np.float64]) -> dict[str, float]:
@@ -203,12 +203,14 @@ def summarise(run: NavigationRun, rng: np.random.Generator) -> dict[str, Any]:
 
 
 def repeat_statistics(sigma: float, agents: int, episodes: int,
-                      seeds: list[np.random.SeedSequence]) -> dict[str, Any]:
+                      seeds: list[np.random.SeedSequence],
+                      config: SarsaConfig | None = None) -> dict[str, Any]:
     """Mean and standard deviation of the MSEs over independent repeats of a scenario."""
     runs = []
     for ss in seeds:
         train_seed, noise_seed = ss.spawn(2)
-        run = run_navigation(sigma, agents, episodes, seed=np.random.default_rng(train_seed))
+        run = run_navigation(sigma, agents, episodes, seed=np.random.default_rng(train_seed),
+                             config=config)
         runs.append(summarise(run, np.random.default_rng(noise_seed)))
 
     def stats(block: str, method: str) -> dict[str, dict[str, float]]:
@@ -233,7 +235,8 @@ def repeat_statistics(sigma: float, agents: int, episodes: int,
 
 def reproduce(agents: int = 20, episodes: int = 300, seed: int = 0,
               sigmas: list[float] | None = None, out: Path = Path("out/navigation"),
-              plots: bool = True, repeats: int = 1) -> dict[str, dict[str, Any]]:
+              plots: bool = True, repeats: int = 1,
+              config: SarsaConfig | None = None) -> dict[str, dict[str, Any]]:
     """Run each scenario and write navigation_results.json, navigation_tables.md and PNGs.
 
     With `repeats` > 1 each scenario is also run with that many independent seeds (the
@@ -245,11 +248,13 @@ def reproduce(agents: int = 20, episodes: int = 300, seed: int = 0,
     for sigma, ss in zip(sigmas, np.random.SeedSequence(seed).spawn(len(sigmas)), strict=True):
         repeat_seeds = ss.spawn(repeats)
         train_seed, noise_seed = repeat_seeds[0].spawn(2)
-        run = run_navigation(sigma, agents, episodes, seed=np.random.default_rng(train_seed))
+        run = run_navigation(sigma, agents, episodes, seed=np.random.default_rng(train_seed),
+                             config=config)
         name = scenario_name(sigma)
         results[name] = summarise(run, np.random.default_rng(noise_seed))
         if repeats > 1:
-            results[name]["repeats"] = repeat_statistics(sigma, agents, episodes, repeat_seeds)
+            results[name]["repeats"] = repeat_statistics(sigma, agents, episodes, repeat_seeds,
+                                                         config)
         if plots:
             from xrl_core.experiments import navigation_plots
 
