@@ -65,8 +65,9 @@ def baseline_rate(mj_steps_per_step: float, seconds: float) -> float:
 
 def training_rate(seconds: float) -> tuple[float, float]:
     """(training-loop steps/s, gradient steps/s of the learner alone)."""
-    env = ObjectSortingEnv()
-    agent = DQNAgent(DQNConfig(warmup_steps=200), seed=0)
+    config = DQNConfig(warmup_steps=200)
+    env = ObjectSortingEnv(max_steps=config.max_steps)
+    agent = DQNAgent(config, seed=0)
     warm_up(agent, env, 0)
     agent.epsilon = 0.5
     steps0, t0 = agent.steps, time.perf_counter()

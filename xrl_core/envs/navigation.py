@@ -90,8 +90,9 @@ class RoomNavigationEnv(gym.Env[int, int]):
     probability `prob` and the flags `reached_goal` and `left_level`.
 
     ## Episode End
-    Terminated in room 5 (success) or outside the level (failure); truncated after
-    `max_steps` (100) steps, which counts as a failure.
+    Terminated in room 5 (success) or outside the level (failure). `gym.make` truncates the
+    episode after 100 steps (`TimeLimit`), which counts as a failure; a `max_steps` given to
+    the constructor truncates it there without the wrapper.
 
     ## Version History
     v0: first version.
@@ -99,7 +100,8 @@ class RoomNavigationEnv(gym.Env[int, int]):
 
     metadata = {"render_modes": ["ansi"]}
 
-    def __init__(self, sigma: float = 0.0, max_steps: int = 100, render_mode: str | None = None):
+    def __init__(self, sigma: float = 0.0, max_steps: int | None = None,
+                 render_mode: str | None = None):
         if not 0.0 <= sigma <= 1.0:
             raise ValueError(f"sigma must lie in [0, 1], got {sigma}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -129,7 +131,8 @@ class RoomNavigationEnv(gym.Env[int, int]):
         prob, nxt, reward, terminated = outcomes[i]
         self.state = nxt
         self.steps += 1
-        truncated = not terminated and self.steps >= self.max_steps
+        truncated = (not terminated and self.max_steps is not None
+                     and self.steps >= self.max_steps)
         info = {"prob": prob, "reached_goal": nxt == GOAL, "left_level": nxt == OUTSIDE}
         return nxt, reward, terminated, truncated, info
 

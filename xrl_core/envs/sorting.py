@@ -293,8 +293,11 @@ class ObjectSortingEnv(gym.Env[NDArray[np.uint8], int]):
     `effective` (whether the action changed anything) and `steps`.
 
     ## Episode End
-    Terminated when all six objects are sorted (success) or one is sorted wrongly (failure);
-    truncated after `max_steps` steps (default 100), which counts as a failure.
+    Terminated when all six objects are sorted (success) or one is sorted wrongly (failure).
+    `gym.make` truncates the episode after 100 steps (`TimeLimit`), which counts as a failure.
+    A `max_steps` given to the constructor truncates it there without the wrapper: rollouts
+    from a saved state need that, as `set_state` restores the step count and a wrapper's
+    count would not follow.
 
     ## Version History
     v0: first version.
@@ -302,11 +305,11 @@ class ObjectSortingEnv(gym.Env[NDArray[np.uint8], int]):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
-    def __init__(self, max_steps: int = 100, render_mode: str | None = None,
+    def __init__(self, max_steps: int | None = None, render_mode: str | None = None,
                  image_size: int = 64):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}")
-        if max_steps < MIN_STEPS:
+        if max_steps is not None and max_steps < MIN_STEPS:
             raise ValueError(f"max_steps must be at least {MIN_STEPS}, got {max_steps}")
         self.max_steps = max_steps
         self.render_mode = render_mode
@@ -385,7 +388,8 @@ class ObjectSortingEnv(gym.Env[NDArray[np.uint8], int]):
                 wrong = True
         success = bool(np.all(self._status == SORTED))
         terminated = success or wrong
-        truncated = not terminated and self._steps >= self.max_steps
+        truncated = (not terminated and self.max_steps is not None
+                     and self._steps >= self.max_steps)
         self._done = terminated or truncated
         self._obs = self.physics.render(self.image_size, self.image_size)
         info = self._info(effective)
