@@ -22,51 +22,11 @@ import torch
 from numpy.typing import NDArray
 from torch import nn
 
+from xrl_core.agents.config import DQNConfig
 from xrl_core.agents.networks import PaperCNN, build_network, load_weights, weights_to_bytes
 
 ARCHITECTURE = "paper-cnn"
 AGENT_FILE, WEIGHTS_FILE = "agent.json", "weights.safetensors"
-
-
-@dataclass(frozen=True)
-class DQNConfig:
-    """Hyperparameters of the sorting agents (section 5), saved with every trained agent."""
-
-    head: str = "softmax"
-    """Q output layer: "softmax" as in the paper (Q in (0, 1)) or "linear"."""
-    success_head: bool = True
-    """Learn P-values beside Q (the learning-based approach with function approximation)."""
-    memory_size: int = 128
-    """Experience-replay capacity M, in transitions."""
-    warmup_steps: int = 1000
-    """Random actions taken first, to fill the replay memory, before any learning."""
-    batch_size: int = 32
-    """Transitions per gradient step, drawn uniformly from the memory."""
-    train_every: int = 8
-    """Environment steps per gradient step (the paper does not say; 8 keeps learning no more
-    costly than simulating on one CPU core, see bench/sorting_env.py)."""
-    epsilon_start: float = 1.0
-    """Initial exploration rate of epsilon-greedy action selection."""
-    epsilon_decay: float = 0.9995
-    """Factor applied to epsilon after every learning step (or episode, see below)."""
-    decay_per: str = "step"
-    """When epsilon decays: after every "step" or every "episode" (the paper does not say)."""
-    epsilon_min: float = 0.0
-    """Lower bound on epsilon (the paper gives none)."""
-    lr: float = 0.001
-    """Adam learning rate, shared by the Q and the P heads."""
-    gamma: float = 0.9
-    """Discount factor of Q (the P head uses gamma = 1)."""
-    target_sync: int = 0
-    """Gradient steps between copies into a target network; 0 bootstraps from the online one
-    (the paper mentions no target network)."""
-    r_t: float = 3.0
-    """R^T of the introspection-based estimate: the return of a perfect episode."""
-    max_steps: int = 100
-    """Episode step cap of the environment (truncation, counted as a failure)."""
-    threads: int = 1
-    """torch intra-op threads; 2 halves an update on an idle 2-core machine but is several
-    times slower than 1 when other processes share the cores."""
 
 
 def to_tensor(obs: NDArray[np.uint8]) -> torch.Tensor:

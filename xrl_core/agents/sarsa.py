@@ -13,22 +13,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from xrl_core.agents.config import SarsaConfig
 from xrl_core.agents.policy import softmax_policy
 from xrl_core.success.memory import EpisodicMemory
-
-
-@dataclass(frozen=True)
-class SarsaConfig:
-    """Hyperparameters of the navigation agents (section 5)."""
-
-    alpha: float = 0.3
-    """Learning rate of both the Q-table and the P-table."""
-    gamma: float = 0.9
-    """Discount factor of the Q-table (the P-table uses gamma = 1)."""
-    tau: float = 0.25
-    """Softmax temperature."""
-    max_steps: int = 100
-    """Steps after which an episode is cut off and counted as a failure."""
 
 
 @dataclass(frozen=True)
