@@ -168,7 +168,7 @@ def http_path(url: str, episodes: list[EpisodeIn], batch: int) -> float:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     server = subprocess.Popen(
-        [sys.executable, "-m", "xrl_core.cli", "serve", "--port", str(port)],
+        [sys.executable, "-m", "service.cli", "serve", "--port", str(port)],
         env={**os.environ, "XRL_DATABASE_URL": url, "XRL_API_KEYS": ""},
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:

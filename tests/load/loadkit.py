@@ -45,7 +45,7 @@ def start_server(database_url: str, log: Path, workers: int = 2,
            **(extra_env or {})}
     out = open(log, "w")  # noqa: SIM115  (closed when the process ends)
     proc = subprocess.Popen(
-        [sys.executable, "-m", "xrl_core.cli", "serve", "--port", str(port),
+        [sys.executable, "-m", "service.cli", "serve", "--port", str(port),
          "--workers", str(workers)],
         cwd=log.parent, env=env, stdout=out, stderr=subprocess.STDOUT, text=True)
     out.close()

@@ -42,13 +42,13 @@ def test_a_wheel_install_migrates_without_the_repository(tmp_path):
     # from a folder with no migrations/ in it.
     env = {**os.environ, "PYTHONPATH": str(site),
            "XRL_DATABASE_URL": f"sqlite:///{tmp_path / 'fresh.db'}"}
-    run = [sys.executable, "-c", "import sys, service, xrl_core.cli; "
+    run = [sys.executable, "-c", "import sys, service, service.cli; "
            "assert service.__file__.startswith(sys.argv[1]), service.__file__; "
-           "sys.argv[1:] = ['db', 'upgrade']; xrl_core.cli.app()", str(site)]
+           "sys.argv[1:] = ['db', 'upgrade']; service.cli.app()", str(site)]
     out = subprocess.run(run, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
-    current = subprocess.run([sys.executable, "-c", "import sys; import xrl_core.cli; "
-                              "sys.argv[1:] = ['db', 'current']; xrl_core.cli.app()"],
+    current = subprocess.run([sys.executable, "-c", "import sys; import service.cli; "
+                              "sys.argv[1:] = ['db', 'current']; service.cli.app()"],
                              cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
     revision = current.stdout.split("head: ")[-1].strip()
     assert current.returncode == 0 and revision != "None"

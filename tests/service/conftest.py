@@ -76,7 +76,7 @@ def live_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     port = free_port()
     env = {**os.environ, "XRL_DATABASE_URL": url, "XRL_API_KEYS": ""}
     proc = subprocess.Popen(
-        [sys.executable, "-m", "xrl_core.cli", "serve", "--demo", "--port", str(port)],
+        [sys.executable, "-m", "service.cli", "serve", "--demo", "--port", str(port)],
         cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )
     base = f"http://127.0.0.1:{port}"

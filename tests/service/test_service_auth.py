@@ -3,8 +3,8 @@ from fastapi.testclient import TestClient
 from service_helpers import tabular_agent
 from typer.testing import CliRunner
 
+from service.cli import app as cli
 from service.main import create_app
-from xrl_core.cli import app as cli
 
 
 @pytest.fixture

@@ -3,8 +3,8 @@ import json
 from typer.testing import CliRunner
 
 from service import db
+from service.cli import app as cli
 from service.settings import get_settings
-from xrl_core.cli import app as cli
 
 
 def run(monkeypatch, url, *args):
