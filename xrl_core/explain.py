@@ -20,7 +20,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 Style = Literal["probability", "q_value"]
-STYLES: tuple[Style, ...] = ("probability", "q_value")
 
 _VOWELS = set("aeiou")
 _IRREGULAR_GERUNDS = {"be": "being", "see": "seeing", "flee": "fleeing", "lie": "lying",
@@ -217,7 +216,7 @@ def sentence_pieces(
     """The sentences of a batch as pieces to join: (N, 5) explanations, (N, K-1, 7) counterfactuals.
 
     The same words as `Templates.chosen` and `Templates.counterfactual`, built with array
-    lookups instead of one call per sentence, so a batch of 10,000 states costs milliseconds.
+    lookups over the whole batch instead of one call per sentence.
     `places` (N,) holds "from room 0"-style strings for the hedges ("from here" if None).
     With `as_bytes` every piece (and `places`) is UTF-8 bytes instead of str.
     """
