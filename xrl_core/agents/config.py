@@ -58,6 +58,7 @@ class DQNConfig:
     """Adam learning rate, shared by the Q and the P heads."""
     gamma: float = field(default=0.9, metadata={"min": 0.0, "max": 1.0})
     """Discount factor of Q (the P head uses gamma = 1)."""
+    # The paper mentions no target network.
     target_sync: int = field(default=0, metadata={"min": 0})
     """Gradient steps between target-network copies; 0: bootstrap from the online network."""
     r_t: float = 3.0
