@@ -271,7 +271,8 @@ def peer(url: str, fixed: dict[str, Path], args: argparse.Namespace, tmp: Path) 
     alternating rounds, medians kept. Prints both rows and ours / MLServer."""
     import mlserver_peer  # bench/, next to this script
 
-    from service.demo import navigation_agent, train_navigation
+    from service.demo import navigation_agent
+    from xrl_core.experiments.navigation import train_navigation
 
     tables = train_navigation(0.1)  # the table prepare() registered (same defaults, same seed)
     agent = navigation_agent(AGENT, 0.1)

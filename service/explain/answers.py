@@ -16,7 +16,7 @@ from service.explain import fastjson
 from service.explain.batch_body import fast_batch_body
 from service.explain.loaded import AgentDef, LoadedVersion
 from service.explain.questions import Asked, ask
-from xrl_core.agents.sarsa import softmax_policy
+from xrl_core.agents.policy import softmax_policy
 from xrl_core.explain import Style, explain_rows
 from xrl_core.success import estimated_distance
 

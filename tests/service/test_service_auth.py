@@ -4,7 +4,7 @@ from service_helpers import tabular_agent
 from typer.testing import CliRunner
 
 from service.app import create_app
-from xrl_core.cli import app as cli
+from service.cli import app as cli
 
 
 @pytest.fixture
