@@ -48,9 +48,6 @@ def serve(
         typer.echo(f"refusing to serve on {host} without API keys: set XRL_API_KEYS "
                    "(comma-separated) or serve on 127.0.0.1 (local mode)", err=True)
         raise typer.Exit(2)
-    from service.runtime.observability import configure_logging
-
-    configure_logging(settings.log_format, access_log=settings.access_log)
     if workers > 1 and not os.environ.get("PROMETHEUS_MULTIPROC_DIR"):
         import tempfile
 
