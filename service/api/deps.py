@@ -72,11 +72,14 @@ def check_key(request: Request, settings: Settings) -> None:
         raise errors.Unauthorized("the API key is not valid")
 
 
-async def require_write_key(request: Request, settings: SettingsDep) -> None:
-    check_key(request, settings)
+async def require_write_key(request: Request) -> None:
+    check_key(request, request.app.state.settings)
 
 
-async def require_read_key(request: Request, settings: SettingsDep) -> None:
+async def require_read_key(request: Request) -> None:
+    # The settings straight from the app, not through SettingsDep: one dependency fewer to
+    # solve on every read, /explain's included.
+    settings: Settings = request.app.state.settings
     if settings.read_requires_key:
         check_key(request, settings)
 
