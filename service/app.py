@@ -21,6 +21,7 @@ from service.api.deps import Db
 from service.api.main import ROUTERS, ROUTES
 from service.explain.batching import NetworkBatcher
 from service.explain.cache import AgentCache, AnswerCache
+from service.live import LiveBoard, live_folder
 from service.runtime.middleware import LimitsAndTiming
 from service.runtime.observability import RequestContext
 from service.runtime.ratelimit import RateLimit
@@ -29,10 +30,13 @@ from service.settings import Settings, get_settings
 
 log = logging.getLogger("xrl.service")
 STATIC = Path(__file__).parent / "static"
+TAGLINE = ("I chose to move to the right because it has a 93.2% probability of reaching the "
+           "table.")
+"""The demo's own answer to the paper's first question (tests/service/test_service_pages.py)."""
 DESCRIPTION = (
     "Explanations of reinforcement-learning agents' decisions as probabilities of success "
-    "(Cruz et al., 2021): \"I chose to move to the right because it has a 95.8% probability "
-    "of reaching the table.\""
+    f"(Cruz et al., 2021): \"{TAGLINE}\" (the demo agent `navigation-deterministic`, asked "
+    "about `right` in `room 0`). People read them at [/](/), the agents' pages."
 )
 
 
@@ -78,6 +82,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.cache = AgentCache(engine, sessions)
     app.state.answers = AnswerCache(settings.explain_cache_size)
     app.state.batcher = NetworkBatcher(settings.network_batch_size)
+    app.state.live = LiveBoard(live_folder(settings.database_url, settings.live_dir),
+                               settings.live_writes_per_second)
     for router in ROUTERS:
         app.include_router(router)
     # Outermost last: Server-Timing covers request ids, metrics and the rate limit too.

@@ -27,7 +27,7 @@ DEMO_AGENTS = {"navigation-deterministic": 0.0, "navigation-stochastic": 0.1}
 
 def navigation_agent(name: str, sigma: float) -> AgentCreate:
     from xrl_core.agents.sarsa import SarsaConfig
-    from xrl_core.envs.navigation import ACTIONS, STATE_LABELS
+    from xrl_core.envs.navigation import ACTIONS, GOAL, OUTSIDE, STATE_LABELS
 
     cfg = SarsaConfig()
     kind = "deterministic" if sigma == 0 else f"stochastic (sigma = {sigma})"
@@ -36,7 +36,9 @@ def navigation_agent(name: str, sigma: float) -> AgentCreate:
         description=f"SARSA robot in the paper's six-room navigation task, {kind} transitions.",
         goal="reaching the table",
         actions=[ActionSpec(id=a, phrase=NAVIGATION_PHRASES[a]) for a in ACTIONS],
-        observation=DiscreteObservation(n=len(STATE_LABELS), labels=list(STATE_LABELS)),
+        observation=DiscreteObservation(n=len(STATE_LABELS), labels=list(STATE_LABELS),
+                                        goal_states=[STATE_LABELS[GOAL]],
+                                        failure_states=[STATE_LABELS[OUTSIDE]]),
         r_t=1.0, sigma=sigma, gamma=cfg.gamma, temperature=cfg.tau,
     )
 

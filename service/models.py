@@ -146,3 +146,41 @@ class Episode(RecordModel):
     pairs: Mapped[list[list[int]]] = mapped_column(JSON)
     """[[state, action], ...] as indices."""
     content_sha256: Mapped[str] = mapped_column(String(64))
+
+
+class Study(RecordModel):
+    """A usefulness study (Cruz et al., 2021, 5.4): which explanations participants rate."""
+
+    __tablename__ = "studies"
+
+    name: Mapped[str] = mapped_column(String(64), unique=True)
+    description: Mapped[str] = mapped_column(Text, default="")
+    agent: Mapped[str] = mapped_column(String(64))
+    """The agent's name: the study outlives the agent's versions."""
+    states: Mapped[list[Any]] = mapped_column(JSON)
+    """The states shown, ids or labels, in the order participants meet them."""
+    design: Mapped[str] = mapped_column(String(16), default="random")
+    """"random": a style drawn per explanation; "fixed": `styles` in order, cycled."""
+    styles: Mapped[list[str]] = mapped_column(JSON)
+
+
+class Rating(RecordModel):
+    """How useful one explanation was to the person who read it (1-5); null until rated."""
+
+    __tablename__ = "ratings"
+
+    study_id: Mapped[int | None] = mapped_column(
+        ForeignKey("studies.id", ondelete="CASCADE"), nullable=True, index=True)
+    participant: Mapped[str] = mapped_column(String(128), default="")
+    source: Mapped[str] = mapped_column(String(16))
+    """Where it was read: "panel", "live" or "study"."""
+    agent: Mapped[str] = mapped_column(String(64))
+    version: Mapped[int] = mapped_column(Integer)
+    state: Mapped[str] = mapped_column(String(200))
+    """The state as asked (an id or a label), as text."""
+    chosen_action: Mapped[str] = mapped_column(String(64))
+    style: Mapped[str] = mapped_column(String(16))
+    method: Mapped[str] = mapped_column(String(16))
+    explanation: Mapped[str] = mapped_column(Text)
+    rating: Mapped[int | None] = mapped_column(Integer, nullable=True)
+    rated_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True)

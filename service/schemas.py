@@ -20,6 +20,7 @@ from typing_extensions import TypedDict
 
 from xrl_core.explain import Style
 
+STYLES: tuple[Style, ...] = ("probability", "q_value")
 NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$"
 Name = Annotated[str, Field(pattern=NAME_PATTERN, description="URL-safe: letters, digits, . _ -")]
 Finite = Annotated[float, Field(allow_inf_nan=False)]
@@ -88,6 +89,12 @@ class DiscreteObservation(Input):
         description="Number of states.")
     labels: list[str] | None = Field(default=None,
                                      description="Optional state labels such as `room 0`.")
+    goal_states: list[Int | str] | None = Field(
+        default=None, max_length=10_000, description="Terminal states where the goal is "
+        "reached (ids or labels): explanations there say the task is over.")
+    failure_states: list[Int | str] | None = Field(
+        default=None, max_length=10_000, description="Terminal states where the task ends "
+        "without the goal (ids or labels).")
 
     @model_validator(mode="after")
     def _labels_fit(self) -> DiscreteObservation:
@@ -96,6 +103,12 @@ class DiscreteObservation(Input):
                 raise ValueError(f"labels must have n = {self.n} entries, got {len(self.labels)}")
             if len(set(self.labels)) != len(self.labels):
                 raise ValueError("labels must be unique")
+        for name in ("goal_states", "failure_states"):
+            for s in getattr(self, name) or []:
+                if isinstance(s, str) and s not in (self.labels or []):
+                    raise ValueError(f"{name}: {s!r} is not one of the state labels")
+                if isinstance(s, int) and not 0 <= s < self.n:
+                    raise ValueError(f"{name}: state {s} is out of range (n = {self.n})")
         return self
 
 
@@ -298,13 +311,36 @@ class ExplainBase(Input):
 
 
 
+EXPLAIN_EXAMPLE: dict[str, Any] = {"agent": "navigation-deterministic", "state": "room 0",
+                                   "chosen_action": "right"}
+"""The paper's first real-world situation, asked of a demo agent (`xrl serve --demo`)."""
+EXPLAIN_EXAMPLES: dict[str, Any] = {
+    "room 0": {"summary": "Why right from room 0 (the paper's first situation)",
+               "value": EXPLAIN_EXAMPLE},
+    "room 4": {"summary": "Room 4, the policy's own choice, in the Q-value style",
+               "value": {"agent": "navigation-deterministic", "state": "room 4",
+                         "style": "q_value"}},
+    "stochastic": {"summary": "The stochastic agent, all three methods",
+                   "value": {"agent": "navigation-stochastic", "alias": "production",
+                             "state": "room 2",
+                             "methods": ["memory", "learning", "introspection"]}},
+}
+EXPLAIN_BATCH_EXAMPLE: dict[str, Any] = {"agent": "navigation-stochastic",
+                                         "states": ["room 0", "room 3", 4]}
+
+
 class ExplainRequest(ExplainBase):
+    model_config = ConfigDict(strict=True, json_schema_extra={"examples": [EXPLAIN_EXAMPLE]})
+
     state: State
     chosen_action: str | None = Field(default=None,
                                       description="Default: the action the policy prefers.")
 
 
 class ExplainBatchRequest(ExplainBase):
+    model_config = ConfigDict(strict=True,
+                              json_schema_extra={"examples": [EXPLAIN_BATCH_EXAMPLE]})
+
     states: list[State] = Field(min_length=1)
     chosen_actions: list[str] | None = Field(default=None,
                                              description="One per state; default the policy's.")
@@ -395,3 +431,142 @@ def error_responses(*codes: int) -> dict[int | str, dict[str, Any]]:
         503: "The database is unavailable; retry after Retry-After seconds.",
     }
     return {c: {"model": ErrorPublic, "description": words[c]} for c in codes}
+
+
+# Usefulness ratings and studies (Cruz et al., 2021, 5.4: a person rates each explanation).
+
+RatingValue = Annotated[int, Field(ge=1, le=5, description="How useful the explanation was to "
+                                   "understand the robot's behaviour: 1 (not at all) to 5 "
+                                   "(very)."), BeforeValidator(_integral)]
+Participant = Annotated[StoredText, Field(max_length=128, description="Chosen by the study; "
+                                          "stored as text, shown only as text.")]
+
+
+class RatingCreate(Input):
+    """A rating of an explanation read on an agent's page or its live view."""
+
+    model_config = ConfigDict(strict=True, json_schema_extra={"examples": [{
+        "agent": "navigation-deterministic", "version": 1, "state": "room 0",
+        "chosen_action": "right", "style": "probability", "method": "introspection",
+        "explanation": "I chose to move to the right because it has a 93.2% probability of "
+                       "reaching the table.", "rating": 4, "source": "panel"}]})
+
+    agent: Name
+    version: VersionNumber
+    state: StoredText | Int = Field(description="The state as asked: id or label.")
+    chosen_action: Name
+    style: Style
+    method: Method
+    explanation: StoredText = Field(min_length=1, max_length=10_000,
+                                    description="The sentence the person read.")
+    rating: RatingValue
+    participant: Participant = ""
+    source: Literal["panel", "live"] = "panel"
+
+    @field_validator("state")
+    @classmethod
+    def _short_state(cls, v: str | int) -> str | int:
+        if isinstance(v, str) and len(v) > 200:
+            raise ValueError("at most 200 characters")
+        return v
+
+
+class RatingPublic(BaseModel):
+    id: int
+    study: str | None
+    participant: str
+    source: str
+    agent: str
+    version: int
+    state: str
+    chosen_action: str
+    style: Style
+    method: Method
+    explanation: str
+    rating: int | None
+    shown_at: Timestamp
+    rated_at: Timestamp | None
+
+
+class RatingsPublic(BaseModel):
+    data: list[RatingPublic]
+    count: int
+
+
+class StudyCreate(Input):
+    model_config = ConfigDict(strict=True, json_schema_extra={"examples": [{
+        "agent": "navigation-deterministic", "states": ["room 0", "room 1", "room 2", "room 3",
+                                                        "room 4"],
+        "design": "random", "description": "Probability of success against Q-values"}]})
+
+    agent: Name
+    states: list[Int | str] = Field(min_length=1, max_length=10_000,
+                                    description="States shown, in order (ids or labels).")
+    design: Literal["random", "fixed"] = Field(
+        default="random", description="`random`: each explanation's style drawn from "
+        "`styles`; `fixed`: `styles` in order, one per explanation, cycled.")
+    styles: list[Style] = Field(default_factory=lambda: list(STYLES),
+                                min_length=1, max_length=10_000)
+    description: StoredText = Field(default="", max_length=10_000)
+
+    @field_validator("states")
+    @classmethod
+    def _storable_states(cls, v: list[int | str]) -> list[int | str]:
+        for s in v:
+            if isinstance(s, str):
+                _no_nul(s)
+        return v
+
+
+class StudyPublic(BaseModel):
+    name: str
+    agent: str
+    states: list[int | str]
+    design: Literal["random", "fixed"]
+    styles: list[Style]
+    description: str
+    created_at: Timestamp
+
+
+class TrialCreate(Input):
+    participant: Participant = Field(min_length=1)
+
+
+class TrialPublic(BaseModel):
+    """One explanation shown to a participant: never says which style it is in."""
+
+    trial: int = Field(description="Rate it with POST .../trials/{trial}/rating.")
+    study: str
+    number: int = Field(description="How many explanations this participant has been shown.")
+    total: int = Field(description="How many states the study has.")
+    agent: str
+    state_label: str | None
+    chosen_action: str
+    explanation: str
+    counterfactuals: list[str]
+
+
+class TrialRating(Input):
+    participant: Participant = Field(min_length=1)
+    rating: RatingValue
+
+
+class StyleSummary(BaseModel):
+    style: Style
+    count: int
+    mean: float | None
+    low: float | None = Field(description="95% interval of the mean (Student's t).")
+    high: float | None
+
+
+class StudySummary(BaseModel):
+    study: str
+    participants: int
+    count: int
+    styles: list[StyleSummary]
+
+
+class LivePublic(BaseModel):
+    agent: str
+    asked_at: Timestamp
+    answer: ExplainResponse

@@ -44,6 +44,12 @@ class Settings(BaseSettings):
     """Upgrade the database to the newest schema at start-up (the demo does)."""
     rate_limit_per_minute: float = 0.0
     """Requests a minute per API key (or address without one); 0 turns the limit off."""
+    live_dir: str = ""
+    """Folder of the latest answer per agent, shared by the workers (service.live); empty:
+    `live/` next to a SQLite database file, else `data/live`."""
+    live_writes_per_second: float = 10.0
+    """Most writes a second of one agent's latest answer, per worker; the last of a burst is
+    always written."""
     log_format: str = "text"
     """`xrl serve`'s logs: "text", or "json" (one object a line, with request ids)."""
     access_log: bool = True

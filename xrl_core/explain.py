@@ -122,16 +122,48 @@ class Templates:
         return f"I have tried it {times} {place}, so I am not sure yet"
 
     def chosen(self, a: int, value: float, style: Style = "probability",
-               thin_evidence: int | None = None, place: str = "from here") -> str:
-        """Why action `a` was chosen; `thin_evidence` (a count) hedges the sentence."""
+               thin_evidence: int | None = None, place: str = "from here",
+               best: tuple[int, float] | None = None) -> str:
+        """Why action `a` was chosen; `thin_evidence` (a count) hedges the sentence.
+
+        `best` is the compared alternative with the highest value (its index and value): a
+        chosen action below it, or at 0%, is worded with "although", not "because".
+        """
+        fmt = format_q if style == "q_value" else format_percent
+        c = fmt(value)
+        b_text = fmt(best[1]) if best is not None else None
+        better = best is not None and b_text != c and best[1] > value
+        if not better and (style == "q_value" or c != "0%"):
+            if style == "q_value":
+                return f"I chose to {self.phrases[a]} because it has a Q-value of {c}."
+            sentence = f"I chose to {self.phrases[a]} because it has {article(c)} {c} " \
+                       f"probability of {self.goal}"
+            if thin_evidence is not None:
+                sentence += ", though " + self._hedge(thin_evidence, place)
+            return sentence + "."
         if style == "q_value":
-            return f"I chose to {self.phrases[a]} because it has a Q-value of {format_q(value)}."
-        pct = format_percent(value)
-        sentence = f"I chose to {self.phrases[a]} because it has {article(pct)} {pct} " \
-                   f"probability of {self.goal}"
-        if thin_evidence is not None:
-            sentence += ", though " + self._hedge(thin_evidence, place)
+            sentence = f"I chose to {self.phrases[a]}, although it has a Q-value of only {c}"
+        else:
+            sentence = (f"I chose to {self.phrases[a]}, although it has only {article(c)} {c} "
+                        f"probability of {self.goal}")
+            if thin_evidence is not None:
+                sentence += " (" + self._hedge(thin_evidence, place) + ")"
+        if better and best is not None:
+            sentence += f"; {self.gerunds[best[0]]} has {b_text}"
         return sentence + "."
+
+    def ended(self, kind: int, place: str = "from here") -> str:
+        """A terminal state (`kind` 1: the goal, 2: a failure, 3: unknown), where no action
+        changes anything."""
+        return f"Nothing I do {place} changes anything: the task is over{self._ending(kind)}."
+
+    def _ending(self, kind: int) -> str:
+        return {1: f", and it ended in {self.goal}",
+                2: f", and it ended without {self.goal}"}.get(kind, "")
+
+    def unchanged(self, other: int) -> str:
+        """The counterfactual of a terminal state: the other action changes nothing either."""
+        return f"{_capital(self.gerunds[other])} would not change anything either."
 
     def counterfactual(self, other: int, other_value: float, chosen: int, chosen_value: float,
                        style: Style = "probability", thin_evidence: int | None = None,
@@ -140,17 +172,23 @@ class Templates:
         fmt = format_q if style == "q_value" else format_percent
         o, c = fmt(other_value), fmt(chosen_value)
         phrase, ger = self.phrases[other], self.gerunds[chosen]
+        # Equal as printed but not equal: "about the same", and which way the difference goes.
+        near = ("" if other_value == chosen_value else
+                ", though slightly lower" if other_value < chosen_value
+                else ", even slightly higher")
+        same = "the same" if not near else "about the same"
         if style == "q_value":
             if o == c:
-                return f"I did not choose to {phrase}: it has the same Q-value of {o} as {ger}."
+                return (f"I did not choose to {phrase}: it has {same} Q-value of {o} as "
+                        f"{ger}{near}.")
             if other_value < chosen_value:
                 return (f"I did not choose to {phrase} because it has a Q-value of only {o}, "
                         f"compared to {c} for {ger}.")
             return (f"I did not choose to {phrase} even though it has a Q-value of {o}, "
                     f"compared to {c} for {ger}.")
         if o == c:
-            sentence = (f"I did not choose to {phrase}: it has the same {o} probability of "
-                        f"{self.goal} as {ger}")
+            sentence = (f"I did not choose to {phrase}: it has {same} {o} probability of "
+                        f"{self.goal} as {ger}{near}")
         elif other_value < chosen_value:
             sentence = (f"I did not choose to {phrase} because it has only {article(o)} {o} "
                         f"probability of {self.goal}, compared to {c} for {ger}")
@@ -160,6 +198,10 @@ class Templates:
         if thin_evidence is not None:
             sentence += " (" + self._hedge(thin_evidence, place) + ")"
         return sentence + "."
+
+
+def _capital(text: str) -> str:
+    return text[:1].upper() + text[1:]
 
 
 _PERCENTS = np.array([f"{k / 10:.1f}".removesuffix(".0") + "%" for k in range(1001)],
@@ -212,13 +254,15 @@ def sentence_pieces(
     min_evidence: int = 10,
     places: NDArray[np.object_] | None = None,
     as_bytes: bool = False,
+    ends: NDArray[np.int64] | None = None,
 ) -> tuple[NDArray[np.object_], NDArray[np.object_]]:
     """The sentences of a batch as pieces to join: (N, 5) explanations, (N, K-1, 7) counterfactuals.
 
     The same words as `Templates.chosen` and `Templates.counterfactual`, built with array
     lookups over the whole batch instead of one call per sentence.
     `places` (N,) holds "from room 0"-style strings for the hedges ("from here" if None).
-    With `as_bytes` every piece (and `places`) is UTF-8 bytes instead of str.
+    With `as_bytes` every piece (and `places`) is UTF-8 bytes instead of str. `ends` (N,)
+    marks terminal states as `Templates.ended` numbers them (0: not terminal).
     """
     def w(x: str) -> Any:
         return x.encode() if as_bytes else x
@@ -273,49 +317,85 @@ def sentence_pieces(
         out[idx] = w(before) + h1 + h2 + place_of[idx[0]] + h3 + w(after)
         return out
 
+    others = np.arange(k)[None, :] != jc[:, None]
+    # The best compared alternative of each row (the first of equals), for "although".
+    masked = np.where(others, values, -np.inf)
+    jb = np.argmax(masked, axis=1)
+    has_other = others.any(axis=1)
+    better = has_other & (masked[rows, jb] > values[rows, jc]) & (codes[rows, jb] != code_c)
+    although = better if q_style else better | (code_c == 0)
     expl = np.empty((n, 5), dtype=object)
+    best_tail = np.where(better, table([f"; {g} has " for g in ger])[comp[jb]] + num_o[rows, jb],
+                         empty)
     if q_style:
-        expl[:, 0] = table([f"I chose to {x} because it has a Q-value of " for x in phr])[chosen]
+        expl[:, 0] = np.where(
+            although, table([f"I chose to {x}, although it has a Q-value of only " for x in phr])[
+                chosen],
+            table([f"I chose to {x} because it has a Q-value of " for x in phr])[chosen])
         expl[:, 1] = num_c
         expl[:, 2] = empty
         expl[:, 3] = empty
     else:
-        expl[:, 0] = table([f"I chose to {x} because it has " for x in phr])[chosen]
+        expl[:, 0] = np.where(
+            although, table([f"I chose to {x}, although it has only " for x in phr])[chosen],
+            table([f"I chose to {x} because it has " for x in phr])[chosen])
         expl[:, 1] = art_percents[code_c]
         expl[:, 2] = w(f" probability of {goal}")
         thin_c = thin[rows, jc]
-        expl[:, 3] = (hedges(thin_c, thin_c >= 0, ", though ", "") if (thin_c >= 0).any()
-                      else empty)
-    expl[:, 4] = w(".")
+        hedged = thin_c >= 0
+        if hedged.any():
+            expl[:, 3] = np.where(although, hedges(thin_c, hedged & although, " (", ")"),
+                                  hedges(thin_c, hedged & ~although, ", though ", ""))
+        else:
+            expl[:, 3] = empty
+    expl[:, 4] = best_tail + w(".")
 
-    others = np.arange(k)[None, :] != jc[:, None]
     same = codes == code_c[:, None]
+    exact = values == values[rows, jc][:, None]
     lower = values < values[rows, jc][:, None]
-    variant = np.where(same, 2, np.where(lower, 0, 1))
+    variant = np.where(same, np.where(exact, 2, np.where(lower, 3, 4)), np.where(lower, 0, 1))
     if q_style:
         heads = [[f"I did not choose to {x} because it has a Q-value of only " for x in phr],
                  [f"I did not choose to {x} even though it has a Q-value of " for x in phr],
-                 [f"I did not choose to {x}: it has the same Q-value of " for x in phr]]
-        mids = table([", compared to ", ", compared to ", " as "])
+                 [f"I did not choose to {x}: it has the same Q-value of " for x in phr],
+                 [f"I did not choose to {x}: it has about the same Q-value of " for x in phr]]
+        mids = table([", compared to ", ", compared to ", " as ", " as ", " as "])
         first = num_o
     else:
         heads = [[f"I did not choose to {x} because it has only " for x in phr],
                  [f"I did not choose to {x} even though it has " for x in phr],
-                 [f"I did not choose to {x}: it has the same " for x in phr]]
+                 [f"I did not choose to {x}: it has the same " for x in phr],
+                 [f"I did not choose to {x}: it has about the same " for x in phr]]
         mids = table([f" probability of {goal}, compared to "] * 2
-                     + [f" probability of {goal} as "])
+                     + [f" probability of {goal} as "] * 3)
         first = np.where(same, num_o, art_percents[codes])
+    heads.append(heads[3])
     head_table = np.array([table(h) for h in heads], dtype=object)
+    near = table(["", "", "", ", though slightly lower", ", even slightly higher"])[variant]
     cf = np.empty((n, k, 7), dtype=object)
     cf[:, :, 0] = head_table[variant, comp[None, :]]
     cf[:, :, 1] = first
     cf[:, :, 2] = mids[variant]
     cf[:, :, 3] = np.where(same, empty, num_c[:, None])
-    cf[:, :, 4] = np.where(same, table(ger)[chosen][:, None],
+    cf[:, :, 4] = np.where(same, table(ger)[chosen][:, None] + near,
                            table([f" for {g}" for g in ger])[chosen][:, None])
     other_thin = (thin >= 0) & others
     cf[:, :, 5] = hedges(thin, other_thin, " (", ")") if other_thin.any() else empty
     cf[:, :, 6] = w(".")
+    if ends is not None:
+        ended = np.asarray(ends, dtype=np.int64) > 0
+        if ended.any():
+            kinds = np.asarray(ends, dtype=np.int64)[ended]
+            expl[ended, 0] = w("Nothing I do ")
+            expl[ended, 1] = place_of[ended]
+            expl[ended, 2] = table([" changes anything: the task is over" + templates._ending(x)
+                                    for x in range(4)])[np.minimum(kinds, 3)]
+            expl[ended, 3] = empty
+            expl[ended, 4] = w(".")
+            unchanged = table([_capital(g) for g in ger])[comp]
+            cf[ended, :, 0] = unchanged[None, :]
+            cf[ended, :, 1:6] = empty
+            cf[ended, :, 2] = w(" would not change anything either")
     return expl, cf[others].reshape(n, k - 1, 7)
 
 
@@ -329,46 +409,65 @@ def explain_rows(
     min_evidence: int = 10,
     places: Sequence[str] | None = None,
     place_index: NDArray[np.int64] | None = None,
+    ends: NDArray[np.int64] | None = None,
 ) -> tuple[list[str], list[list[str]]]:
     """Sentences for a batch: one explanation and len(compared) - 1 counterfactuals per row.
 
     `chosen` (N,) holds action indices (each one of `compared`), `values` (N, K) the number
     each sentence quotes (P or Q) for the compared actions, `evidence` (N, K) how many times
     each pair was tried (a count under `min_evidence` hedges the sentence); row i's place is
-    `places[place_index[i]]` ("from here" without places).
+    `places[place_index[i]]` ("from here" without places); `ends` (N,) marks terminal states
+    (`Templates.ended`'s kinds, 0 for the others).
     """
     n = len(np.asarray(chosen))
     where = (np.zeros(n, dtype=np.int64) if place_index is None
              else np.asarray(place_index, dtype=np.int64))
     if n <= 4:  # a few rows: the scalar templates are quicker than setting up arrays
         return _explain_few(templates, chosen, compared, values, style, evidence, min_evidence,
-                            places, where)
+                            places, where, ends)
     place_strings = None
     if places is not None:
         uniq, inverse = np.unique(where, return_inverse=True)
         place_strings = _obj(["from " + places[int(i)] for i in uniq.tolist()])[
             inverse.reshape(-1)]
     expl, cf = sentence_pieces(templates, chosen, compared, values, style, evidence,
-                               min_evidence, place_strings)
+                               min_evidence, place_strings, ends=ends)
     explanations = ["".join(r) for r in expl.tolist()]
     counterfactuals = [["".join(c) for c in row] for row in cf.tolist()]
     return explanations, counterfactuals
 
 
+def best_other(compared: Sequence[int], values: Sequence[float],
+               chosen: int) -> tuple[int, float] | None:
+    """The compared action other than `chosen` with the highest value (the first of equals)."""
+    best: tuple[int, float] | None = None
+    for b, v in zip(compared, values, strict=True):
+        if b != chosen and (best is None or v > best[1]):
+            best = (b, v)
+    return best
+
+
 def _explain_few(templates: Templates, chosen: NDArray[np.int64], compared: Sequence[int],
                  values: NDArray[np.float64], style: Style, evidence: NDArray[np.int64] | None,
                  min_evidence: int, places: Sequence[str] | None,
-                 where: NDArray[np.int64]) -> tuple[list[str], list[list[str]]]:
+                 where: NDArray[np.int64],
+                 ends: NDArray[np.int64] | None) -> tuple[list[str], list[list[str]]]:
     col_of = {a: j for j, a in enumerate(compared)}
     explanations, counterfactuals = [], []
     for i, a in enumerate(np.asarray(chosen).tolist()):
         j = col_of[a]
         vals = np.asarray(values[i], dtype=np.float64).tolist()
+        place = "from " + places[int(where[i])] if places is not None else "from here"
+        end = int(ends[i]) if ends is not None else 0
+        if end:
+            explanations.append(templates.ended(end, place))
+            counterfactuals.append([templates.unchanged(b) for b in compared if b != a])
+            continue
         thin: list[int | None] = [None] * len(vals)
         if evidence is not None and style != "q_value":
             thin = [None if e >= min_evidence else int(e) for e in np.asarray(evidence[i]).tolist()]
-        place = "from " + places[int(where[i])] if places is not None else "from here"
-        explanations.append(templates.chosen(a, vals[j], style, thin[j], place))
+        explanations.append(templates.chosen(a, vals[j], style, thin[j], place,
+                                             best_other(compared, vals, a)))
         counterfactuals.append([
             templates.counterfactual(b, vals[jb], a, vals[j], style, thin[jb], place)
             for jb, b in enumerate(compared) if b != a])

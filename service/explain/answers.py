@@ -106,7 +106,8 @@ def _sentenced_rows(d: AgentDef, asked: Asked, ux: NDArray[Any], numbers: dict[s
     places: Any = (d.labels or _StateNames()) if d.discrete else None
     explanations, counterfactuals = explain_rows(
         d.templates, chosen, asked.compared, values, style, evidence, d.min_evidence,
-        places, ux if d.discrete else None)
+        places, ux if d.discrete else None,
+        d.ends[ux] if (d.ends is not None and d.discrete) else None)
     return _rows(d, ux, chosen, asked.compared, numbers, asked.methods, explanations,
                  counterfactuals)
 

@@ -76,7 +76,8 @@ def fast_batch_body(d: AgentDef, ux: NDArray[Any], chosen: NDArray[np.int64], co
     else:
         places, labels = None, np.full(n, b"null", dtype=object)
     expl, cf = sentence_pieces(d.json_templates, chosen, compared, values, style,
-                               evidence, d.min_evidence, places, as_bytes=True)
+                               evidence, d.min_evidence, places, as_bytes=True,
+                               ends=d.ends[ux] if (d.ends is not None and d.discrete) else None)
     ids = objects([fj.js(a).encode() for a in d.action_ids])
     n_pieces = 5 + 5 + 1 + (k - 1) * 8 + (1 if k == 1 else 0) + 1
     parts = np.empty((n, n_pieces), dtype=object)

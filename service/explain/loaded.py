@@ -27,6 +27,23 @@ from xrl_core.explain import Templates
 from xrl_core.success import IntrospectionEstimator, MemoryEstimator
 
 
+def terminal_kinds(observation: dict[str, Any],
+                   label_index: dict[str, int]) -> NDArray[np.int64] | None:
+    """The `ends` of `xrl_core.explain.sentence_pieces` for every state, from the
+    observation's goal and failure states; None where it declares none."""
+    if observation.get("type") != "discrete":
+        return None
+    declared = [(1, observation.get("goal_states") or []),
+                (2, observation.get("failure_states") or [])]
+    if not any(states for _, states in declared):
+        return None
+    ends = np.zeros(int(observation["n"]), dtype=np.int64)
+    for kind, states in declared:
+        for s in states:
+            ends[label_index[s] if isinstance(s, str) else int(s)] = kind
+    return ends
+
+
 @dataclass
 class AgentDef:
     """What an agent's explanations need from its definition, read once per stamp."""
@@ -58,6 +75,8 @@ class AgentDef:
         """Introspection from Q-values (`from_q`), with the agent's R_T, sigma and r_min."""
         self._json_labels: NDArray[np.object_] | None = None
         self._json_places: NDArray[np.object_] | None = None
+        self.ends = terminal_kinds(self.observation, self.label_index)
+        """Per state: 0, or 1 (goal) / 2 (failure) for the terminal states it declares."""
 
     @classmethod
     def of(cls, a: Agent) -> AgentDef:

@@ -4,10 +4,12 @@ import pytest
 from xrl_core.explain import (
     Templates,
     article,
+    best_other,
     explain_rows,
     format_percent,
     format_q,
     gerund,
+    sentence_pieces,
 )
 
 NAV = Templates.from_phrases("reaching the table",
@@ -123,7 +125,8 @@ def test_explain_rows_matches_one_row_at_a_time():
         a = int(chosen[i])
         thin = [None if e >= 10 else int(e) for e in evidence[i]]
         place = "from " + places[where[i]]
-        assert expl[i] == NAV.chosen(a, values[i, a], "probability", thin[a], place)
+        assert expl[i] == NAV.chosen(a, values[i, a], "probability", thin[a], place,
+                                     best_other([0, 1, 2], values[i].tolist(), a))
         assert cfs[i] == [NAV.counterfactual(b, values[i, b], a, values[i, a], "probability",
                                              thin[b], place) for b in range(3) if b != a]
 
@@ -131,7 +134,8 @@ def test_explain_rows_matches_one_row_at_a_time():
 def test_explain_rows_restricted_actions_and_q_style():
     values = np.array([[0.7, -0.2]])
     expl, cfs = explain_rows(NAV, np.array([1]), [1, 2], values[:, ::-1], "q_value")
-    assert expl == ["I chose to move to the right because it has a Q-value of -0.2."]
+    assert expl == ["I chose to move to the right, although it has a Q-value of only -0.2; "
+                    "staying in the same room has 0.7."]
     assert cfs == [["I did not choose to stay in the same room even though it has a Q-value of "
                     "0.7, compared to -0.2 for moving to the right."]]
 
@@ -155,7 +159,8 @@ def test_vectorised_sentences_equal_the_scalar_ones_on_awkward_numbers(style):
         j = 0 if a == 0 else 1
         b, jb = (2, 1) if a == 0 else (0, 0)
         thin = [None if style == "q_value" or e >= 10 else int(e) for e in evidence[i]]
-        assert expl[i] == NAV.chosen(a, values[i, a], style, thin[j])
+        assert expl[i] == NAV.chosen(a, values[i, a], style, thin[j],
+                                     best=(b, values[i, b]))
         assert cfs[i] == [NAV.counterfactual(b, values[i, b], a, values[i, a], style, thin[jb])]
 
 
@@ -171,3 +176,80 @@ def test_few_rows_and_many_rows_agree():
         few = explain_rows(NAV, chosen[i:i + 3], [0, 1, 2], values[i:i + 3], "probability",
                            evidence[i:i + 3], 10, places, where[i:i + 3])
         assert few == (many[0][i:i + 3], many[1][i:i + 3])
+
+
+def test_a_chosen_action_at_zero_or_below_an_alternative_says_although():
+    # The demo's room 4 with `right` chosen: 0%, where moving left has 100%.
+    assert NAV.chosen(1, 0.0, best=(0, 1.0)) == (
+        "I chose to move to the right, although it has only a 0% probability of reaching the "
+        "table; moving to the left has 100%.")
+    assert NAV.chosen(1, 0.0, thin_evidence=3, place="from room 4", best=(0, 0.48)) == (
+        "I chose to move to the right, although it has only a 0% probability of reaching the "
+        "table (I have tried it only 3 times from room 4, so I am not sure yet); moving to the "
+        "left has 48%.")
+    assert NAV.chosen(2, 0.5, best=(0, 0.9)).startswith(
+        "I chose to stay in the same room, although it has only a 50% probability")
+    # 0% with nothing better: no comparison, still not "because".
+    assert NAV.chosen(0, 0.0, best=(1, 0.0)) == (
+        "I chose to move to the left, although it has only a 0% probability of reaching the "
+        "table.")
+    assert NAV.chosen(1, -0.657, "q_value", best=(0, 1.0)) == (
+        "I chose to move to the right, although it has a Q-value of only -0.657; moving to the "
+        "left has 1.")
+    # The best choice keeps the paper's wording; so does one equal to the best as printed.
+    assert NAV.chosen(1, 0.9321, best=(0, 0.9320)).startswith("I chose to move to the right "
+                                                               "because")
+
+
+def test_equal_rounded_numbers_that_differ_are_about_the_same():
+    assert NAV.counterfactual(0, 0.93200, 1, 0.93204) == (
+        "I did not choose to move to the left: it has about the same 93.2% probability of "
+        "reaching the table as moving to the right, though slightly lower.")
+    assert NAV.counterfactual(0, 0.93204, 1, 0.93200).endswith(
+        "as moving to the right, even slightly higher.")
+    assert NAV.counterfactual(0, 0.7311, 1, 0.7314, "q_value") == (
+        "I did not choose to move to the left: it has about the same Q-value of 0.731 as moving "
+        "to the right, though slightly lower.")
+    assert "the same 90%" in NAV.counterfactual(2, 0.9, 1, 0.9)  # truly equal: the same
+
+
+def test_a_terminal_state_says_so():
+    assert NAV.ended(1, "from room 5") == (
+        "Nothing I do from room 5 changes anything: the task is over, and it ended in reaching "
+        "the table.")
+    assert NAV.ended(2, "from outside") == (
+        "Nothing I do from outside changes anything: the task is over, and it ended without "
+        "reaching the table.")
+    assert NAV.unchanged(1) == "Moving to the right would not change anything either."
+    expl, cfs = explain_rows(NAV, np.array([0]), [0, 1, 2], np.zeros((1, 3)), "probability",
+                             np.zeros((1, 3), dtype=np.int64), 10, ["room 5"], np.array([0]),
+                             np.array([1]))
+    assert expl == [NAV.ended(1, "from room 5")]
+    assert cfs == [[NAV.unchanged(1), NAV.unchanged(2)]]
+
+
+@pytest.mark.parametrize("style", ["probability", "q_value"])
+def test_the_byte_pieces_agree_with_the_templates_on_every_new_wording(style):
+    rng = np.random.default_rng(3)
+    n = 600
+    base = rng.choice([0.0, 0.5, 0.93200, 0.93204, 0.9321, 1.0, 0.00004], size=(n, 3))
+    values = base * 4 - 2 if style == "q_value" else base
+    values[::5, 1] = values[::5, 0]
+    chosen = rng.integers(0, 3, size=n)
+    evidence = rng.choice([0, 3, 50], size=(n, 3))
+    ends = rng.choice([0, 0, 0, 1, 2], size=n)
+    places = ["room 0", "room 5"]
+    where = rng.integers(0, 2, size=n)
+    many = explain_rows(NAV, chosen, [0, 1, 2], values, style, evidence, 10, places, where,
+                        ends)
+    pieces = sentence_pieces(NAV, chosen, [0, 1, 2], values, style, evidence, 10,
+                             np.array(["from " + places[i] for i in where], dtype=object),
+                             as_bytes=False, ends=ends)
+    assert ["".join(r) for r in pieces[0].tolist()] == many[0]
+    for i in range(0, n, 4):
+        few = explain_rows(NAV, chosen[i:i + 4], [0, 1, 2], values[i:i + 4], style,
+                           evidence[i:i + 4], 10, places, where[i:i + 4], ends[i:i + 4])
+        assert few == (many[0][i:i + 4], many[1][i:i + 4])
+    seen = " ".join(many[0] + [c for row in many[1] for c in row])
+    for words in ("although", "about the same", "Nothing I do", "would not change anything"):
+        assert words in seen

@@ -36,8 +36,9 @@ def database_url(tmp_path: Path) -> str:
 
 
 @pytest.fixture
-def settings(database_url: str) -> Settings:
-    return Settings(database_url=database_url, max_body_bytes=2_000_000)
+def settings(database_url: str, tmp_path: Path) -> Settings:
+    return Settings(database_url=database_url, max_body_bytes=2_000_000,
+                    live_dir=str(tmp_path / "live"))
 
 
 @pytest.fixture

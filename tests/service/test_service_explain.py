@@ -120,9 +120,13 @@ def test_thin_evidence_is_said_in_the_sentence(client, nav_tables):
     t["t_success"] = np.array([[1, 39, 0]] + [[0, 0, 0]] * 6)
     client.post("/v1/agents/nav/versions", json=tables(t))
     out = explain(client, agent="nav", state=0, chosen_action="left", methods=["memory"])
-    assert out["explanation"] == ("I chose to move to the left because it has a 50% probability "
-                                  "of reaching the table, though I have tried it only 2 times "
-                                  "from room 0, so I am not sure yet.")
+    assert out["explanation"].startswith(
+        "I chose to move to the left, although it has only a 50% probability of reaching the "
+        "table (I have tried it only 2 times from room 0, so I am not sure yet); moving to the "
+        "right has ")
+    out = explain(client, agent="nav", state=0, chosen_action="right", methods=["memory"])
+    assert "not sure" not in out["explanation"]  # 40 tries are enough
+    out = explain(client, agent="nav", state=0, chosen_action="left", methods=["memory"])
     assert out["counterfactuals"][1].endswith("(I have never tried it from room 0, so this is "
                                               "only a guess).")
     assert "not sure" not in out["counterfactuals"][0]  # 40 tries are enough
@@ -181,7 +185,8 @@ def test_batch_is_the_single_answers_in_one_call(client, demo):
                                               "chosen_actions": chosen,
                                               "style": "q_value"}).json()
     assert all(r["chosen_action"] == "right" for r in out["results"])
-    assert all("Q-value" in r["explanation"] for r in out["results"])
+    assert all("Q-value" in r["explanation"] or r["explanation"].startswith("Nothing I do")
+               for r in out["results"])  # rooms 5 and 6 end the task
 
 
 def test_batch_errors_name_the_index(client, demo):

@@ -2,8 +2,9 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from typing import Annotated
 
-from fastapi import APIRouter, Request, Response
+from fastapi import APIRouter, Body, Request, Response
 from starlette.concurrency import run_in_threadpool
 
 from service import errors
@@ -16,6 +17,7 @@ from service.explain.questions import ask
 from service.registry.rules import lead_method
 from service.runtime.observability import ANSWERS, EXPLAIN_SECONDS, child
 from service.schemas import (
+    EXPLAIN_EXAMPLES,
     ExplainBatchRequest,
     ExplainBatchResponse,
     ExplainRequest,
@@ -28,11 +30,13 @@ router = APIRouter(prefix="/explain", tags=["explain"], dependencies=[ReadAuth],
 
 
 @router.post("", response_model=ExplainResponse)
-async def explain(body: ExplainRequest, request: Request) -> Response:
+async def explain(body: Annotated[ExplainRequest, Body(openapi_examples=EXPLAIN_EXAMPLES)],
+                  request: Request) -> Response:
     """Why the agent chose (or would choose) an action in a state, in one English sentence."""
     state = request.app.state
-    return Response(await answer(state.cache, state.answers, state.batcher, body),
-                    media_type="application/json")
+    content = await answer(state.cache, state.answers, state.batcher, body)
+    state.live.record(body.agent, content)  # for /agents/{name}/live
+    return Response(content, media_type="application/json")
 
 
 @router.post("/batch", response_model=ExplainBatchResponse)

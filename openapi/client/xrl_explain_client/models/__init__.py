@@ -38,13 +38,36 @@ from .explain_response import ExplainResponse
 from .explain_response_method import ExplainResponseMethod
 from .explain_response_style import ExplainResponseStyle
 from .explain_result import ExplainResult
+from .export_ratings_format import ExportRatingsFormat
+from .export_study_ratings_format import ExportStudyRatingsFormat
 from .health import Health
 from .http_validation_error import HTTPValidationError
+from .live_public import LivePublic
 from .memory_probability import MemoryProbability
 from .probabilities import Probabilities
 from .probability import Probability
+from .rating_create import RatingCreate
+from .rating_create_method import RatingCreateMethod
+from .rating_create_source import RatingCreateSource
+from .rating_create_style import RatingCreateStyle
+from .rating_public import RatingPublic
+from .rating_public_method import RatingPublicMethod
+from .rating_public_style import RatingPublicStyle
+from .ratings_public import RatingsPublic
 from .ready import Ready
 from .step_in import StepIn
+from .study_create import StudyCreate
+from .study_create_design import StudyCreateDesign
+from .study_create_styles_item import StudyCreateStylesItem
+from .study_public import StudyPublic
+from .study_public_design import StudyPublicDesign
+from .study_public_styles_item import StudyPublicStylesItem
+from .study_summary import StudySummary
+from .style_summary import StyleSummary
+from .style_summary_style import StyleSummaryStyle
+from .trial_create import TrialCreate
+from .trial_public import TrialPublic
+from .trial_rating import TrialRating
 from .validation_error import ValidationError
 from .validation_error_context import ValidationErrorContext
 from .version_create import VersionCreate
@@ -92,13 +115,36 @@ __all__ = (
     "ExplainResponseMethod",
     "ExplainResponseStyle",
     "ExplainResult",
+    "ExportRatingsFormat",
+    "ExportStudyRatingsFormat",
     "Health",
     "HTTPValidationError",
+    "LivePublic",
     "MemoryProbability",
     "Probabilities",
     "Probability",
+    "RatingCreate",
+    "RatingCreateMethod",
+    "RatingCreateSource",
+    "RatingCreateStyle",
+    "RatingPublic",
+    "RatingPublicMethod",
+    "RatingPublicStyle",
+    "RatingsPublic",
     "Ready",
     "StepIn",
+    "StudyCreate",
+    "StudyCreateDesign",
+    "StudyCreateStylesItem",
+    "StudyPublic",
+    "StudyPublicDesign",
+    "StudyPublicStylesItem",
+    "StudySummary",
+    "StyleSummary",
+    "StyleSummaryStyle",
+    "TrialCreate",
+    "TrialPublic",
+    "TrialRating",
     "ValidationError",
     "ValidationErrorContext",
     "VersionCreate",

@@ -28,11 +28,17 @@ class DiscreteObservation:
             type_ (Literal['discrete']):  Default: 'discrete'.
             n (int): Number of states.
             labels (list[str] | None | Unset): Optional state labels such as `room 0`.
+            goal_states (list[int | str] | None | Unset): Terminal states where the goal is reached (ids or labels):
+                explanations there say the task is over.
+            failure_states (list[int | str] | None | Unset): Terminal states where the task ends without the goal (ids or
+                labels).
      """
 
     n: int
     type_: Literal['discrete'] = 'discrete'
     labels: list[str] | None | Unset = UNSET
+    goal_states: list[int | str] | None | Unset = UNSET
+    failure_states: list[int | str] | None | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
@@ -54,6 +60,34 @@ class DiscreteObservation:
         else:
             labels = self.labels
 
+        goal_states: list[int | str] | None | Unset
+        if isinstance(self.goal_states, Unset):
+            goal_states = UNSET
+        elif isinstance(self.goal_states, list):
+            goal_states = []
+            for goal_states_type_0_item_data in self.goal_states:
+                goal_states_type_0_item: int | str
+                goal_states_type_0_item = goal_states_type_0_item_data
+                goal_states.append(goal_states_type_0_item)
+
+
+        else:
+            goal_states = self.goal_states
+
+        failure_states: list[int | str] | None | Unset
+        if isinstance(self.failure_states, Unset):
+            failure_states = UNSET
+        elif isinstance(self.failure_states, list):
+            failure_states = []
+            for failure_states_type_0_item_data in self.failure_states:
+                failure_states_type_0_item: int | str
+                failure_states_type_0_item = failure_states_type_0_item_data
+                failure_states.append(failure_states_type_0_item)
+
+
+        else:
+            failure_states = self.failure_states
+
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
@@ -63,6 +97,10 @@ class DiscreteObservation:
         })
         if labels is not UNSET:
             field_dict["labels"] = labels
+        if goal_states is not UNSET:
+            field_dict["goal_states"] = goal_states
+        if failure_states is not UNSET:
+            field_dict["failure_states"] = failure_states
 
         return field_dict
 
@@ -95,10 +133,64 @@ class DiscreteObservation:
         labels = _parse_labels(d.pop("labels", UNSET))
 
 
+        def _parse_goal_states(data: object) -> list[int | str] | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, list):
+                    raise TypeError()
+                goal_states_type_0 = []
+                _goal_states_type_0 = data
+                for goal_states_type_0_item_data in (_goal_states_type_0):
+                    def _parse_goal_states_type_0_item(data: object) -> int | str:
+                        return cast(int | str, data)
+
+                    goal_states_type_0_item = _parse_goal_states_type_0_item(goal_states_type_0_item_data)
+
+                    goal_states_type_0.append(goal_states_type_0_item)
+
+                return goal_states_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(list[int | str] | None | Unset, data)
+
+        goal_states = _parse_goal_states(d.pop("goal_states", UNSET))
+
+
+        def _parse_failure_states(data: object) -> list[int | str] | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, list):
+                    raise TypeError()
+                failure_states_type_0 = []
+                _failure_states_type_0 = data
+                for failure_states_type_0_item_data in (_failure_states_type_0):
+                    def _parse_failure_states_type_0_item(data: object) -> int | str:
+                        return cast(int | str, data)
+
+                    failure_states_type_0_item = _parse_failure_states_type_0_item(failure_states_type_0_item_data)
+
+                    failure_states_type_0.append(failure_states_type_0_item)
+
+                return failure_states_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(list[int | str] | None | Unset, data)
+
+        failure_states = _parse_failure_states(d.pop("failure_states", UNSET))
+
+
         discrete_observation = cls(
             type_=type_,
             n=n,
             labels=labels,
+            goal_states=goal_states,
+            failure_states=failure_states,
         )
 
 

@@ -1,0 +1,35 @@
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from fastapi import APIRouter, Query, Response, status
+from sqlalchemy.orm import Session
+
+from service import ratings
+from service.api.deps import DbDep, ReadAuth, WriteAuth
+from service.schemas import RatingCreate, RatingPublic, RatingsPublic, error_responses
+
+router = APIRouter(prefix="/v1/ratings", tags=["ratings"],
+                   responses=error_responses(401, 408, 413, 503))
+
+
+@router.post("", status_code=status.HTTP_201_CREATED, dependencies=[ReadAuth])
+async def add_rating(body: RatingCreate, db: DbDep) -> RatingPublic:
+    """Rate how useful an explanation read on an agent's page or live view was (1-5)."""
+    def work(s: Session) -> RatingPublic:
+        return ratings.rating_public(ratings.add_rating(s, body), None)
+    return await db.run(work)
+
+
+@router.get("", dependencies=[WriteAuth], response_model=RatingsPublic,
+            responses={200: {"content": {"text/csv": {}}}})
+async def export_ratings(db: DbDep, agent: str | None = None,
+                         format: Annotated[Literal["json", "csv"], Query()] = "json") -> Response:
+    """Export the ratings given outside studies (JSON or CSV), optionally of one agent."""
+    def work(s: Session) -> Response:
+        rows = [ratings.rating_public(r, None) for r in ratings.ratings_of(s, None, agent)]
+        if format == "csv":
+            return Response(ratings.to_csv(rows), media_type="text/csv")
+        return Response(RatingsPublic(data=rows, count=len(rows)).model_dump_json(),
+                        media_type="application/json")
+    return await db.run(work)

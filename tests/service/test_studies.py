@@ -1,0 +1,161 @@
+"""Usefulness ratings and studies (the paper's real-world test): stored, exported, summarised."""
+
+from __future__ import annotations
+
+import csv
+import io
+
+import pytest
+from fastapi.testclient import TestClient
+from scipy import stats
+from sqlalchemy import inspect
+
+from service import db, ratings
+from service.app import create_app
+
+NAV = "navigation-deterministic"
+ROOMS = ["room 0", "room 1", "room 2", "room 3", "room 4"]
+
+
+def study(client, name="s1", **kw):
+    body = {"agent": NAV, "states": ROOMS, **kw}
+    return client.put(f"/v1/studies/{name}", json=body)
+
+
+def run_participant(client, name, participant, scores):
+    shown = []
+    for score in scores:
+        t = client.post(f"/v1/studies/{name}/trials", json={"participant": participant})
+        assert t.status_code == 200, t.text
+        shown.append(t.json())
+        r = client.post(f"/v1/studies/{name}/trials/{t.json()['trial']}/rating",
+                        json={"participant": participant, "rating": score})
+        assert r.status_code == 204, r.text
+    return shown
+
+
+def test_the_migration_adds_and_removes_the_tables(database_url):
+    engine = db.make_engine(database_url)
+    assert {"studies", "ratings"} <= set(inspect(engine).get_table_names())
+    db.downgrade(database_url, "7c2e5a9d4f18")
+    assert not {"studies", "ratings"} & set(inspect(engine).get_table_names())
+    db.upgrade(database_url)
+    assert {"studies", "ratings"} <= set(inspect(engine).get_table_names())
+    engine.dispose()
+
+
+def test_a_study_is_checked_against_its_agent(client, demo):
+    r = study(client)
+    assert r.status_code == 201 and r.json()["styles"] == ["probability", "q_value"]
+    assert study(client).status_code == 409
+    bad = study(client, "s2", states=["room 0", "room 9"])
+    assert bad.status_code == 422 and "room 9" in bad.text
+    assert client.put("/v1/studies/s3", json={"agent": "nobody", "states": [0]}).status_code == 404
+    assert client.get("/v1/studies/s1").json()["states"] == ROOMS
+    assert client.get("/v1/studies/none").status_code == 404
+
+
+def test_participants_never_see_the_style_and_the_export_has_it(client, demo):
+    study(client, design="fixed", styles=["q_value", "probability"])
+    shown = run_participant(client, "s1", "p1", [1, 2, 3, 4, 5])
+    assert all("style" not in t for t in shown)
+    assert [t["number"] for t in shown] == [1, 2, 3, 4, 5]
+    assert client.post("/v1/studies/s1/trials", json={"participant": "p1"}).status_code == 204
+    # The shown sentences are /explain's, in the design's styles, in order.
+    for t, style, room in zip(shown, ["q_value", "probability"] * 3, ROOMS, strict=False):
+        answer = client.post("/explain", json={"agent": NAV, "state": room, "style": style})
+        assert t["explanation"] == answer.json()["explanation"]
+        assert t["counterfactuals"] == answer.json()["counterfactuals"]
+    out = client.get("/v1/studies/s1/ratings").json()
+    assert out["count"] == 5
+    assert [(r["participant"], r["style"], r["state"], r["rating"]) for r in out["data"]] == [
+        ("p1", s, room, n) for s, room, n in zip(["q_value", "probability"] * 3, ROOMS,
+                                                  [1, 2, 3, 4, 5], strict=False)]
+    row = out["data"][0]
+    assert row["agent"] == NAV and row["chosen_action"] == "right" and row["rated_at"]
+    assert row["version"] == 1 and row["method"] == "introspection"
+    text = client.get("/v1/studies/s1/ratings", params={"format": "csv"})
+    assert text.headers["content-type"].startswith("text/csv")
+    rows = list(csv.DictReader(io.StringIO(text.text)))
+    assert [r["rating"] for r in rows] == ["1", "2", "3", "4", "5"]
+    assert rows[0]["style"] == "q_value" and rows[0]["participant"] == "p1"
+
+
+def test_a_random_design_draws_a_style_per_explanation(client, demo, monkeypatch):
+    drawn = iter(["probability", "q_value", "q_value", "probability", "q_value"])
+    monkeypatch.setattr(ratings.secrets, "choice", lambda styles: next(drawn))
+    study(client)
+    run_participant(client, "s1", "p1", [3, 3, 3, 3, 3])
+    styles = [r["style"] for r in client.get("/v1/studies/s1/ratings").json()["data"]]
+    assert styles == ["probability", "q_value", "q_value", "probability", "q_value"]
+
+
+def test_a_reload_shows_the_same_unrated_explanation(client, demo):
+    study(client)
+    first = client.post("/v1/studies/s1/trials", json={"participant": "p1"}).json()
+    again = client.post("/v1/studies/s1/trials", json={"participant": "p1"}).json()
+    assert first == again
+    other = client.post("/v1/studies/s1/trials", json={"participant": "p2"}).json()
+    assert other["trial"] != first["trial"]
+    # A participant can rate only what they were shown, on the 1-5 scale.
+    r = client.post(f"/v1/studies/s1/trials/{first['trial']}/rating",
+                    json={"participant": "p2", "rating": 3})
+    assert r.status_code == 404
+    for bad in (0, 6, "3", 2.5):
+        r = client.post(f"/v1/studies/s1/trials/{first['trial']}/rating",
+                        json={"participant": "p1", "rating": bad})
+        assert r.status_code == 422, bad
+    assert client.get("/v1/studies/s1/ratings").json()["count"] == 0  # unrated rows stay out
+
+
+def test_the_owner_summary_has_mean_interval_and_count(client, demo):
+    study(client, design="fixed", styles=["probability", "q_value"])
+    run_participant(client, "s1", "p1", [5, 2, 4, 1, 4])
+    run_participant(client, "s1", "p2", [3, 2, 5, 3, 4])
+    s = client.get("/v1/studies/s1/summary").json()
+    assert s["count"] == 10 and s["participants"] == 2
+    by = {x["style"]: x for x in s["styles"]}
+    prob = [5, 4, 4, 3, 5, 4]
+    q = [2, 1, 2, 3]
+    for style, values in (("probability", prob), ("q_value", q)):
+        mean = sum(values) / len(values)
+        low, high = stats.t.interval(0.95, len(values) - 1, loc=mean,
+                                     scale=stats.sem(values))
+        assert by[style]["count"] == len(values)
+        assert by[style]["mean"] == pytest.approx(mean)
+        assert by[style]["low"] == pytest.approx(max(low, 1))
+        assert by[style]["high"] == pytest.approx(min(high, 5))
+
+
+def test_one_rating_has_no_interval():
+    assert ratings.mean_interval([4]) == (4.0, None, None)
+    assert ratings.mean_interval([]) == (None, None, None)
+
+
+def test_ratings_on_the_panel_and_their_export(client, demo):
+    body = {"agent": NAV, "version": 1, "state": "room 0", "chosen_action": "right",
+            "style": "probability", "method": "introspection", "rating": 4,
+            "explanation": "I chose to move to the right because ...",
+            "participant": "=HYPERLINK(\"x\")", "source": "live"}
+    r = client.post("/v1/ratings", json=body)
+    assert r.status_code == 201 and r.json()["study"] is None and r.json()["source"] == "live"
+    assert client.post("/v1/ratings", json={**body, "rating": 9}).status_code == 422
+    assert client.post("/v1/ratings", json={**body, "style": "x"}).status_code == 422
+    out = client.get("/v1/ratings", params={"agent": NAV}).json()
+    assert out["count"] == 1 and out["data"][0]["participant"] == "=HYPERLINK(\"x\")"
+    text = client.get("/v1/ratings", params={"format": "csv"}).text
+    assert "'=HYPERLINK" in text  # a spreadsheet shows it, does not run it
+
+
+def test_exports_and_summaries_need_the_write_key(settings, demo, nav_tables):
+    app = create_app(settings.model_copy(update={"api_keys": "owner-key"}))
+    auth = {"Authorization": "Bearer owner-key"}
+    with TestClient(app) as c:
+        assert c.put("/v1/studies/s1", json={"agent": NAV, "states": ROOMS}).status_code == 401
+        assert c.put("/v1/studies/s1", json={"agent": NAV, "states": ROOMS},
+                     headers=auth).status_code == 201
+        run_participant(c, "s1", "p1", [4])  # participants need no key (reads are open)
+        for path in ("/v1/studies/s1/ratings", "/v1/studies/s1/ratings?format=csv",
+                     "/v1/studies/s1/summary", "/v1/ratings"):
+            assert c.get(path).status_code == 401, path
+            assert c.get(path, headers=auth).status_code == 200, path
