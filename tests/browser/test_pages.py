@@ -33,9 +33,9 @@ def explain(served: Any, **body: Any) -> dict[str, Any]:
     return out
 
 
-def panel(page: Any) -> dict[str, Any]:
+def panel(page: Any, timeout: float = 8000) -> dict[str, Any]:
     """What the panel shows: the sentence, the counterfactuals, the bars' values."""
-    page.wait_for_selector("#sentence")
+    page.wait_for_selector("#sentence", timeout=timeout)
     return {
         "sentence": page.inner_text("#sentence"),
         "counterfactuals": page.locator("ul.counterfactuals li").all_inner_texts(),
@@ -113,7 +113,7 @@ def test_the_image_agents_panel_explains_an_uploaded_png(served, page, tmp_path)
     Image.fromarray(rng.integers(0, 255, (64, 64, 3), dtype=np.uint8)).save(png)
     page.goto(f"{served.url}/agents/sorting")
     page.set_input_files("#state", str(png))
-    shown = panel(page)
+    shown = panel(page, timeout=30_000)  # a worker's first image loads the Q-network
     data = "data:image/png;base64," + base64.b64encode(png.read_bytes()).decode()
     assert shown == api_view(explain(served, agent="sorting", alias="production", state=data))
     no_serious_violations(page)
