@@ -19,6 +19,7 @@ from fastapi.staticfiles import StaticFiles
 from service import db, errors
 from service.api.deps import Db
 from service.api.main import ROUTERS, ROUTES
+from service.calibration.answers import Calibration
 from service.explain.batching import NetworkBatcher
 from service.explain.cache import AgentCache, AnswerCache
 from service.runtime.middleware import LimitsAndTiming
@@ -78,6 +79,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.cache = AgentCache(engine, sessions)
     app.state.answers = AnswerCache(settings.explain_cache_size)
     app.state.batcher = NetworkBatcher(settings.network_batch_size)
+    app.state.calibration = Calibration(engine, settings.statement_ttl_s)
     for router in ROUTERS:
         app.include_router(router)
     # Outermost last: Server-Timing covers request ids, metrics and the rate limit too.

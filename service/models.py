@@ -71,6 +71,10 @@ class Agent(RecordModel):
     r_min: Mapped[float | None] = mapped_column(Float, nullable=True)
     default_method: Mapped[str] = mapped_column(String(16), default="introspection")
     min_evidence: Mapped[int] = mapped_column(Integer, default=10)
+    hedge_ece: Mapped[float | None] = mapped_column(Float, nullable=True, default=0.15)
+    """Above this ECE of the leading method, sentences warn of it (null: never)."""
+    calibration_min_n: Mapped[int] = mapped_column(Integer, default=30)
+    """Resolved statements a method needs before its calibration is reported or used."""
     stamp: Mapped[int] = mapped_column(Integer, default=1)
     """Bumped on every version or alias change: caches compare it to know they are stale."""
     memory_stamp: Mapped[int] = mapped_column(Integer, default=1)
@@ -146,3 +150,48 @@ class Episode(RecordModel):
     pairs: Mapped[list[list[int]]] = mapped_column(JSON)
     """[[state, action], ...] as indices."""
     content_sha256: Mapped[str] = mapped_column(String(64))
+
+
+# --- Calibration (issue 15): what /explain stated, and the sums its outcomes are scored by ---
+
+
+class Statement(Base):
+    """What /explain told a robot that named its episode: resolved when the episode arrives."""
+
+    __tablename__ = "statements"
+    __table_args__ = (UniqueConstraint("agent_id", "episode_id", "step"),)
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
+    # The unique (agent_id, episode_id, step) index serves resolution's lookups by episode.
+    agent_id: Mapped[int] = mapped_column(ForeignKey("agents.id", ondelete="CASCADE"))
+    version_id: Mapped[int] = mapped_column(
+        ForeignKey("versions.id", ondelete="CASCADE"), index=True)
+    episode_id: Mapped[str] = mapped_column(String(128))
+    step: Mapped[int | None] = mapped_column(Integer, nullable=True)
+    """The robot's step; null when not given (then every request is its own statement)."""
+    method: Mapped[str] = mapped_column(String(16))
+    """The method the sentences quoted."""
+    chosen: Mapped[str] = mapped_column(String(64))
+    probabilities: Mapped[dict[str, dict[str, float]]] = mapped_column(JSON)
+    """method -> action -> stated probability of success, every compared action."""
+    created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
+    expires_at: Mapped[datetime] = mapped_column(DateTime(timezone=True))
+    resolved_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True)
+    success: Mapped[bool | None] = mapped_column(Boolean, nullable=True)
+
+
+class CalibrationBin(Base):
+    """Per version, source (statements, episodes), method and probability bin: the sums."""
+
+    __tablename__ = "calibration_bins"
+    __table_args__ = (UniqueConstraint("version_id", "source", "method", "bin"),)
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
+    version_id: Mapped[int] = mapped_column(ForeignKey("versions.id", ondelete="CASCADE"))
+    source: Mapped[str] = mapped_column(String(16))
+    method: Mapped[str] = mapped_column(String(16))
+    bin: Mapped[int] = mapped_column(Integer)
+    count: Mapped[int] = mapped_column(Integer)
+    sum_p: Mapped[float] = mapped_column(Float)
+    sum_y: Mapped[float] = mapped_column(Float)
+    sum_sq: Mapped[float] = mapped_column(Float)

@@ -134,12 +134,22 @@ class AgentBase(Input):
                                        description="Softmax temperature, where the agent uses one.")
     r_min: Finite | None = Field(default=None, description="Worst return, for normalised "
                                  "introspection on tasks with negative Q-values.")
-    default_method: Method = Field(default="introspection",
-                                   description="Method the sentences use unless asked otherwise.")
+    default_method: Method | Literal["best_calibrated"] = Field(
+        default="introspection",
+        description="Method the sentences use unless asked otherwise; `best_calibrated`: the "
+                    "one with the lowest Brier score on enough resolved statements (else "
+                    "introspection).")
     min_evidence: Annotated[int, Field(ge=0, le=MAX_INT), BeforeValidator(_integral)] = Field(
                               default=10,
                               description="Below this many tries of an action in a state, "
                                           "sentences say the evidence is thin.")
+    hedge_ece: Finite | None = Field(
+        default=0.15, ge=0, le=1, description="Above this expected calibration error of the "
+        "method leading an explanation, its sentence warns that the estimates have been off "
+        "(null: never).")
+    calibration_min_n: Annotated[int, Field(ge=1, le=MAX_INT), BeforeValidator(_integral)] = Field(
+        default=30, description="Resolved statements a method needs before its calibration "
+                                "is reported in answers, hedges them or ranks it.")
 
 
 class AgentCreate(AgentBase):
@@ -284,6 +294,16 @@ class EpisodesPublic(BaseModel):
     count: int
 
 
+EpisodeId = Annotated[StoredText, Field(min_length=1, max_length=128)]
+
+
+class CalibrationBrief(BaseModel):
+    ece: float = Field(description="Expected calibration error against reported outcomes.")
+    brier: float
+    n: int = Field(description="Resolved statements (or scored steps) behind it.")
+    source: Literal["statements", "episodes"]
+
+
 class ExplainBase(Input):
     agent: str
     version: VersionNumber | None = None
@@ -302,12 +322,24 @@ class ExplainRequest(ExplainBase):
     state: State
     chosen_action: str | None = Field(default=None,
                                       description="Default: the action the policy prefers.")
+    episode_id: EpisodeId | None = Field(
+        default=None, description="The robot's episode: the answer is recorded as a statement "
+        "(committed before it is sent) and scored when that episode is reported.")
+    step: Annotated[int, Field(ge=0, le=MAX_INT), BeforeValidator(_integral)] | None = Field(
+        default=None, description="The step of the episode; a question asked again for the "
+        "same episode and step is recorded once.")
 
 
 class ExplainBatchRequest(ExplainBase):
     states: list[State] = Field(min_length=1)
     chosen_actions: list[str] | None = Field(default=None,
                                              description="One per state; default the policy's.")
+    episode_id: EpisodeId | None = Field(
+        default=None, description="The robot's episode: each result is recorded as a "
+        "statement (committed before the answer is sent), scored when the episode is reported.")
+    steps: list[Annotated[int, Field(ge=0, le=MAX_INT), BeforeValidator(_integral)]] | None = (
+        Field(default=None, description="One step per state, with `episode_id` (default 0, 1, "
+                                        "2, ...)."))
 
 
 class MemoryProbability(BaseModel):
@@ -352,6 +384,9 @@ class ExplainResponse(ExplainResult):
     version: int
     method: Method = Field(description="The method the sentences used.")
     style: Style
+    calibration: dict[Method, CalibrationBrief] | None = Field(
+        default=None, description="Per method, its calibration so far for this version, where "
+        "it has enough resolved statements (the agent's `calibration_min_n`).")
 
 
 class ExplainBatchResponse(BaseModel):
@@ -395,3 +430,43 @@ def error_responses(*codes: int) -> dict[int | str, dict[str, Any]]:
         503: "The database is unavailable; retry after Retry-After seconds.",
     }
     return {c: {"model": ErrorPublic, "description": words[c]} for c in codes}
+
+
+# --- Calibration (issue 15) ---
+
+CalibrationSource = Literal["statements", "episodes"]
+
+
+class ReliabilityBinPublic(BaseModel):
+    low: float
+    high: float
+    count: int
+    mean_p: float = Field(description="Mean stated probability in the bin.")
+    observed: float = Field(description="Observed frequency of success.")
+    low_ci: float = Field(description="Wilson 95% interval of the observed frequency.")
+    high_ci: float
+
+
+class MethodCalibration(BaseModel):
+    method: Method
+    source: CalibrationSource
+    n: int
+    brier: float | None
+    ece: float | None
+    bias: float | None = Field(description="Mean stated minus observed: above 0, too "
+                                           "optimistic.")
+    bins: list[ReliabilityBinPublic]
+
+
+class StatementCounts(BaseModel):
+    recorded: int
+    resolved: int
+    pending: int = Field(description="Waiting for their episode.")
+    unresolved: int = Field(description="Expired before their episode was reported.")
+
+
+class CalibrationPublic(BaseModel):
+    agent: str
+    version: int
+    data: list[MethodCalibration]
+    statements: StatementCounts

@@ -49,6 +49,9 @@ class Settings(BaseSettings):
     access_log: bool = True
     """A log line per request (method, path, status, server time, request id), written by a
     thread of its own, off the event loop."""
+    statement_ttl_s: float = Field(default=7 * 24 * 3600, gt=0)
+    """How long a statement /explain made for an `episode_id` waits for that episode; after
+    that it counts as unresolved (never as a failure)."""
 
     @property
     def keys(self) -> tuple[str, ...]:

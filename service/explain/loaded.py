@@ -46,6 +46,8 @@ class AgentDef:
     r_min: float | None
     default_method: str
     min_evidence: int
+    hedge_ece: float | None = None
+    calibration_min_n: int = 30
 
     def __post_init__(self) -> None:
         esc = fastjson.escape
@@ -71,6 +73,7 @@ class AgentDef:
             label_index={lab: i for i, lab in enumerate(labels or [])}, r_t=a.r_t,
             sigma=a.sigma, gamma=a.gamma, temperature=a.temperature, r_min=a.r_min,
             default_method=a.default_method, min_evidence=a.min_evidence,
+            hedge_ece=a.hedge_ece, calibration_min_n=a.calibration_min_n,
         )
 
     def json_labels(self) -> NDArray[np.object_]:

@@ -58,7 +58,8 @@ def agent_public(session: Session, agent: Agent) -> AgentPublic:
         "actions": agent.actions, "observation": agent.observation, "r_t": agent.r_t,
         "sigma": agent.sigma, "gamma": agent.gamma, "temperature": agent.temperature,
         "r_min": agent.r_min, "default_method": agent.default_method,
-        "min_evidence": agent.min_evidence, "created_at": agent.created_at,
+        "min_evidence": agent.min_evidence, "hedge_ece": agent.hedge_ece,
+        "calibration_min_n": agent.calibration_min_n, "created_at": agent.created_at,
         "updated_at": agent.updated_at, "versions": n, "aliases": aliases_of(session, agent.id),
     })
 
@@ -71,6 +72,7 @@ def create_agent(session: Session, body: AgentCreate) -> Agent:
         actions=[a.model_dump() for a in body.actions], observation=body.observation.model_dump(),
         r_t=body.r_t, sigma=body.sigma, gamma=body.gamma, temperature=body.temperature,
         r_min=body.r_min, default_method=body.default_method, min_evidence=body.min_evidence,
+        hedge_ece=body.hedge_ece, calibration_min_n=body.calibration_min_n,
         stamp=1, memory_stamp=1,
     )
     session.add(agent)

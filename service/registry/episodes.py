@@ -37,6 +37,7 @@ from sqlalchemy.engine import Connection, Dialect
 from sqlalchemy.orm import Session
 
 from service import errors
+from service.calibration import scoring
 from service.models import Agent, Alias, Artifact, Base, Episode, Version, utcnow
 from service.registry.artifacts import MEMORY_KINDS, array_to_npy, npy_to_array, sha256
 from service.registry.rules import PRODUCTION
@@ -146,7 +147,9 @@ _AGENTS, _VERSIONS, _ALIASES, _ARTIFACTS, _EPISODES = (
 # reads of the agent, in one statement: the first of the transaction, before anything is read.
 _LOCK_EPISODE_AGENT = (update(_AGENTS).where(_AGENTS.c.name == bindparam("agent_name"))
                        .values(memory_stamp=_AGENTS.c.memory_stamp + 1)
-                       .returning(_AGENTS.c.id, _AGENTS.c.observation, _AGENTS.c.actions))
+                       .returning(_AGENTS.c.id, _AGENTS.c.observation, _AGENTS.c.actions,
+                                  # what calibration.scoring needs of the agent (issue 15)
+                                  _AGENTS.c.r_t, _AGENTS.c.sigma, _AGENTS.c.r_min))
 _SET_ARTIFACT = (update(_ARTIFACTS).where(_ARTIFACTS.c.id == bindparam("artifact_id"))
                  .values(data=bindparam("new_data"), sha256=bindparam("new_sha256")))
 
@@ -303,6 +306,8 @@ def record_episodes(session: Session, name: str,
         session.rollback()  # only retries: not even the stamp moves
         return results
     _insert_episodes(conn, rows)
+    scoring.score_episodes(conn, agent, flat, lengths, into, [ep.success for ep in episodes],
+                           [ep.episode_id for ep in episodes], _stored_counts(memories, into))
     # Per version: the pairs of every new episode, and of the successful ones (Algorithm 1).
     step_into = np.repeat(into, lengths)
     step_success = np.repeat([ep.success for ep in episodes], lengths).astype(bool)
@@ -312,6 +317,19 @@ def record_episodes(session: Session, name: str,
         for number in sorted({n for n in into if n >= 0})])
     session.commit()
     return results
+
+
+def _stored_counts(memories: dict[int, _Memory], into: list[int]) -> dict[int, tuple[
+        int, NDArray[np.int64] | None, NDArray[np.int64] | None]]:
+    """Per version counted into: its id and memory counts as stored (before this batch)."""
+    out = {}
+    for number in {n for n in into if n >= 0}:
+        memory = memories[number]
+        counts = [None if (st := memory.stored.get(k)) is None
+                  else npy_to_array(st[1], st[2], f"{k} of version {number}")
+                  for k in ("t_total", "t_success")]
+        out[number] = (memory.version_id, counts[0], counts[1])
+    return out
 
 
 def _counts(flat: NDArray[np.int64], shape: tuple[int, int]) -> NDArray[np.int64]:

@@ -24,6 +24,7 @@ from prometheus_client import (
     CONTENT_TYPE_LATEST,
     CollectorRegistry,
     Counter,
+    Gauge,
     Histogram,
     generate_latest,
     multiprocess,
@@ -47,6 +48,16 @@ CACHE = Counter("xrl_agent_cache", "Loaded-agent cache lookups.", ["result"])
 ANSWERS = Counter("xrl_explain_answer_cache", "/explain answers found already made, or not.",
                   ["result"])
 EPISODES = Counter("xrl_episodes_ingested", "Episodes reported, by outcome.", ["status"])
+# Calibration (issue 15): statements recorded and resolved; each method's error, per agent.
+STATEMENTS = Counter("xrl_calibration_statements", "Statements /explain made for named "
+                     "episodes, recorded and resolved.", ["status"])
+CALIBRATION_ECE = Gauge("xrl_calibration_ece", "Expected calibration error of each method's "
+                        "stated probabilities against reported outcomes, as last read.",
+                        ["agent", "version", "method", "source"], multiprocess_mode="mostrecent")
+CALIBRATION_BRIER = Gauge("xrl_calibration_brier", "Brier score of each method's stated "
+                          "probabilities against reported outcomes, as last read.",
+                          ["agent", "version", "method", "source"],
+                          multiprocess_mode="mostrecent")
 NETWORK_BATCH = Histogram("xrl_explain_network_batch_size",
                           "/explain questions about a Q-network answered by one forward pass.",
                           buckets=(1, 2, 4, 8, 16, 32, 64))

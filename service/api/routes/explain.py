@@ -8,6 +8,7 @@ from starlette.concurrency import run_in_threadpool
 
 from service import errors
 from service.api.deps import CacheDep, ReadAuth, SettingsDep
+from service.calibration.answers import Calibration, batch_steps
 from service.explain import answers
 from service.explain.batching import NetworkBatcher
 from service.explain.cache import AgentCache, AnswerCache
@@ -31,29 +32,41 @@ router = APIRouter(prefix="/explain", tags=["explain"], dependencies=[ReadAuth],
 async def explain(body: ExplainRequest, request: Request) -> Response:
     """Why the agent chose (or would choose) an action in a state, in one English sentence."""
     state = request.app.state
-    return Response(await answer(state.cache, state.answers, state.batcher, body),
-                    media_type="application/json")
+    return Response(await answer(state.cache, state.answers, state.batcher, body,
+                                 state.calibration), media_type="application/json")
 
 
 @router.post("/batch", response_model=ExplainBatchResponse)
 async def explain_batch(body: ExplainBatchRequest, cache: CacheDep,
-                        settings: SettingsDep) -> Response:
+                        settings: SettingsDep, request: Request) -> Response:
     """Explanations for many states in one vectorised call."""
     if len(body.states) > settings.max_batch_states:
         raise errors.BadShape("states", f"has {len(body.states)} states; at most "
                                         f"{settings.max_batch_states} per call")
-    return Response(await run_in_threadpool(answer_batch, cache, body),
+    return Response(await run_in_threadpool(answer_batch, cache, body,
+                                            request.app.state.calibration),
                     media_type="application/json")
 
 
 async def answer(cache: AgentCache, made: AnswerCache, batcher: NetworkBatcher,
-                 body: ExplainRequest) -> bytes:
-    """The body of one explanation, from the answer cache when it was asked before."""
+                 body: ExplainRequest, calibration: Calibration | None = None) -> bytes:
+    """The body of one explanation, from the answer cache when it was asked before; with an
+    `episode_id`, returned once its statement is committed."""
     row = await cache.stamps(body.agent)  # on the event loop: read after the request came
     d, lv = cache.get(body.agent, body.version, body.alias, row)
+    content = await _answer(d, lv, row[2], made, batcher, body, calibration)
+    if body.episode_id is not None and calibration is not None:
+        await calibration.record(d, lv, content, body.episode_id, [body.step])
+    return content
+
+
+async def _answer(d: AgentDef, lv: LoadedVersion, memory_stamp: int, made: AnswerCache,
+                  batcher: NetworkBatcher, body: ExplainRequest,
+                  calibration: Calibration | None) -> bytes:
     start = time.perf_counter()
     key = None
     if d.discrete and isinstance(body.state, int | str):  # an id or label: small, exact keys
+        # The calibration sums change only with episodes, which move the memory stamp.
         key = (lv.token, lv.memory_stamp, body.state, body.chosen_action,
                tuple(body.actions or ()), tuple(body.methods or ()), body.style)
         content = made.get(key)
@@ -61,25 +74,41 @@ async def answer(cache: AgentCache, made: AnswerCache, batcher: NetworkBatcher,
         if content is not None:
             _observe(d, lv, body.methods, start)
             return content
+    summary = calibration.summary(d, lv, memory_stamp) if calibration is not None else None
     chosen = [body.chosen_action] if body.chosen_action is not None else None
     asked = ask(d, lv, [body.state], body.actions, chosen, body.methods, batch=False)
+    if summary is not None:
+        asked.lead = Calibration.lead(d, summary, body.methods, asked.methods) or asked.lead
     if d.discrete:
         content = answers.answers(d, lv, asked, body.style)[0]
     else:  # a Q-network: the questions waiting together share one forward pass
         content = await batcher.answer(d, lv, asked, body.style)
+    if summary is not None:
+        content = summary.annotate(content, d.hedge_ece)
     _observe(d, lv, body.methods, start)
     if key is not None:
         made.put(key, content)
     return content
 
 
-def answer_batch(cache: AgentCache, body: ExplainBatchRequest) -> bytes:
-    """The body of /explain/batch (in the thread pool: a large batch takes a while)."""
+def answer_batch(cache: AgentCache, body: ExplainBatchRequest,
+                 calibration: Calibration | None = None) -> bytes:
+    """The body of /explain/batch (in the thread pool: a large batch takes a while); with an
+    `episode_id`, returned once its statements are committed."""
+    steps = (batch_steps(len(body.states), body.steps) if body.episode_id is not None
+             else None)
     d, lv = cache.get(body.agent, body.version, body.alias)
     start = time.perf_counter()
+    methods: Sequence[str] | None = body.methods
+    if calibration is not None and methods is None:  # best_calibrated leads, all reported
+        best = Calibration.lead(d, calibration.summary(d, lv, lv.memory_stamp), None,
+                                lv.methods)
+        methods = [best, *(m for m in lv.methods if m != best)] if best else None
     content = answers.explain(d, lv, body.states, body.actions, body.chosen_actions,
-                              body.methods, body.style, batch=True)
+                              methods, body.style, batch=True)
     _observe(d, lv, body.methods, start)
+    if steps is not None and calibration is not None and body.episode_id is not None:
+        calibration.record_now(d, lv, content, body.episode_id, steps)
     return content
 
 

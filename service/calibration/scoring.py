@@ -1,0 +1,172 @@
+"""Scoring at episode ingestion, in the episode's own transaction: the statements made for
+each new episode resolved against its outcome, and its steps scored prequentially.
+
+Both only add to per-bin sums (`calibration_bins`), so the cost is constant per statement and
+per step; a re-sent episode is not new, so it changes nothing here either.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections import OrderedDict
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from sqlalchemy import Table, and_, bindparam, select, text, update
+from sqlalchemy.engine import Connection
+
+from service.models import Artifact, Base, Statement, utcnow
+from service.registry.artifacts import npy_to_array
+from service.runtime.observability import STATEMENTS, child
+from xrl_core.calibration import BinSums, prequential_memory
+from xrl_core.success import IntrospectionEstimator
+
+ENABLED = True
+"""Score episodes as they are recorded (bench/ingest.py turns it off for its baseline)."""
+
+STATEMENTS_SOURCE, EPISODES_SOURCE = "statements", "episodes"
+
+
+
+def core_table(model: type[Base]) -> Table:
+    table = model.__table__
+    assert isinstance(table, Table)
+    return table
+
+
+_STATEMENTS, _ARTIFACTS = core_table(Statement), core_table(Artifact)
+
+
+@functools.cache
+def _resolve(success: bool) -> Any:
+    """Resolve the agent's unexpired, unresolved statements of the episodes `ids`."""
+    s = _STATEMENTS.c
+    return (update(_STATEMENTS)
+            .where(and_(s.agent_id == bindparam("b_agent_id"),
+                        s.episode_id.in_(bindparam("ids", expanding=True)),
+                        s.resolved_at.is_(None), s.expires_at >= bindparam("b_now")))
+            .values(resolved_at=bindparam("b_now"), success=success)
+            .returning(s.version_id, s.chosen, s.probabilities))
+
+
+_UPSERT = text(
+    "INSERT INTO calibration_bins (version_id, source, method, bin, count, sum_p, sum_y, sum_sq) "
+    "VALUES (:version_id, :source, :method, :bin, :count, :sum_p, :sum_y, :sum_sq) "
+    "ON CONFLICT (version_id, source, method, bin) DO UPDATE SET "
+    "count = calibration_bins.count + excluded.count, "
+    "sum_p = calibration_bins.sum_p + excluded.sum_p, "
+    "sum_y = calibration_bins.sum_y + excluded.sum_y, "
+    "sum_sq = calibration_bins.sum_sq + excluded.sum_sq")
+
+_TABLES = (select(_ARTIFACTS.c.version_id, _ARTIFACTS.c.kind, _ARTIFACTS.c.sha256)
+           .where(_ARTIFACTS.c.version_id.in_(bindparam("versions", expanding=True)),
+                  _ARTIFACTS.c.kind.in_(("q_table", "p_table"))))
+_DATA = select(_ARTIFACTS.c.data).where(_ARTIFACTS.c.version_id == bindparam("version_id"),
+                                        _ARTIFACTS.c.kind == bindparam("kind"))
+_DECODED: OrderedDict[str, NDArray[np.float64]] = OrderedDict()
+"""Stored tables by sha256 (artifacts are immutable), the last few decoded."""
+_DECODED_MAX = 32
+
+
+def _table(conn: Connection, version_id: int, kind: str, digest: str) -> NDArray[np.float64]:
+    table = _DECODED.get(digest)
+    if table is None:
+        data = conn.execute(_DATA, {"version_id": version_id, "kind": kind}).scalar_one()
+        table = npy_to_array(data, digest, kind).astype(np.float64)
+        _DECODED[digest] = table
+        if len(_DECODED) > _DECODED_MAX:
+            _DECODED.popitem(last=False)
+    return table
+
+
+def score_episodes(conn: Connection, agent: Any, flat: NDArray[np.int64],
+                   lengths: Sequence[int], into: Sequence[int], success: Sequence[bool],
+                   episode_ids: Sequence[str],
+                   memories: dict[int, tuple[int, NDArray[np.int64] | None,
+                                             NDArray[np.int64] | None]]) -> None:
+    """Add the new episodes (`into[e]` >= 0: the version number episode e counts into) to the
+    calibration sums.
+
+    `agent`: its row (id, observation, actions, r_t, sigma, r_min); `flat`: every step's
+    state * n_actions + action, the episodes end to end; `memories`: version number ->
+    (version id, t_total, t_success) as stored before this batch (None where it had none).
+    """
+    if not ENABLED:
+        return
+    sums: dict[tuple[int, str, str], BinSums] = {}
+    _statements(conn, agent.id, into, success, episode_ids, sums)
+    _prequential(conn, agent, flat, lengths, into, success, memories, sums)
+    rows = [{"version_id": v, "source": source, "method": m, "bin": int(b),
+             "count": int(s.count[b]), "sum_p": float(s.sum_p[b]), "sum_y": float(s.sum_y[b]),
+             "sum_sq": float(s.sum_sq[b])}
+            for (v, source, m), s in sorted(sums.items()) for b in np.flatnonzero(s.count)]
+    if rows:
+        conn.execute(_UPSERT, rows)
+
+
+def _add(sums: dict[tuple[int, str, str], BinSums], key: tuple[int, str, str],
+         p: NDArray[np.float64], y: NDArray[np.bool_]) -> None:
+    if len(p):
+        new = BinSums.of(p, y)
+        sums[key] = sums[key] + new if key in sums else new
+
+
+def _statements(conn: Connection, agent_id: int, into: Sequence[int], success: Sequence[bool],
+                episode_ids: Sequence[str], sums: dict[tuple[int, str, str], BinSums]) -> None:
+    now = utcnow()
+    resolved = 0
+    for outcome in (True, False):
+        ids = [episode_ids[e] for e, n in enumerate(into) if n >= 0 and success[e] == outcome]
+        if not ids:
+            continue
+        per: dict[tuple[int, str], list[float]] = {}
+        for version_id, chosen, probabilities in conn.execute(
+                _resolve(outcome), {"b_agent_id": agent_id, "ids": ids, "b_now": now}):
+            resolved += 1
+            for m, by_action in probabilities.items():
+                if chosen in by_action:
+                    per.setdefault((version_id, m), []).append(by_action[chosen])
+        for (version_id, m), ps in per.items():
+            _add(sums, (version_id, STATEMENTS_SOURCE, m), np.asarray(ps),
+                 np.full(len(ps), outcome))
+    if resolved:
+        child(STATEMENTS, "resolved").inc(resolved)
+
+
+def _prequential(conn: Connection, agent: Any, flat: NDArray[np.int64], lengths: Sequence[int],
+                 into: Sequence[int], success: Sequence[bool],
+                 memories: dict[int, tuple[int, NDArray[np.int64] | None,
+                                           NDArray[np.int64] | None]],
+                 sums: dict[tuple[int, str, str], BinSums]) -> None:
+    """Each step (s, a) of a new episode against its outcome: the memory-based estimate as the
+    counts stood before the episode (pairs tried before only: from no evidence the service
+    states nothing worth scoring), the learning- and introspection-based ones from the
+    version's tables."""
+    step_into = np.repeat(np.asarray(into, dtype=np.int64), lengths)
+    step_episode = np.repeat(np.arange(len(into)), lengths)
+    step_success = np.repeat(np.asarray(success, dtype=bool), lengths)
+    numbers = sorted({n for n in into if n >= 0})
+    stored = {(v, k): d for v, k, d in conn.execute(
+        _TABLES, {"versions": [memories[n][0] for n in numbers]})}
+    size = agent.observation["n"] * len(agent.actions)
+    for number in numbers:
+        version_id, t_total, t_success = memories[number]
+        mask = step_into == number
+        f, y = flat[mask], step_success[mask]
+        zeros = np.zeros(size, np.int64)
+        p, tries = prequential_memory(
+            f, step_episode[mask], y, zeros if t_total is None else t_total.reshape(-1),
+            zeros if t_success is None else t_success.reshape(-1))
+        _add(sums, (version_id, EPISODES_SOURCE, "memory"), p[tries > 0], y[tries > 0])
+        q_digest = stored.get((version_id, "q_table"))
+        if q_digest is not None:
+            q = _table(conn, version_id, "q_table", q_digest).reshape(-1)[f]
+            pi = IntrospectionEstimator(lambda x: x, agent.r_t, agent.sigma,
+                                        agent.r_min).from_q(q).p
+            _add(sums, (version_id, EPISODES_SOURCE, "introspection"), pi, y)
+        p_digest = stored.get((version_id, "p_table"))
+        if p_digest is not None:
+            pl = np.clip(_table(conn, version_id, "p_table", p_digest).reshape(-1)[f], 0, 1)
+            _add(sums, (version_id, EPISODES_SOURCE, "learning"), pl, y)

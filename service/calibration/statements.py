@@ -1,0 +1,128 @@
+"""Statements: what /explain told a robot that named its episode, committed before the answer.
+
+A statement the robot was given must not be lost, so the answer waits for its commit; the
+statements of the requests waiting at one time share one transaction (`StatementWriter`, as
+`service.explain.freshness.CoalescedStamps` shares the stamp query), so a loaded worker makes
+one commit per round trip instead of one per request.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import functools
+from collections.abc import Sequence
+from datetime import timedelta
+from typing import Any
+
+import orjson
+from sqlalchemy import Engine, insert
+from sqlalchemy.dialects import postgresql, sqlite
+from sqlalchemy.exc import IntegrityError
+from starlette.concurrency import run_in_threadpool
+
+from service import errors
+from service.calibration.scoring import core_table
+from service.models import Statement, utcnow
+from service.runtime.observability import STATEMENTS, child
+
+_TABLE = core_table(Statement)
+
+
+def statement_rows(content: bytes, agent_id: int, version_id: int, episode_id: str,
+                   steps: Sequence[int | None]) -> list[dict[str, Any]]:
+    """The statements of an /explain body (one result) or an /explain/batch body (one per
+    result, `steps` in order): the lead method, the chosen action, and every compared action's
+    probability by every method reported."""
+    doc = orjson.loads(content)
+    results = doc["results"] if "results" in doc else [doc]
+    rows = []
+    for result, step in zip(results, steps, strict=True):
+        probabilities: dict[str, dict[str, float]] = {}
+        for a in result["actions"]:
+            for m, v in a["probabilities"].items():
+                if v is not None:
+                    probabilities.setdefault(m, {})[a["action"]] = v["p"]
+        rows.append({"agent_id": agent_id, "version_id": version_id, "episode_id": episode_id,
+                     "step": step, "method": doc["method"], "chosen": result["chosen_action"],
+                     "probabilities": probabilities})
+    return rows
+
+
+@functools.cache
+def _insert(dialect: str) -> Any:
+    """INSERT ... ON CONFLICT DO NOTHING: a retried question (same episode and step) is kept
+    once, as it was first answered."""
+    if dialect == "postgresql":
+        return postgresql.insert(_TABLE).on_conflict_do_nothing()
+    if dialect == "sqlite":
+        return sqlite.insert(_TABLE).on_conflict_do_nothing()
+    return insert(_TABLE)
+
+
+class StatementWriter:
+    """Commits the statements of the requests waiting together in one transaction.
+
+    Requests that arrive while a commit is out wait for the next, sent when it returns; each
+    is answered only once its statements are committed. If a shared commit fails, each
+    request's statements are committed on their own, so one bad request (its version deleted
+    meanwhile) fails alone.
+    """
+
+    def __init__(self, engine: Engine, ttl_s: float):
+        self.engine = engine
+        self.ttl = timedelta(seconds=ttl_s)
+        self._loop: asyncio.AbstractEventLoop | None = None
+        self._waiting: list[tuple[asyncio.Future[None], list[dict[str, Any]]]] = []
+        self._task: asyncio.Task[None] | None = None
+        self.commits = 0
+        """Transactions committed (tests watch it)."""
+
+    async def record(self, rows: list[dict[str, Any]]) -> None:
+        loop = asyncio.get_running_loop()
+        if loop is not self._loop:  # a new event loop (tests start several): start afresh
+            self._loop, self._waiting, self._task = loop, [], None
+        done: asyncio.Future[None] = loop.create_future()
+        self._waiting.append((done, rows))
+        if self._task is None:
+            self._task = loop.create_task(self._run())
+        await asyncio.shield(done)  # one client going away must not cancel the others' commit
+
+    async def _run(self) -> None:
+        try:
+            while self._waiting:
+                batch, self._waiting = self._waiting, []
+                try:
+                    await run_in_threadpool(self.commit, [r for _, rs in batch for r in rs])
+                    outcomes: list[BaseException | None] = [None] * len(batch)
+                except Exception as e:
+                    if len(batch) == 1:
+                        outcomes = [e]
+                    else:
+                        outcomes = [await self._alone(rows) for _, rows in batch]
+                for (done, _), error in zip(batch, outcomes, strict=True):
+                    if error is None:
+                        done.set_result(None)
+                    else:
+                        done.set_exception(error)
+        finally:
+            self._task = None
+
+    async def _alone(self, rows: list[dict[str, Any]]) -> BaseException | None:
+        try:
+            await run_in_threadpool(self.commit, rows)
+            return None
+        except Exception as e:
+            return e
+
+    def commit(self, rows: list[dict[str, Any]]) -> None:
+        now = utcnow()
+        expires = now + self.ttl
+        try:
+            with self.engine.begin() as conn:
+                conn.execute(_insert(conn.dialect.name),
+                             [{**r, "created_at": now, "expires_at": expires} for r in rows])
+                self.commits += 1
+            child(STATEMENTS, "recorded").inc(len(rows))
+        except IntegrityError as e:  # the version went away while it was being explained
+            raise errors.Conflict("the version explained was deleted before its statement "
+                                  "could be recorded; ask again") from e

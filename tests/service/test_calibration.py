@@ -1,0 +1,193 @@
+"""Calibration (issue 15): statements recorded by /explain, resolved by the episodes robots
+report, scored prequentially; the endpoint, the answers' calibration and hedge, and the two
+proofs that it measures the right thing."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+from fastapi.testclient import TestClient
+from service_helpers import tabular_agent
+
+from service.app import create_app
+from service.settings import Settings
+from xrl_core.agents.policy import softmax_policy
+from xrl_core.agents.sarsa import TabularModel
+from xrl_core.envs.navigation import ACTIONS, GOAL, START, RoomNavigationEnv
+from xrl_core.evaluation import exact_success, expected_calibration_error
+from xrl_core.success.formulas import wilson_interval
+
+NAV = "navigation-stochastic"
+
+
+def explain(client: TestClient, **body: Any) -> dict[str, Any]:
+    r = client.post("/explain", json=body)
+    assert r.status_code == 200, r.text
+    return r.json()
+
+
+def report(client: TestClient, agent: str, episodes: list[dict[str, Any]]) -> dict[str, Any]:
+    r = client.post(f"/v1/agents/{agent}/episodes", json={"episodes": episodes})
+    assert r.status_code == 200, r.text
+    return r.json()
+
+
+def calibration(client: TestClient, agent: str, **params: Any) -> dict[str, Any]:
+    r = client.get(f"/v1/agents/{agent}/calibration", params=params)
+    assert r.status_code == 200, r.text
+    return r.json()
+
+
+def by_method(cal: dict[str, Any], source: str) -> dict[str, dict[str, Any]]:
+    return {d["method"]: d for d in cal["data"] if d["source"] == source}
+
+
+def test_a_statement_is_recorded_once_and_resolved_once(client, demo):
+    a = explain(client, agent=NAV, state="room 0", chosen_action="right", episode_id="e1", step=0)
+    explain(client, agent=NAV, state="room 0", chosen_action="right", episode_id="e1", step=0)
+    cal = calibration(client, NAV)
+    assert cal["statements"] == {"recorded": 1, "resolved": 0, "pending": 1, "unresolved": 0}
+    assert by_method(cal, "statements") == {}
+    ep = {"episode_id": "e1", "success": True,
+          "steps": [{"state": 0, "action": "right"}, {"state": 2, "action": "left"}]}
+    report(client, NAV, [ep])
+    report(client, NAV, [ep])  # a retry changes nothing
+    cal = calibration(client, NAV)
+    assert cal["statements"] == {"recorded": 1, "resolved": 1, "pending": 0, "unresolved": 0}
+    stated = by_method(cal, "statements")
+    assert set(stated) == {"memory", "learning", "introspection"}
+    p = a["actions"][1]["probabilities"]["introspection"]["p"]
+    assert stated["introspection"]["n"] == 1
+    assert stated["introspection"]["brier"] == pytest.approx((p - 1) ** 2, abs=1e-6)
+    assert stated["introspection"]["bins"][0]["count"] == 1
+    # Prequential: both steps scored by introspection and learning, memory where tried before.
+    episodes = by_method(cal, "episodes")
+    assert episodes["introspection"]["n"] == 2 and episodes["memory"]["n"] == 2
+    only = calibration(client, NAV, method="learning", source="statements")
+    assert [(d["method"], d["source"]) for d in only["data"]] == [("learning", "statements")]
+
+
+def test_statements_expire_as_unresolved(tmp_path, database_url, nav_tables):
+    from service.demo import register_navigation
+
+    app = create_app(Settings(database_url=database_url, statement_ttl_s=1e-6))
+    with TestClient(app) as client:
+        with app.state.sessions() as session:
+            register_navigation(session, NAV, 0.1, tables=nav_tables[NAV])
+        explain(client, agent=NAV, state="room 0", episode_id="late", step=0)
+        report(client, NAV, [{"episode_id": "late", "success": False,
+                              "steps": [{"state": 0, "action": "right"}]}])
+        cal = calibration(client, NAV)
+        assert cal["statements"] == {"recorded": 1, "resolved": 0, "pending": 0,
+                                     "unresolved": 1}
+        assert by_method(cal, "statements") == {}
+
+
+def test_a_batch_records_one_statement_per_state(client, demo):
+    r = client.post("/explain/batch", json={"agent": NAV, "states": [0, 2, 4],
+                                            "episode_id": "b1"})
+    assert r.status_code == 200, r.text
+    bad = client.post("/explain/batch", json={"agent": NAV, "states": [0, 2],
+                                              "episode_id": "b2", "steps": [0]})
+    assert bad.status_code == 422 and "steps" in bad.text
+    assert calibration(client, NAV)["statements"]["recorded"] == 3
+
+
+def test_a_deliberately_wrong_agent_gets_an_ece_near_one_half_and_the_hedge(client):
+    """A Q-table that promises 80% (introspection) where the episodes succeed 30% of the time;
+    its P-table says 30%, so best_calibrated picks the learning-based estimate."""
+    body = tabular_agent("wrong", n=2, default_method="best_calibrated", hedge_ece=0.2,
+                         calibration_min_n=20)
+    assert client.post("/v1/agents", json=body).status_code == 201
+    q = 10 ** ((0.8 - 1) / 0.5)  # introspection P_s = 0.5 log10(Q / R_T) + 1 = 0.8
+    version = {"q_table": [[q, q, q]] * 2, "p_table": [[0.3, 0.3, 0.3]] * 2}
+    assert client.post("/v1/agents/wrong/versions", json=version).status_code == 201
+    first = explain(client, agent="wrong", state=0, chosen_action="right")
+    assert first["method"] == "introspection" and "calibration" not in first
+    for k in range(40):
+        explain(client, agent="wrong", state=0, chosen_action="right", episode_id=f"w{k}")
+    report(client, "wrong", [{"episode_id": f"w{k}", "success": k % 10 < 3,
+                              "steps": [{"state": 0, "action": "right"}]} for k in range(40)])
+    stated = by_method(calibration(client, "wrong"), "statements")
+    assert stated["introspection"]["ece"] == pytest.approx(0.5, abs=1e-6)
+    assert stated["introspection"]["bias"] == pytest.approx(0.5, abs=1e-6)
+    assert stated["learning"]["ece"] == pytest.approx(0.0, abs=1e-6)
+    assert stated["introspection"]["bins"] == [{
+        "low": 0.8, "high": 0.9, "count": 40, "mean_p": pytest.approx(0.8),
+        "observed": pytest.approx(0.3), "low_ci": pytest.approx(0.1806, abs=1e-3),
+        "high_ci": pytest.approx(0.4543, abs=1e-3)}]
+    # The lowest Brier score leads; introspection, asked for, is hedged.
+    best = explain(client, agent="wrong", state=0, chosen_action="right")
+    assert best["method"] == "learning"
+    assert best["calibration"]["introspection"] == {"ece": pytest.approx(0.5), "n": 40,
+                                                    "brier": pytest.approx(0.46),
+                                                    "source": "statements"}
+    assert "too optimistic" not in best["explanation"]
+    hedged = explain(client, agent="wrong", state=0, chosen_action="right",
+                     methods=["introspection"])
+    assert hedged["explanation"] == (
+        "I chose to move to the right because it has an 80% probability of reaching the "
+        "table, though my estimates for this task have been too optimistic so far.")
+    assert list(hedged["calibration"]) == ["introspection"]
+    metrics = client.get("/metrics").text
+    assert 'xrl_calibration_ece{agent="wrong",method="introspection",source="statements"' \
+           ',version="1"} 0.5' in metrics
+    assert "xrl_calibration_statements_total" in metrics
+    png = client.get("/v1/agents/wrong/calibration.png")
+    assert png.status_code == 200 and png.content.startswith(b"\x89PNG")
+
+
+def test_the_service_measures_what_the_exact_truth_says(client, demo):
+    """Simulated robots run the agent's own policy, each asks /explain once per episode (at a
+    random step, with its episode id) and reports the outcome. Per method and bin, the mean
+    exact probability of the statements lies in the binomial interval of the observed rate,
+    and the service's ECE agrees with the offline ECE against the exact truth."""
+    q = demo[NAV]["q_table"]
+    env = RoomNavigationEnv(sigma=0.1, max_steps=100)
+    model = TabularModel.from_gym(env.P, goal=GOAL, start=START)
+    policy = softmax_policy(q, 0.25)
+    truth = exact_success(model.transitions, model.goal, model.terminal, policy)
+    rng = np.random.default_rng(7)
+    stated: dict[str, list[float]] = {}
+    true_p: list[float] = []
+    n_episodes, per_report = 1200, 100
+    for start in range(0, n_episodes, per_report):
+        episodes = []
+        for k in range(start, start + per_report):
+            s, _ = env.reset(seed=int(rng.integers(2**31)))
+            steps, done, ok = [], False, False
+            while not done:
+                a = int(rng.choice(3, p=policy[s]))
+                steps.append((s, a))
+                s, _, terminated, truncated, info = env.step(a)
+                done, ok = terminated or truncated, bool(info["reached_goal"])
+            t = int(rng.integers(len(steps)))
+            st, at = steps[t]
+            answer = explain(client, agent=NAV, state=st, chosen_action=ACTIONS[at],
+                             episode_id=f"robot-{k}", step=t)
+            chosen = next(x for x in answer["actions"] if x["action"] == ACTIONS[at])
+            for m, v in chosen["probabilities"].items():
+                stated.setdefault(m, []).append(v["p"])
+            true_p.append(float(truth[st, at]))
+            episodes.append({"episode_id": f"robot-{k}", "success": ok,
+                             "steps": [{"state": x, "action": ACTIONS[y]} for x, y in steps]})
+        report(client, NAV, episodes)
+    cal = calibration(client, NAV, source="statements")
+    assert cal["statements"]["resolved"] == n_episodes
+    exact = np.array(true_p)
+    for method, service in by_method(cal, "statements").items():
+        p = np.array(stated[method])
+        assert service["n"] == n_episodes
+        which = np.clip((p * 10).astype(int), 0, 9)
+        for b in service["bins"]:
+            k = int(round(b["low"] * 10))
+            assert b["count"] == int((which == k).sum())
+            if b["count"] < 20:
+                continue
+            # 99.9% intervals: a dozen bins are checked, each must hold.
+            lo, hi = wilson_interval(b["observed"] * b["count"], b["count"], 3.29)
+            assert lo <= exact[which == k].mean() <= hi, (method, b)
+        offline = expected_calibration_error(p, exact)
+        assert service["ece"] == pytest.approx(offline, abs=0.04), (method, offline)
