@@ -191,3 +191,23 @@ def test_the_service_measures_what_the_exact_truth_says(client, demo):
             assert lo <= exact[which == k].mean() <= hi, (method, b)
         offline = expected_calibration_error(p, exact)
         assert service["ece"] == pytest.approx(offline, abs=0.04), (method, offline)
+
+
+def test_statements_of_requests_waiting_together_share_one_commit(app, client, demo):
+    import asyncio
+
+    from service.explain.answers import answers as made
+    from service.explain.questions import ask
+
+    d, lv = app.state.cache.get(NAV, None, None)
+    content = made(d, lv, ask(d, lv, [0], None, None, None, False), "probability")[0]
+    writer = app.state.calibration.writer
+    before = writer.commits
+
+    async def many() -> None:
+        await asyncio.gather(*(app.state.calibration.record(d, lv, content, f"c{k}", [0])
+                               for k in range(30)))
+
+    asyncio.run(many())
+    assert writer.commits - before <= 2  # the first alone, the 29 that waited together
+    assert calibration(client, NAV)["statements"]["recorded"] == 30
