@@ -24,6 +24,8 @@ NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$"
 Name = Annotated[str, Field(pattern=NAME_PATTERN, description="URL-safe: letters, digits, . _ -")]
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Method = Literal["memory", "learning", "introspection"]
+DefaultMethod = Literal["memory", "learning", "introspection", "best_calibrated"]
+"""`best_calibrated` (issue 15): the method with the lowest Brier score leads."""
 MAX_INT = 2**31 - 1
 """Integers a client sends fit a 32-bit column on every database."""
 
@@ -134,7 +136,7 @@ class AgentBase(Input):
                                        description="Softmax temperature, where the agent uses one.")
     r_min: Finite | None = Field(default=None, description="Worst return, for normalised "
                                  "introspection on tasks with negative Q-values.")
-    default_method: Method | Literal["best_calibrated"] = Field(
+    default_method: DefaultMethod = Field(
         default="introspection",
         description="Method the sentences use unless asked otherwise; `best_calibrated`: the "
                     "one with the lowest Brier score on enough resolved statements (else "

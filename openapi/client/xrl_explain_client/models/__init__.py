@@ -16,6 +16,9 @@ from .artifact_public_meta import ArtifactPublicMeta
 from .body_add_network_version import BodyAddNetworkVersion
 from .box_observation import BoxObservation
 from .box_observation_dtype import BoxObservationDtype
+from .calibration_brief import CalibrationBrief
+from .calibration_brief_source import CalibrationBriefSource
+from .calibration_public import CalibrationPublic
 from .discrete_observation import DiscreteObservation
 from .episode_in import EpisodeIn
 from .episode_public import EpisodePublic
@@ -35,15 +38,25 @@ from .explain_request import ExplainRequest
 from .explain_request_methods_type_0_item import ExplainRequestMethodsType0Item
 from .explain_request_style import ExplainRequestStyle
 from .explain_response import ExplainResponse
+from .explain_response_calibration_type_0 import ExplainResponseCalibrationType0
 from .explain_response_method import ExplainResponseMethod
 from .explain_response_style import ExplainResponseStyle
 from .explain_result import ExplainResult
+from .get_calibration_method_type_0 import GetCalibrationMethodType0
+from .get_calibration_png_method_type_0 import GetCalibrationPngMethodType0
+from .get_calibration_png_source import GetCalibrationPngSource
+from .get_calibration_source_type_0 import GetCalibrationSourceType0
 from .health import Health
 from .http_validation_error import HTTPValidationError
 from .memory_probability import MemoryProbability
+from .method_calibration import MethodCalibration
+from .method_calibration_method import MethodCalibrationMethod
+from .method_calibration_source import MethodCalibrationSource
 from .probabilities import Probabilities
 from .probability import Probability
 from .ready import Ready
+from .reliability_bin_public import ReliabilityBinPublic
+from .statement_counts import StatementCounts
 from .step_in import StepIn
 from .validation_error import ValidationError
 from .validation_error_context import ValidationErrorContext
@@ -70,6 +83,9 @@ __all__ = (
     "BodyAddNetworkVersion",
     "BoxObservation",
     "BoxObservationDtype",
+    "CalibrationBrief",
+    "CalibrationBriefSource",
+    "CalibrationPublic",
     "DiscreteObservation",
     "EpisodeIn",
     "EpisodePublic",
@@ -89,15 +105,25 @@ __all__ = (
     "ExplainRequestMethodsType0Item",
     "ExplainRequestStyle",
     "ExplainResponse",
+    "ExplainResponseCalibrationType0",
     "ExplainResponseMethod",
     "ExplainResponseStyle",
     "ExplainResult",
+    "GetCalibrationMethodType0",
+    "GetCalibrationPngMethodType0",
+    "GetCalibrationPngSource",
+    "GetCalibrationSourceType0",
     "Health",
     "HTTPValidationError",
     "MemoryProbability",
+    "MethodCalibration",
+    "MethodCalibrationMethod",
+    "MethodCalibrationSource",
     "Probabilities",
     "Probability",
     "Ready",
+    "ReliabilityBinPublic",
+    "StatementCounts",
     "StepIn",
     "ValidationError",
     "ValidationErrorContext",

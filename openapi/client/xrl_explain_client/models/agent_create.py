@@ -39,10 +39,15 @@ class AgentCreate:
             sigma (float | Unset): Transition stochasticity. Default: 0.0.
             temperature (float | None | Unset): Softmax temperature, where the agent uses one.
             r_min (float | None | Unset): Worst return, for normalised introspection on tasks with negative Q-values.
-            default_method (AgentCreateDefaultMethod | Unset): Method the sentences use unless asked otherwise. Default:
-                AgentCreateDefaultMethod.INTROSPECTION.
+            default_method (AgentCreateDefaultMethod | Unset): Method the sentences use unless asked otherwise;
+                `best_calibrated`: the one with the lowest Brier score on enough resolved statements (else introspection).
+                Default: AgentCreateDefaultMethod.INTROSPECTION.
             min_evidence (int | Unset): Below this many tries of an action in a state, sentences say the evidence is thin.
                 Default: 10.
+            hedge_ece (float | None | Unset): Above this expected calibration error of the method leading an explanation,
+                its sentence warns that the estimates have been off (null: never). Default: 0.15.
+            calibration_min_n (int | Unset): Resolved statements a method needs before its calibration is reported in
+                answers, hedges them or ranks it. Default: 30.
      """
 
     goal: str
@@ -57,6 +62,8 @@ class AgentCreate:
     r_min: float | None | Unset = UNSET
     default_method: AgentCreateDefaultMethod | Unset = AgentCreateDefaultMethod.INTROSPECTION
     min_evidence: int | Unset = 10
+    hedge_ece: float | None | Unset = 0.15
+    calibration_min_n: int | Unset = 30
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
@@ -112,6 +119,14 @@ class AgentCreate:
 
         min_evidence = self.min_evidence
 
+        hedge_ece: float | None | Unset
+        if isinstance(self.hedge_ece, Unset):
+            hedge_ece = UNSET
+        else:
+            hedge_ece = self.hedge_ece
+
+        calibration_min_n = self.calibration_min_n
+
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
@@ -135,6 +150,10 @@ class AgentCreate:
             field_dict["default_method"] = default_method
         if min_evidence is not UNSET:
             field_dict["min_evidence"] = min_evidence
+        if hedge_ece is not UNSET:
+            field_dict["hedge_ece"] = hedge_ece
+        if calibration_min_n is not UNSET:
+            field_dict["calibration_min_n"] = calibration_min_n
 
         return field_dict
 
@@ -222,6 +241,18 @@ class AgentCreate:
 
         min_evidence = d.pop("min_evidence", UNSET)
 
+        def _parse_hedge_ece(data: object) -> float | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(float | None | Unset, data)
+
+        hedge_ece = _parse_hedge_ece(d.pop("hedge_ece", UNSET))
+
+
+        calibration_min_n = d.pop("calibration_min_n", UNSET)
+
         agent_create = cls(
             goal=goal,
             actions=actions,
@@ -235,6 +266,8 @@ class AgentCreate:
             r_min=r_min,
             default_method=default_method,
             min_evidence=min_evidence,
+            hedge_ece=hedge_ece,
+            calibration_min_n=calibration_min_n,
         )
 
 

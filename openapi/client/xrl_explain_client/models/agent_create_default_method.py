@@ -1,6 +1,7 @@
 from enum import StrEnum
 
 class AgentCreateDefaultMethod(StrEnum):
+    BEST_CALIBRATED = "best_calibrated"
     INTROSPECTION = "introspection"
     LEARNING = "learning"
     MEMORY = "memory"

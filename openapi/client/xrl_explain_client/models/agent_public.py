@@ -45,10 +45,15 @@ class AgentPublic:
             sigma (float | Unset): Transition stochasticity. Default: 0.0.
             temperature (float | None | Unset): Softmax temperature, where the agent uses one.
             r_min (float | None | Unset): Worst return, for normalised introspection on tasks with negative Q-values.
-            default_method (AgentPublicDefaultMethod | Unset): Method the sentences use unless asked otherwise. Default:
-                AgentPublicDefaultMethod.INTROSPECTION.
+            default_method (AgentPublicDefaultMethod | Unset): Method the sentences use unless asked otherwise;
+                `best_calibrated`: the one with the lowest Brier score on enough resolved statements (else introspection).
+                Default: AgentPublicDefaultMethod.INTROSPECTION.
             min_evidence (int | Unset): Below this many tries of an action in a state, sentences say the evidence is thin.
                 Default: 10.
+            hedge_ece (float | None | Unset): Above this expected calibration error of the method leading an explanation,
+                its sentence warns that the estimates have been off (null: never). Default: 0.15.
+            calibration_min_n (int | Unset): Resolved statements a method needs before its calibration is reported in
+                answers, hedges them or ranks it. Default: 30.
      """
 
     goal: str
@@ -67,6 +72,8 @@ class AgentPublic:
     r_min: float | None | Unset = UNSET
     default_method: AgentPublicDefaultMethod | Unset = AgentPublicDefaultMethod.INTROSPECTION
     min_evidence: int | Unset = 10
+    hedge_ece: float | None | Unset = 0.15
+    calibration_min_n: int | Unset = 30
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
@@ -131,6 +138,14 @@ class AgentPublic:
 
         min_evidence = self.min_evidence
 
+        hedge_ece: float | None | Unset
+        if isinstance(self.hedge_ece, Unset):
+            hedge_ece = UNSET
+        else:
+            hedge_ece = self.hedge_ece
+
+        calibration_min_n = self.calibration_min_n
+
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
@@ -158,6 +173,10 @@ class AgentPublic:
             field_dict["default_method"] = default_method
         if min_evidence is not UNSET:
             field_dict["min_evidence"] = min_evidence
+        if hedge_ece is not UNSET:
+            field_dict["hedge_ece"] = hedge_ece
+        if calibration_min_n is not UNSET:
+            field_dict["calibration_min_n"] = calibration_min_n
 
         return field_dict
 
@@ -263,6 +282,18 @@ class AgentPublic:
 
         min_evidence = d.pop("min_evidence", UNSET)
 
+        def _parse_hedge_ece(data: object) -> float | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(float | None | Unset, data)
+
+        hedge_ece = _parse_hedge_ece(d.pop("hedge_ece", UNSET))
+
+
+        calibration_min_n = d.pop("calibration_min_n", UNSET)
+
         agent_public = cls(
             goal=goal,
             actions=actions,
@@ -280,6 +311,8 @@ class AgentPublic:
             r_min=r_min,
             default_method=default_method,
             min_evidence=min_evidence,
+            hedge_ece=hedge_ece,
+            calibration_min_n=calibration_min_n,
         )
 
 

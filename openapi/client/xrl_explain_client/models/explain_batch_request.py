@@ -37,6 +37,9 @@ class ExplainBatchRequest:
             style (ExplainBatchRequestStyle | Unset): `q_value` gives the paper's baseline wording. Default:
                 ExplainBatchRequestStyle.PROBABILITY.
             chosen_actions (list[str] | None | Unset): One per state; default the policy's.
+            episode_id (None | str | Unset): The robot's episode: each result is recorded as a statement (committed before
+                the answer is sent), scored when the episode is reported.
+            steps (list[int] | None | Unset): One step per state, with `episode_id` (default 0, 1, 2, ...).
      """
 
     agent: str
@@ -47,6 +50,8 @@ class ExplainBatchRequest:
     methods: list[ExplainBatchRequestMethodsType0Item] | None | Unset = UNSET
     style: ExplainBatchRequestStyle | Unset = ExplainBatchRequestStyle.PROBABILITY
     chosen_actions: list[str] | None | Unset = UNSET
+    episode_id: None | str | Unset = UNSET
+    steps: list[int] | None | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
@@ -119,6 +124,22 @@ class ExplainBatchRequest:
         else:
             chosen_actions = self.chosen_actions
 
+        episode_id: None | str | Unset
+        if isinstance(self.episode_id, Unset):
+            episode_id = UNSET
+        else:
+            episode_id = self.episode_id
+
+        steps: list[int] | None | Unset
+        if isinstance(self.steps, Unset):
+            steps = UNSET
+        elif isinstance(self.steps, list):
+            steps = self.steps
+
+
+        else:
+            steps = self.steps
+
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
@@ -138,6 +159,10 @@ class ExplainBatchRequest:
             field_dict["style"] = style
         if chosen_actions is not UNSET:
             field_dict["chosen_actions"] = chosen_actions
+        if episode_id is not UNSET:
+            field_dict["episode_id"] = episode_id
+        if steps is not UNSET:
+            field_dict["steps"] = steps
 
         return field_dict
 
@@ -258,6 +283,34 @@ class ExplainBatchRequest:
         chosen_actions = _parse_chosen_actions(d.pop("chosen_actions", UNSET))
 
 
+        def _parse_episode_id(data: object) -> None | str | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(None | str | Unset, data)
+
+        episode_id = _parse_episode_id(d.pop("episode_id", UNSET))
+
+
+        def _parse_steps(data: object) -> list[int] | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, list):
+                    raise TypeError()
+                steps_type_0 = cast(list[int], data)
+
+                return steps_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(list[int] | None | Unset, data)
+
+        steps = _parse_steps(d.pop("steps", UNSET))
+
+
         explain_batch_request = cls(
             agent=agent,
             states=states,
@@ -267,6 +320,8 @@ class ExplainBatchRequest:
             methods=methods,
             style=style,
             chosen_actions=chosen_actions,
+            episode_id=episode_id,
+            steps=steps,
         )
 
 

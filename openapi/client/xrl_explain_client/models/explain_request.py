@@ -37,6 +37,10 @@ class ExplainRequest:
             style (ExplainRequestStyle | Unset): `q_value` gives the paper's baseline wording. Default:
                 ExplainRequestStyle.PROBABILITY.
             chosen_action (None | str | Unset): Default: the action the policy prefers.
+            episode_id (None | str | Unset): The robot's episode: the answer is recorded as a statement (committed before it
+                is sent) and scored when that episode is reported.
+            step (int | None | Unset): The step of the episode; a question asked again for the same episode and step is
+                recorded once.
      """
 
     agent: str
@@ -47,6 +51,8 @@ class ExplainRequest:
     methods: list[ExplainRequestMethodsType0Item] | None | Unset = UNSET
     style: ExplainRequestStyle | Unset = ExplainRequestStyle.PROBABILITY
     chosen_action: None | str | Unset = UNSET
+    episode_id: None | str | Unset = UNSET
+    step: int | None | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
@@ -110,6 +116,18 @@ class ExplainRequest:
         else:
             chosen_action = self.chosen_action
 
+        episode_id: None | str | Unset
+        if isinstance(self.episode_id, Unset):
+            episode_id = UNSET
+        else:
+            episode_id = self.episode_id
+
+        step: int | None | Unset
+        if isinstance(self.step, Unset):
+            step = UNSET
+        else:
+            step = self.step
+
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
@@ -129,6 +147,10 @@ class ExplainRequest:
             field_dict["style"] = style
         if chosen_action is not UNSET:
             field_dict["chosen_action"] = chosen_action
+        if episode_id is not UNSET:
+            field_dict["episode_id"] = episode_id
+        if step is not UNSET:
+            field_dict["step"] = step
 
         return field_dict
 
@@ -236,6 +258,26 @@ class ExplainRequest:
         chosen_action = _parse_chosen_action(d.pop("chosen_action", UNSET))
 
 
+        def _parse_episode_id(data: object) -> None | str | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(None | str | Unset, data)
+
+        episode_id = _parse_episode_id(d.pop("episode_id", UNSET))
+
+
+        def _parse_step(data: object) -> int | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(int | None | Unset, data)
+
+        step = _parse_step(d.pop("step", UNSET))
+
+
         explain_request = cls(
             agent=agent,
             state=state,
@@ -245,6 +287,8 @@ class ExplainRequest:
             methods=methods,
             style=style,
             chosen_action=chosen_action,
+            episode_id=episode_id,
+            step=step,
         )
 
 

@@ -10,10 +10,12 @@ from ..types import UNSET, Unset
 
 from ..models.explain_response_method import ExplainResponseMethod
 from ..models.explain_response_style import ExplainResponseStyle
+from ..types import UNSET, Unset
 from typing import cast
 
 if TYPE_CHECKING:
   from ..models.action_explanation import ActionExplanation
+  from ..models.explain_response_calibration_type_0 import ExplainResponseCalibrationType0
 
 
 
@@ -37,6 +39,8 @@ class ExplainResponse:
             version (int):
             method (ExplainResponseMethod): The method the sentences used.
             style (ExplainResponseStyle):
+            calibration (ExplainResponseCalibrationType0 | None | Unset): Per method, its calibration so far for this
+                version, where it has enough resolved statements (the agent's `calibration_min_n`).
      """
 
     state: int | None
@@ -49,6 +53,7 @@ class ExplainResponse:
     version: int
     method: ExplainResponseMethod
     style: ExplainResponseStyle
+    calibration: ExplainResponseCalibrationType0 | None | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
@@ -57,6 +62,7 @@ class ExplainResponse:
 
     def to_dict(self) -> dict[str, Any]:
         from ..models.action_explanation import ActionExplanation # noqa: PLC0415
+        from ..models.explain_response_calibration_type_0 import ExplainResponseCalibrationType0 # noqa: PLC0415
         state: int | None
         state = self.state
 
@@ -86,6 +92,14 @@ class ExplainResponse:
 
         style = self.style.value
 
+        calibration: dict[str, Any] | None | Unset
+        if isinstance(self.calibration, Unset):
+            calibration = UNSET
+        elif isinstance(self.calibration, ExplainResponseCalibrationType0):
+            calibration = self.calibration.to_dict()
+        else:
+            calibration = self.calibration
+
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
@@ -101,6 +115,8 @@ class ExplainResponse:
             "method": method,
             "style": style,
         })
+        if calibration is not UNSET:
+            field_dict["calibration"] = calibration
 
         return field_dict
 
@@ -109,6 +125,7 @@ class ExplainResponse:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         from ..models.action_explanation import ActionExplanation # noqa: PLC0415
+        from ..models.explain_response_calibration_type_0 import ExplainResponseCalibrationType0 # noqa: PLC0415
         d = dict(src_dict)
         def _parse_state(data: object) -> int | None:
             if data is None:
@@ -157,6 +174,26 @@ class ExplainResponse:
 
 
 
+        def _parse_calibration(data: object) -> ExplainResponseCalibrationType0 | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                calibration_type_0 = ExplainResponseCalibrationType0.from_dict(data)
+
+
+
+                return calibration_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(ExplainResponseCalibrationType0 | None | Unset, data)
+
+        calibration = _parse_calibration(d.pop("calibration", UNSET))
+
+
         explain_response = cls(
             state=state,
             state_label=state_label,
@@ -168,6 +205,7 @@ class ExplainResponse:
             version=version,
             method=method,
             style=style,
+            calibration=calibration,
         )
 
 
