@@ -4,7 +4,9 @@ The server runs with several workers as `xrl serve` runs them (service.runtime.s
 worker); the ceiling is an endpoint of the same server that returns a fixed body of the same
 size as the real answer (bench/load_server.py). Both are driven by `wrk` with the same
 connections and duration, one after the other. Targets: /explain reaches at least 70%
-of the ceiling's throughput, and its p99 stays under 20 ms at 32 concurrent clients.
+of the ceiling's throughput, and its p99 stays under 20 ms at 32 concurrent clients; with an
+`episode_id` (a statement committed before each answer), at least 60% of /explain's own
+throughput without one (its row's ratio is taken against /explain's), p99 under 20 ms.
 
 Each client is a connection on its own wrk thread that sends its next request when it has the
 answer to the last, as a robot does. Two tails are printed: the p99 (and p99.9) of what the
@@ -51,6 +53,10 @@ AGENT = "navigation-stochastic"
 # wrk cycles through every room and chosen action, as a fleet of robots would ask.
 BODIES = [{"agent": AGENT, "state": f"room {s}", "chosen_action": a}
           for s in range(5) for a in ("left", "right", "stay")]
+# The same questions with an episode id (no step: each is a new statement), so that every
+# answer waits for its statement's commit (issue 15's target: at least 60% of /explain's
+# throughput without one, p99 under 20 ms).
+EPISODE_BODIES = [{**b, "episode_id": f"robot-{i}"} for i, b in enumerate(BODIES)]
 SORTING = "sorting"
 
 
@@ -223,6 +229,7 @@ def run(name: str, url: str, args: argparse.Namespace, camera: list[dict]) -> No
     # image alone (XRL_NETWORK_BATCH_SIZE=1).
     served = (("ceiling", "/bench/fixed", BODIES, "ceiling"),
               ("explain", "/explain", BODIES, "ceiling"),
+              ("explain, with episode_id", "/explain", EPISODE_BODIES, "explain"),
               ("ceiling, camera images", "/bench/fixed-sorting", camera,
                "ceiling, camera images"),
               ("explain, sorting DQN", "/explain", camera, "ceiling, camera images"))

@@ -14,6 +14,11 @@ once (by the service) and the tables ANALYZEd, as autovacuum does on a live data
 statistics PostgreSQL answers the idempotency lookup by scanning all of the agent's episodes
 instead of probing the (agent_id, episode_id) index.
 
+"calib. ratio" is the service path with calibration (issue 15: each episode resolving the
+statement /explain made for it, and every step scored prequentially) against the same path
+with its scoring turned off (`service.calibration.scoring.ENABLED`), same run: the target is
+at least 70%.
+
 "at best" is the ratio a service would reach if all it did in Python were the least any
 implementation must: read each step out of the parsed episodes, write and hash its pairs
 (`least_python`, added to the raw writes' time); every statement, row and result costs more.
@@ -34,17 +39,18 @@ import subprocess
 import sys
 import tempfile
 import time
-from datetime import UTC, datetime
+from datetime import UTC, datetime, timedelta
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
 
 import httpx
 import numpy as np
-from sqlalchemy import Engine, delete, select, text
+from sqlalchemy import Engine, delete, insert, select, text, update
 
 from service import db
-from service.models import Agent, Artifact, Episode, Version
+from service.calibration import scoring
+from service.models import Agent, Artifact, CalibrationBin, Episode, Statement, Version
 from service.registry import artifacts, crud
 from service.registry import episodes as ingestion
 from service.schemas import ActionSpec, AgentCreate, DiscreteObservation, EpisodeIn, VersionCreate
@@ -202,6 +208,33 @@ def http_path(url: str, episodes: list[EpisodeIn], batch: int) -> float:
 def clear_episodes(engine: Engine) -> None:
     with engine.begin() as conn:
         conn.execute(delete(Episode))
+        # Calibration (issue 15): the statements wait for their episodes again, no sums yet.
+        conn.execute(update(Statement).values(resolved_at=None, success=None))
+        conn.execute(delete(CalibrationBin))
+
+
+def add_statements(engine: Engine, episodes: list[EpisodeIn]) -> None:
+    """One statement /explain made for each episode (its first step), for ingestion to resolve."""
+    with db.session_factory(engine)() as session:
+        agent_id = session.scalars(select(Agent.id).where(Agent.name == "bench")).one()
+        version_id = session.scalars(select(Version.id).where(Version.agent_id == agent_id)).one()
+        now = datetime.now(UTC)
+        session.execute(insert(Statement), [
+            {"agent_id": agent_id, "version_id": version_id, "episode_id": ep.episode_id,
+             "step": 0, "method": "introspection", "chosen": ep.steps[0]["action"],
+             "probabilities": {"introspection": {a: 0.5 for a in ACTIONS}},
+             "created_at": now, "expires_at": now + timedelta(days=1)} for ep in episodes])
+        session.commit()
+
+
+def without_calibration(engine: Engine, episodes: list[EpisodeIn], batch: int) -> float:
+    """The service path with calibration's scoring turned off: the same-run baseline of its
+    cost (the target: the path with it keeps at least 70% of this throughput)."""
+    scoring.ENABLED = False
+    try:
+        return service_path(engine, episodes, batch)
+    finally:
+        scoring.ENABLED = True
 
 
 def main() -> None:
@@ -219,7 +252,8 @@ def main() -> None:
     print(f"{args.episodes} episodes of {args.steps} steps (batch 1: at most 500); "
           f"best of {args.repeat} runs")
     print(f"{'database':>10} {'batch':>6} {'service ep/s':>13} {'raw ep/s':>10} {'ratio':>7}"
-          f" {'at best':>7}" + (f" {'HTTP ep/s':>10} {'ratio':>6}" if args.http else ""))
+          f" {'at best':>7} {'no calib. ep/s':>14} {'calib. ratio':>12}"
+          + (f" {'HTTP ep/s':>10} {'ratio':>6}" if args.http else ""))
     for name, url in urls.items():
         for batch in args.batch:
             n = args.episodes if batch > 1 else min(args.episodes, 500)
@@ -227,13 +261,16 @@ def main() -> None:
             engine = db.make_engine(url)
             episodes = make_episodes(n, args.steps, 1)
             service_path(engine, episodes, len(episodes))  # makes the memory-count rows too
+            add_statements(engine, episodes)
             batches = raw_batches(engine, episodes, batch)
             with engine.begin() as conn:
                 conn.execute(text("ANALYZE"))
-            t_service = t_raw = t_http = t_least = float("inf")
+            t_service = t_raw = t_http = t_least = t_nocal = float("inf")
             for _ in range(args.repeat):  # alternating, so that all see the same machine
                 clear_episodes(engine)
                 t_service = min(t_service, service_path(engine, episodes, batch))
+                clear_episodes(engine)
+                t_nocal = min(t_nocal, without_calibration(engine, episodes, batch))
                 clear_episodes(engine)
                 t_raw = min(t_raw, raw_path(engine, batches))
                 t_least = min(t_least, least_python(episodes, batch))
@@ -243,7 +280,8 @@ def main() -> None:
             engine.dispose()
             http = f"{n / t_http:>10.0f} {t_raw / t_http:>6.0%}" if args.http else ""
             print(f"{name:>10} {batch:>6} {n / t_service:>13.0f} {n / t_raw:>10.0f} "
-                  f"{t_raw / t_service:>6.0%} {t_raw / (t_raw + t_least):>7.0%} {http}",
+                  f"{t_raw / t_service:>6.0%} {t_raw / (t_raw + t_least):>7.0%} "
+                  f"{n / t_nocal:>14.0f} {t_nocal / t_service:>12.0%} {http}",
                   flush=True)
 
 

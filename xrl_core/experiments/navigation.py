@@ -236,11 +236,14 @@ def repeat_statistics(sigma: float, agents: int, episodes: int,
 def reproduce(agents: int = 20, episodes: int = 300, seed: int = 0,
               sigmas: list[float] | None = None, out: Path = Path("out/navigation"),
               plots: bool = True, repeats: int = 1,
-              config: SarsaConfig | None = None) -> dict[str, dict[str, Any]]:
+              config: SarsaConfig | None = None,
+              field_episodes: int = 50) -> dict[str, dict[str, Any]]:
     """Run each scenario and write navigation_results.json, navigation_tables.md and PNGs.
 
     With `repeats` > 1 each scenario is also run with that many independent seeds (the
-    first is the main run) and `"repeats"` holds the spread of the MSEs.
+    first is the main run) and `"repeats"` holds the spread of the MSEs. `field_episodes`
+    episodes of each trained agent are scored as the service scores reported episodes
+    (`"field_calibration"`, xrl_core.experiments.navigation_field).
     """
     sigmas = [0.0, 0.1] if sigmas is None else sigmas
     out.mkdir(parents=True, exist_ok=True)
@@ -255,6 +258,13 @@ def reproduce(agents: int = 20, episodes: int = 300, seed: int = 0,
         if repeats > 1:
             results[name]["repeats"] = repeat_statistics(sigma, agents, episodes, repeat_seeds,
                                                          config)
+        if field_episodes > 0:  # the service's field calibration (issue 15)
+            from xrl_core.experiments.navigation_field import field_calibration
+
+            results[name]["field_calibration"] = {
+                "episodes": field_episodes,
+                "methods": field_calibration(run.agent, sigma, R_T, field_episodes,
+                                             np.random.default_rng(ss.spawn(1)[0]))}
         if plots:
             from xrl_core.experiments import navigation_plots
 
@@ -316,5 +326,9 @@ def tables_markdown(results: dict[str, dict[str, Any]]) -> str:
                     lines.append(f"| {label} | " + " | ".join(
                         f"{rep[block][m][a]['mean']:.4f} ± {rep[block][m][a]['sd']:.4f}"
                         for a in ACTIONS) + f" | {'' if share is None else f'{share:.0%}'} |")
+        if "field_calibration" in r:
+            from xrl_core.experiments.navigation_field import field_markdown
+
+            lines += field_markdown(r, names)
         lines += ["", f"Computed in {r['elapsed_s']:.2f} s.", ""]
     return "\n".join(lines)
