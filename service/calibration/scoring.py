@@ -144,6 +144,8 @@ def _prequential(conn: Connection, agent: Any, flat: NDArray[np.int64], lengths:
     counts stood before the episode (pairs tried before only: from no evidence the service
     states nothing worth scoring), the learning- and introspection-based ones from the
     version's tables."""
+    if not len(flat):  # outcomes only (agents without discrete states): nothing to score
+        return
     step_into = np.repeat(np.asarray(into, dtype=np.int64), lengths)
     step_episode = np.repeat(np.arange(len(into)), lengths)
     step_success = np.repeat(np.asarray(success, dtype=bool), lengths)

@@ -264,11 +264,15 @@ def record_episodes(session: Session, name: str,
     agent = conn.execute(_LOCK_EPISODE_AGENT, {"agent_name": name}).one_or_none()
     if agent is None:
         raise errors.UnknownAgent(name)
-    if agent.observation["type"] != "discrete":
+    discrete = agent.observation["type"] == "discrete"
+    if not discrete and any(ep.steps for ep in episodes):
         raise errors.InvalidInput("episodes", "memory counts (and so episode logs) are kept for "
-                                  "agents with discrete states only")
-    shape = (agent.observation["n"], len(agent.actions))
-    flat, bounds = _steps(agent, episodes)
+                                  "agents with discrete states only; other agents report "
+                                  "outcomes only (`steps: []`), which resolve /explain's "
+                                  "statements (calibration)")
+    shape = (agent.observation["n"] if discrete else 0, len(agent.actions))
+    flat, bounds = (_steps(agent, episodes) if discrete
+                    else (np.zeros(0, np.int64), [0] * (len(episodes) + 1)))
     texts = _pairs_json(flat, bounds, shape)
     known = {eid: (sha, num) for eid, sha, num in conn.execute(_known_episodes(conn.dialect.name), {
         "agent_id": agent.id, "ids": [ep.episode_id for ep in episodes]})}
@@ -311,7 +315,7 @@ def record_episodes(session: Session, name: str,
     # Per version: the pairs of every new episode, and of the successful ones (Algorithm 1).
     step_into = np.repeat(into, lengths)
     step_success = np.repeat([ep.success for ep in episodes], lengths).astype(bool)
-    _add_memory(conn, shape, [
+    _add_memory(conn, shape, [] if not discrete else [
         (memories[number], _counts(flat[step_into == number], shape),
          _counts(flat[(step_into == number) & step_success], shape))
         for number in sorted({n for n in into if n >= 0})])

@@ -211,3 +211,36 @@ def test_statements_of_requests_waiting_together_share_one_commit(app, client, d
     asyncio.run(many())
     assert writer.commits - before <= 2  # the first alone, the 29 that waited together
     assert calibration(client, NAV)["statements"]["recorded"] == 30
+
+
+def test_a_network_agent_is_calibrated_from_outcomes_only(client):
+    """Box (e.g. image) agents have no memory counts: their episodes report outcomes only
+    (`steps: []`), which resolve what /explain told them."""
+    from xrl_core.agents.networks import MLP, weights_to_bytes
+
+    client.post("/v1/agents", json={
+        "name": "mlp", "goal": "sorting all the objects", "calibration_min_n": 5,
+        "actions": [{"id": f"a{i}", "phrase": f"grab object {i}"} for i in range(2)],
+        "observation": {"type": "box", "shape": [4], "dtype": "float32"},
+        "r_t": 1.0, "gamma": 0.9})
+    r = client.post("/v1/agents/mlp/versions/network",
+                    data={"architecture": "mlp", "spec": '{"n_inputs": 4, "n_actions": 2, '
+                          '"hidden": [8], "success_head": true}'},
+                    files={"weights": ("w", weights_to_bytes(MLP(4, 2, hidden=[8],
+                                                                 success_head=True)))})
+    assert r.status_code == 201, r.text
+    x = [0.1, -0.2, 0.3, 0.4]
+    for k in range(6):
+        explain(client, agent="mlp", state=x, episode_id=f"img-{k}", step=0)
+    refused = client.post("/v1/agents/mlp/episodes", json={
+        "episode_id": "img-0", "success": True, "steps": [{"state": 0, "action": "a0"}]})
+    assert refused.status_code == 422 and "steps: []" in refused.text
+    report(client, "mlp", [{"episode_id": f"img-{k}", "success": k < 3, "steps": []}
+                           for k in range(6)])
+    cal = calibration(client, "mlp")
+    assert cal["statements"]["resolved"] == 6
+    assert {m: d["n"] for m, d in by_method(cal, "statements").items()} == {
+        "learning": 6, "introspection": 6}
+    assert by_method(cal, "episodes") == {}
+    assert set(explain(client, agent="mlp", state=x)["calibration"]) == {"learning",
+                                                                        "introspection"}
