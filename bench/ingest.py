@@ -223,6 +223,7 @@ def add_statements(engine: Engine, episodes: list[EpisodeIn]) -> None:
             {"agent_id": agent_id, "version_id": version_id, "episode_id": ep.episode_id,
              "step": 0, "method": "introspection", "chosen": ep.steps[0]["action"],
              "probabilities": {"introspection": {a: 0.5 for a in ACTIONS}},
+             "p_introspection": 0.5,
              "created_at": now, "expires_at": now + timedelta(days=1)} for ep in episodes])
         session.commit()
 

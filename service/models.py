@@ -174,6 +174,11 @@ class Statement(Base):
     chosen: Mapped[str] = mapped_column(String(64))
     probabilities: Mapped[dict[str, dict[str, float]]] = mapped_column(JSON)
     """method -> action -> stated probability of success, every compared action."""
+    # The chosen action's probability by each method (null: not reported), apart from the JSON
+    # above, so that resolving a statement reads three numbers rather than parsing a document.
+    p_memory: Mapped[float | None] = mapped_column(Float, nullable=True)
+    p_learning: Mapped[float | None] = mapped_column(Float, nullable=True)
+    p_introspection: Mapped[float | None] = mapped_column(Float, nullable=True)
     created_at: Mapped[datetime] = mapped_column(DateTime(timezone=True), default=utcnow)
     expires_at: Mapped[datetime] = mapped_column(DateTime(timezone=True))
     resolved_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True)

@@ -14,11 +14,25 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from sqlalchemy import Table, and_, bindparam, select, text, update
+from sqlalchemy import (
+    ARRAY,
+    JSON,
+    Integer,
+    String,
+    Table,
+    any_,
+    bindparam,
+    func,
+    literal_column,
+    select,
+    text,
+    update,
+)
 from sqlalchemy.engine import Connection
 
 from service.models import Artifact, Base, Statement, utcnow
 from service.registry.artifacts import npy_to_array
+from service.registry.rules import METHOD_ORDER
 from service.runtime.observability import STATEMENTS, child
 from xrl_core.calibration import BinSums, prequential_memory
 from xrl_core.success import IntrospectionEstimator
@@ -40,15 +54,24 @@ _STATEMENTS, _ARTIFACTS = core_table(Statement), core_table(Artifact)
 
 
 @functools.cache
-def _resolve(success: bool) -> Any:
-    """Resolve the agent's unexpired, unresolved statements of the episodes `ids`."""
+def _resolve(dialect: str) -> Any:
+    """Resolve the agent's unexpired, unresolved statements of the episodes `ids`, those of
+    `won` as successes: one UPDATE, each statement's chosen action's numbers returned."""
     s = _STATEMENTS.c
+
+    # The ids as one parameter, as service.registry.episodes looks up known episodes: an array
+    # on PostgreSQL, a JSON array read by json_each on SQLite (no list expanded per call).
+    def among(name: str) -> Any:
+        if dialect == "postgresql":
+            return s.episode_id == any_(bindparam(name, type_=ARRAY(String)))
+        return s.episode_id.in_(select(literal_column("value"))
+                                .select_from(func.json_each(bindparam(name, type_=JSON))))
+
     return (update(_STATEMENTS)
-            .where(and_(s.agent_id == bindparam("b_agent_id"),
-                        s.episode_id.in_(bindparam("ids", expanding=True)),
-                        s.resolved_at.is_(None), s.expires_at >= bindparam("b_now")))
-            .values(resolved_at=bindparam("b_now"), success=success)
-            .returning(s.version_id, s.chosen, s.probabilities))
+            .where(s.agent_id == bindparam("b_agent_id", type_=Integer), among("ids"),
+                   s.resolved_at.is_(None), s.expires_at >= bindparam("b_now"))
+            .values(resolved_at=bindparam("b_now"), success=among("won"))
+            .returning(s.version_id, s.success, *(s[f"p_{m}"] for m in METHOD_ORDER)))
 
 
 _UPSERT = text(
@@ -115,24 +138,22 @@ def _add(sums: dict[tuple[int, str, str], BinSums], key: tuple[int, str, str],
 
 def _statements(conn: Connection, agent_id: int, into: Sequence[int], success: Sequence[bool],
                 episode_ids: Sequence[str], sums: dict[tuple[int, str, str], BinSums]) -> None:
-    now = utcnow()
-    resolved = 0
-    for outcome in (True, False):
-        ids = [episode_ids[e] for e, n in enumerate(into) if n >= 0 and success[e] == outcome]
-        if not ids:
-            continue
-        per: dict[tuple[int, str], list[float]] = {}
-        for version_id, chosen, probabilities in conn.execute(
-                _resolve(outcome), {"b_agent_id": agent_id, "ids": ids, "b_now": now}):
-            resolved += 1
-            for m, by_action in probabilities.items():
-                if chosen in by_action:
-                    per.setdefault((version_id, m), []).append(by_action[chosen])
-        for (version_id, m), ps in per.items():
-            _add(sums, (version_id, STATEMENTS_SOURCE, m), np.asarray(ps),
-                 np.full(len(ps), outcome))
-    if resolved:
-        child(STATEMENTS, "resolved").inc(resolved)
+    new = [e for e, n in enumerate(into) if n >= 0]
+    rows = conn.execute(_resolve(conn.dialect.name), {
+        "b_agent_id": agent_id, "b_now": utcnow(), "ids": [episode_ids[e] for e in new],
+        "won": [episode_ids[e] for e in new if success[e]]}).all()
+    if not rows:
+        return
+    child(STATEMENTS, "resolved").inc(len(rows))
+    by_version: dict[int, list[Any]] = {}
+    for row in rows:
+        by_version.setdefault(row[0], []).append(row[1:])
+    for version_id, resolved in by_version.items():
+        table = np.array(resolved, dtype=np.float64)  # success, then p per method; NaN: null
+        for j, m in enumerate(METHOD_ORDER, start=1):
+            stated = ~np.isnan(table[:, j])
+            _add(sums, (version_id, STATEMENTS_SOURCE, m), table[stated, j],
+                 table[stated, 0] > 0.5)
 
 
 def _prequential(conn: Connection, agent: Any, flat: NDArray[np.int64], lengths: Sequence[int],

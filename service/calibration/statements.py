@@ -23,6 +23,7 @@ from starlette.concurrency import run_in_threadpool
 from service import errors
 from service.calibration.scoring import core_table
 from service.models import Statement, utcnow
+from service.registry.rules import METHOD_ORDER
 from service.runtime.observability import STATEMENTS, child
 
 _TABLE = core_table(Statement)
@@ -42,9 +43,11 @@ def statement_rows(content: bytes, agent_id: int, version_id: int, episode_id: s
             for m, v in a["probabilities"].items():
                 if v is not None:
                     probabilities.setdefault(m, {})[a["action"]] = v["p"]
+        chosen = result["chosen_action"]
         rows.append({"agent_id": agent_id, "version_id": version_id, "episode_id": episode_id,
-                     "step": step, "method": doc["method"], "chosen": result["chosen_action"],
-                     "probabilities": probabilities})
+                     "step": step, "method": doc["method"], "chosen": chosen,
+                     "probabilities": probabilities,
+                     **{f"p_{m}": probabilities.get(m, {}).get(chosen) for m in METHOD_ORDER}})
     return rows
 
 
