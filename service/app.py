@@ -19,6 +19,7 @@ from fastapi.staticfiles import StaticFiles
 from service import db, errors
 from service.api.deps import Db
 from service.api.main import ROUTERS, ROUTES
+from service.calibration.answers import Calibration
 from service.explain.batching import NetworkBatcher
 from service.explain.cache import AgentCache, AnswerCache
 from service.live import LiveBoard, live_folder
@@ -84,6 +85,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.batcher = NetworkBatcher(settings.network_batch_size)
     app.state.live = LiveBoard(live_folder(settings.database_url, settings.live_dir),
                                settings.live_writes_per_second)
+    app.state.calibration = Calibration(engine, settings.statement_ttl_s)
     for router in ROUTERS:
         app.include_router(router)
     # Outermost last: Server-Timing covers request ids, metrics and the rate limit too.

@@ -6,6 +6,7 @@ from fastapi.routing import APIRoute
 from service.api.routes import (
     agents,
     aliases,
+    calibration,
     docs,
     episodes,
     explain,
@@ -17,6 +18,6 @@ from service.api.routes import (
     versions,
 )
 
-ROUTERS = [m.router for m in (explain, agents, versions, aliases, episodes, health, docs,
-                              live, studies, ratings, pages)]
+ROUTERS = [m.router for m in (explain, agents, versions, aliases, episodes, calibration, health,
+                              docs, live, studies, ratings, pages)]
 ROUTES = [r for router in ROUTERS for r in router.routes if isinstance(r, APIRoute)]
