@@ -32,6 +32,9 @@ class ServiceError(Exception):
     def body(self) -> dict[str, Any]:
         return {"detail": self.message}
 
+    def headers(self) -> dict[str, str] | None:
+        return None
+
 
 class NotFound(ServiceError):
     status_code = 404
@@ -69,6 +72,21 @@ class AgentExists(Conflict):
 
 class Unauthorized(ServiceError):
     status_code = 401
+
+    def headers(self) -> dict[str, str] | None:
+        return {"WWW-Authenticate": "Bearer"}
+
+
+class TooManyAuthFailures(ServiceError):
+    status_code = 429
+
+    def __init__(self, retry_after: int):
+        super().__init__(f"too many requests with a missing or wrong API key from this address "
+                         f"(setting XRL_AUTH_FAILURES_PER_MINUTE); retry in {retry_after} s")
+        self.retry_after = retry_after
+
+    def headers(self) -> dict[str, str] | None:
+        return {"Retry-After": str(self.retry_after)}
 
 
 class InvalidInput(ServiceError):
@@ -120,6 +138,10 @@ class BadArtifact(InvalidInput):
     type = "bad_artifact"
 
 
+class NonFiniteOutput(InvalidInput):
+    type = "non_finite"
+
+
 class MethodUnavailable(InvalidInput):
     type = "method_unavailable"
 
@@ -133,8 +155,7 @@ def install_handlers(app: FastAPI, routes: Sequence[APIRoute],
 
     @app.exception_handler(ServiceError)
     async def _service_error(_request: Request, exc: ServiceError) -> JSONResponse:
-        headers = {"WWW-Authenticate": "Bearer"} if isinstance(exc, Unauthorized) else None
-        return JSONResponse(exc.body(), status_code=exc.status_code, headers=headers)
+        return JSONResponse(exc.body(), status_code=exc.status_code, headers=exc.headers())
 
     @app.exception_handler(RequestValidationError)
     async def _validation(_request: Request, exc: RequestValidationError) -> JSONResponse:

@@ -46,15 +46,30 @@ Timestamp = Annotated[datetime, AfterValidator(
 
 
 def _no_nul(v: str) -> str:
+    """Text a database can store and a response can carry: no NUL (PostgreSQL's text cannot
+    hold it, so neither database takes it) and no lone surrogate (not encodable as UTF-8)."""
     if "\x00" in v:
         raise ValueError("must not contain NUL characters (\\u0000): text columns cannot hold "
                          "them on PostgreSQL, so neither database takes them")
+    if not v.isascii():
+        try:
+            v.encode("utf-8")
+        except UnicodeEncodeError:
+            raise ValueError("must not contain lone surrogates (\\ud800 to \\udfff): "
+                             "they are not text that UTF-8 can encode") from None
     return v
 
 
 StoredText = Annotated[str, AfterValidator(_no_nul)]
-"""Text stored in a text column: descriptions, goals (AgentCreate checks its own), episode
+"""Text stored in a text column or sent back: descriptions, goals, phrases, labels, episode
 ids. Agent and alias names are held to NAME_PATTERN instead."""
+MAX_ID = 128
+"""Longest identifier a request may name (agents, aliases and actions are shorter still)."""
+AgentName = Annotated[str, Field(pattern=NAME_PATTERN, max_length=64,
+                                 description="An agent's name: letters, digits, . _ -")]
+"""A name a request refers to: held to the names' own pattern before any query or cache."""
+ActionId = Annotated[str, Field(pattern=NAME_PATTERN, max_length=64)]
+StateLabel = Annotated[StoredText, Field(max_length=200)]
 State = Int | str | list[Any]
 """A state id or label (discrete agents), or an array / base64 PNG (box agents)."""
 
@@ -67,9 +82,9 @@ class Input(BaseModel):
 
 class ActionSpec(Input):
     id: Name = Field(description="How clients name the action, e.g. `right`.")
-    phrase: str = Field(min_length=1, max_length=200,
-                        description="Infinitive phrase for sentences, e.g. `move to the right`.")
-    gerund: str | None = Field(default=None, max_length=200,
+    phrase: StoredText = Field(min_length=1, max_length=200, description="Infinitive "
+                               "phrase for sentences, e.g. `move to the right`.")
+    gerund: StoredText | None = Field(default=None, max_length=200,
                                description="Gerund phrase (`moving to the right`); derived "
                                            "from the phrase when omitted.")
 
@@ -86,7 +101,7 @@ class DiscreteObservation(Input):
     type: Literal["discrete"] = "discrete"
     n: Annotated[int, Field(ge=1, le=10_000_000), BeforeValidator(_integral)] = Field(
         description="Number of states.")
-    labels: list[str] | None = Field(default=None,
+    labels: list[StateLabel] | None = Field(default=None,
                                      description="Optional state labels such as `room 0`.")
 
     @model_validator(mode="after")
@@ -125,7 +140,7 @@ class AgentBase(Input):
     description: str = Field(default="", max_length=10_000)
     goal: str = Field(min_length=1, max_length=200,
                       description="What success means, e.g. `reaching the table`.")
-    actions: list[ActionSpec] = Field(min_length=1, max_length=1000)
+    actions: list[ActionSpec] = Field(min_length=1, max_length=1000)  # MAX_ACTIONS
     observation: Observation
     r_t: Finite = Field(gt=0, description="R_T, the reward on reaching the goal.")
     sigma: Finite = Field(default=0.0, ge=0, le=1, description="Transition stochasticity.")
@@ -224,8 +239,9 @@ class StepIn(TypedDict):
     # A dict, not a model: an episode has many steps, and pydantic makes a dict in well under
     # half a model's time (0.2 against 0.5 us).
     __pydantic_config__ = ConfigDict(strict=True)  # type: ignore[misc]
-    state: Annotated[Int | str, Field(description="State id or label.")]
-    action: Annotated[str, Field(description="Action id.")]
+    state: Annotated[Int | Annotated[str, Field(max_length=200)],
+                     Field(description="State id or label.")]
+    action: Annotated[str, Field(max_length=64, description="Action id.")]
 
 
 class EpisodeIn(Input):
@@ -284,15 +300,21 @@ class EpisodesPublic(BaseModel):
     count: int
 
 
+MAX_ACTIONS = 1000
+"""Most actions an agent has, and so most a request can name."""
+
+
 class ExplainBase(Input):
-    agent: str
+    agent: AgentName
     version: VersionNumber | None = None
-    alias: str | None = Field(default=None, description="Default `production`, else `latest`. "
-                              "With `version` too, the alias must point at that version.")
-    actions: list[str] | None = Field(default=None, min_length=1,
-                                      description="Actions to compare (default all).")
-    methods: list[Method] | None = Field(default=None, min_length=1, description="Estimators "
-                                         "to report; the first one words the sentences.")
+    alias: AgentName | None = Field(default=None, description="Default `production`, else "
+                                    "`latest`. With `version` too, the alias must point at "
+                                    "that version.")
+    actions: list[ActionId] | None = Field(default=None, min_length=1, max_length=MAX_ACTIONS,
+                                           description="Actions to compare (default all).")
+    methods: list[Method] | None = Field(default=None, min_length=1, max_length=3,
+                                         description="Estimators to report; the first one "
+                                                     "words the sentences.")
     style: Style = Field(default="probability",
                          description="`q_value` gives the paper's baseline wording.")
 
@@ -300,13 +322,13 @@ class ExplainBase(Input):
 
 class ExplainRequest(ExplainBase):
     state: State
-    chosen_action: str | None = Field(default=None,
+    chosen_action: ActionId | None = Field(default=None,
                                       description="Default: the action the policy prefers.")
 
 
 class ExplainBatchRequest(ExplainBase):
     states: list[State] = Field(min_length=1)
-    chosen_actions: list[str] | None = Field(default=None,
+    chosen_actions: list[ActionId] | None = Field(default=None,
                                              description="One per state; default the policy's.")
 
 

@@ -101,6 +101,8 @@ def objects(items: list[Any]) -> NDArray[np.object_]:
 
 
 _LOADS = itertools.count()
+NETWORK_CHUNK = 256
+"""Observations a Q-network takes in one forward pass; a larger batch goes in chunks."""
 
 
 @dataclass(kw_only=True)
@@ -153,13 +155,20 @@ class NetworkVersion(LoadedVersion):
     def values(self, x: NDArray[Any]) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
         import torch
 
-        with torch.inference_mode():
-            qt, pt = self.net.forward_both(to_input(x, self.architecture, self.dtype))
-        q = qt.double().numpy()
+        qs: list[NDArray[np.float64]] = []
+        ps: list[NDArray[np.float64]] = []
+        with torch.inference_mode():  # in chunks: a big batch's activations stay small
+            for i in range(0, max(len(x), 1), NETWORK_CHUNK):
+                qt, pt = self.net.forward_both(to_input(x[i:i + NETWORK_CHUNK],
+                                                        self.architecture, self.dtype))
+                qs.append(qt.double().numpy())
+                if pt is not None:
+                    ps.append(pt.double().numpy())
+        q = np.concatenate(qs)
         if not np.isfinite(q).all():
             raise errors.InvalidInput("state", "the agent's Q-network gives non-finite "
                                                "Q-values for this input")
-        return q, None if pt is None else np.nan_to_num(pt.double().numpy(), nan=0.0)
+        return q, np.nan_to_num(np.concatenate(ps), nan=0.0) if ps else None
 
 
 def load_version(session: Session, d: AgentDef, version_id: int, number: int) -> LoadedVersion:
@@ -168,7 +177,7 @@ def load_version(session: Session, d: AgentDef, version_id: int, number: int) ->
     arts = {a.kind: a for a in session.scalars(select(Artifact).where(
         Artifact.version_id == version_id, Artifact.kind.not_in(MEMORY_KINDS)))}
     if kind is None:  # deleted since the stamp was read: the next request reloads
-        raise errors.UnknownVersion(d.name, number)
+        raise errors.UnknownAgent(d.name)
 
     def table(k: str) -> NDArray[np.float64] | None:
         a = arts.get(k)
@@ -176,9 +185,17 @@ def load_version(session: Session, d: AgentDef, version_id: int, number: int) ->
             return None
         return npy_to_array(a.data, a.sha256, f"{k} of {d.name} v{number}").astype(np.float64)
 
+    needed = "q_table" if kind == "tabular" else "q_network"
+    if needed not in arts:
+        # Each SELECT sees the database as it is then: the agent may have been deleted
+        # between the two. Only an artifact missing from a version that is still there is
+        # a corrupt registry.
+        if session.scalar(select(Version.id).where(Version.id == version_id)) is None:
+            raise errors.UnknownAgent(d.name)
+        raise ArtifactCorrupt(f"{needed} of {d.name} v{number} (missing)")
     if kind == "tabular":
         q, p = table("q_table"), table("p_table")
-        if q is None:
+        if q is None:  # not reached: checked above (for the type checker)
             raise ArtifactCorrupt(f"q_table of {d.name} v{number} (missing)")
         return TabularVersion(id=version_id, number=number, q_table=q, p_table=p,
                               has_success_estimate=p is not None)

@@ -13,6 +13,9 @@ from numpy.typing import NDArray
 
 MEMORY_KINDS = ("t_total", "t_success")
 """The artifacts that hold a version's memory counts (what episode uploads change)."""
+MAX_COUNT = 2**53
+"""Largest memory count kept: uploads and episodes beyond it are refused, so counts never
+wrap round int64 and the estimators' floats hold them exactly."""
 
 
 def sha256(data: bytes) -> str:

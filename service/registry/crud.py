@@ -20,7 +20,7 @@ from sqlalchemy.orm import Session
 
 from service import errors
 from service.models import Agent, Alias, Artifact, Episode, Version
-from service.registry.artifacts import array_to_npy, sha256
+from service.registry.artifacts import MAX_COUNT, array_to_npy, sha256
 from service.registry.rules import LATEST, check_settable, methods_of, version_number
 from service.schemas import AgentCreate, AgentPublic, ArtifactPublic, VersionCreate, VersionPublic
 
@@ -33,8 +33,14 @@ def get_agent(session: Session, name: str) -> Agent:
 
 
 def _bump(session: Session, agent: Agent, memory: bool = False) -> None:
+    """Bump the agent's stamp, which takes its row's write lock: every writer of an agent,
+    and its delete, takes that lock before anything else it writes, so that they queue in
+    one order and never deadlock. An agent deleted meanwhile is a 404, not a half-write."""
     col = Agent.memory_stamp if memory else Agent.stamp
-    session.execute(update(Agent).where(Agent.id == agent.id).values({col: col + 1}))
+    result = session.execute(update(Agent).where(Agent.id == agent.id).values({col: col + 1}))
+    if getattr(result, "rowcount", 1) == 0:
+        session.rollback()
+        raise errors.UnknownAgent(agent.name)
 
 
 def aliases_of(session: Session, agent_id: int) -> dict[str, int]:
@@ -89,14 +95,20 @@ def list_agents(session: Session, skip: int, limit: int) -> tuple[list[Agent], i
 
 
 def delete_agent(session: Session, name: str) -> None:
-    agent = get_agent(session, name)
+    # The agent's row lock first, as every writer takes it (_bump): a delete waits for the
+    # writers before it and the writers after it find the agent gone, in either database.
+    agent_id = session.scalar(update(Agent).where(Agent.name == name)
+                              .values(stamp=Agent.stamp + 1).returning(Agent.id))
+    if agent_id is None:
+        session.rollback()
+        raise errors.UnknownAgent(name)
     # Children first, so the delete needs no ON DELETE support from the database.
-    session.execute(delete(Episode).where(Episode.agent_id == agent.id))
-    session.execute(delete(Alias).where(Alias.agent_id == agent.id))
-    version_ids = select(Version.id).where(Version.agent_id == agent.id)
+    session.execute(delete(Episode).where(Episode.agent_id == agent_id))
+    session.execute(delete(Alias).where(Alias.agent_id == agent_id))
+    version_ids = select(Version.id).where(Version.agent_id == agent_id)
     session.execute(delete(Artifact).where(Artifact.version_id.in_(version_ids)))
-    session.execute(delete(Version).where(Version.agent_id == agent.id))
-    session.execute(delete(Agent).where(Agent.id == agent.id))
+    session.execute(delete(Version).where(Version.agent_id == agent_id))
+    session.execute(delete(Agent).where(Agent.id == agent_id))
     session.commit()
 
 
@@ -115,6 +127,9 @@ def _table(field: str, rows: Sequence[Sequence[float]] | None, n: int, k: int,
         raise errors.NonFinite(field)
     if integer and (a < 0).any():
         raise errors.BadShape(field, "counts must be non-negative integers")
+    if integer and (a > MAX_COUNT).any():
+        raise errors.BadShape(field, f"counts must be at most {MAX_COUNT} (2^53, what a "
+                                     "float counts exactly)")
     return a
 
 

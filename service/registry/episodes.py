@@ -38,7 +38,13 @@ from sqlalchemy.orm import Session
 
 from service import errors
 from service.models import Agent, Alias, Artifact, Base, Episode, Version, utcnow
-from service.registry.artifacts import MEMORY_KINDS, array_to_npy, npy_to_array, sha256
+from service.registry.artifacts import (
+    MAX_COUNT,
+    MEMORY_KINDS,
+    array_to_npy,
+    npy_to_array,
+    sha256,
+)
 from service.registry.rules import PRODUCTION
 from service.schemas import EpisodeIn, EpisodeResult
 
@@ -329,7 +335,12 @@ def _add_memory(conn: Connection, shape: tuple[int, int],
             stored = memory.stored.get(kind)
             current = (np.zeros(shape, np.int64) if stored is None else npy_to_array(
                 stored[1], stored[2], f"{kind} of version {memory.number}"))
-            data = array_to_npy(current.astype(np.int64) + delta)
+            current = current.astype(np.int64)
+            if (current > MAX_COUNT - delta).any():  # no wrap: checked before the addition
+                raise errors.InvalidInput("episodes", f"the episodes would take a memory count "
+                                          f"({kind}) of version {memory.number} past "
+                                          f"{MAX_COUNT}; nothing was recorded")
+            data = array_to_npy(current + delta)
             if stored is None:
                 inserts.append({"version_id": memory.version_id, "kind": kind, "format": "npy",
                                 "data": data, "sha256": sha256(data), "meta": {}})

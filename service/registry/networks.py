@@ -7,6 +7,7 @@ come as safetensors. Nothing a client sends is unpickled or executed.
 
 from __future__ import annotations
 
+import json
 from typing import Any
 
 import numpy as np
@@ -26,11 +27,13 @@ def count_parameters(architecture: str, spec: dict[str, Any]) -> int:
             net = build_network(architecture, spec)
     except UnknownArchitecture as e:
         raise errors.InvalidInput("architecture", str(e)) from e
-    except ValueError as e:
-        raise errors.InvalidInput("spec", str(e)) from e
     except Exception as e:  # noqa: BLE001 - whatever a bad spec makes torch raise
-        raise errors.InvalidInput("spec", f"bad spec for architecture {architecture!r}: "
-                                          f"{e}") from e
+        # torch's own messages carry C++ backtraces, file paths and load addresses: ours say
+        # what is wrong, and the arguments are the client's to look at.
+        raise errors.InvalidInput("spec", f"bad spec for architecture {architecture!r}: its "
+                                          "arguments do not build a network (wrong names, "
+                                          "types, or sizes that are not positive integers)"
+                                  ) from e
     return sum(p.numel() for p in net.parameters())
 
 
@@ -62,24 +65,72 @@ def validate_network(architecture: str, spec: dict[str, Any], weights: bytes,
     if n > max_parameters:
         raise errors.InvalidInput("spec", f"the network has {n} parameters, more than the limit "
                                           f"of {max_parameters}")
+    check_weight_dtypes(weights)
     net: Any = build_network(architecture, spec)
     try:
         load_weights(net, weights)
-    except ValueError as e:
+    except ValueError as e:  # our words (xrl_core.agents.networks)
         raise errors.BadArtifact("weights", str(e)) from e
+    except Exception as e:  # noqa: BLE001 - a dtype torch cannot convert, say
+        raise errors.BadArtifact("weights", "the tensors cannot be loaded into the "
+                                            "architecture's parameters") from e
     shape = observation["shape"]
-    x = to_input(np.zeros([1, *shape]), architecture, observation["dtype"])
+    x = to_input(_probes(shape, observation["dtype"]), architecture, observation["dtype"])
     try:
         with torch.inference_mode():
             q, p = net.forward_both(x)
     except Exception as e:  # noqa: BLE001 - shape errors come as several torch types
         raise errors.InvalidInput("spec", f"the network does not accept observations of shape "
-                                          f"{shape}: {e}") from e
-    if tuple(q.shape) != (1, n_actions):
+                                          f"{shape}: its layers do not fit that shape") from e
+    if tuple(q.shape) != (len(x), n_actions):
         raise errors.InvalidInput("spec", f"the network gives {tuple(q.shape)[1:]} outputs per "
                                           f"observation; the agent has {n_actions} actions")
+    if not torch.isfinite(q).all() or (p is not None and not torch.isfinite(p).all()):
+        raise errors.NonFiniteOutput("weights", "the network gives NaN or infinite Q-values on "
+                                     "test observations (zeros, ones, random ones): it could "
+                                     "not explain anything")
     return {"architecture": architecture, "spec": spec, "parameters": n,
             "success_head": p is not None}
+
+
+FLOAT_DTYPES = ("F16", "BF16", "F32", "F64")
+"""The tensor dtypes weights may have: the floating-point ones torch loads as they are."""
+
+
+def check_weight_dtypes(weights: bytes) -> None:
+    """Refuse weights whose safetensors header declares tensors of other dtypes than
+    FLOAT_DTYPES (bools, integers, complex, float8): they would be cast, or not load at all.
+    A header that is not JSON is left to the loader, which says so."""
+    if len(weights) < 8:
+        return
+    size = int.from_bytes(weights[:8], "little")
+    if size > min(len(weights) - 8, 100_000_000):
+        return
+    try:
+        header = json.loads(weights[8:8 + size])
+    except (ValueError, RecursionError):
+        return
+    if not isinstance(header, dict):
+        return
+    for name, info in header.items():
+        if name == "__metadata__" or not isinstance(info, dict):
+            continue
+        dtype = info.get("dtype")
+        if dtype not in FLOAT_DTYPES:
+            raise errors.BadArtifact("weights", f"tensor {str(name)[:100]!r} has dtype "
+                                     f"{str(dtype)[:20]!r}; weights must be floating-point "
+                                     f"({', '.join(FLOAT_DTYPES)})")
+
+
+def _probes(shape: list[int], dtype: str) -> NDArray[np.float64]:
+    """Observations an uploaded network is tried on: zeros, ones and random ones in the
+    observations' range."""
+    rng = np.random.default_rng(0)
+    high = 255.0 if dtype == "uint8" else 1.0
+    rand = rng.uniform(0.0, high, size=shape)
+    if dtype == "uint8":
+        rand = np.round(rand)
+    return np.stack([np.zeros(shape), np.full(shape, high), rand])
 
 
 def load_network(meta: dict[str, Any], weights: bytes) -> Any:

@@ -8,7 +8,7 @@ from fastapi import APIRouter, File, Form, Path, Query, UploadFile, status
 from sqlalchemy.orm import Session
 
 from service import errors
-from service.api.deps import DbDep, ReadAuth, SettingsDep, WriteAuth
+from service.api.deps import DbDep, KeyFirstRoute, ReadAuth, SettingsDep, WriteAuth
 from service.registry import crud
 from service.schemas import (
     MAX_INT,
@@ -21,6 +21,7 @@ from service.schemas import (
 )
 
 router = APIRouter(prefix="/v1/agents/{name}/versions", tags=["versions"],
+                   route_class=KeyFirstRoute,
                    responses=error_responses(401, 404, 408, 413, 503))
 
 
@@ -38,17 +39,23 @@ async def add_network_version(
     name: str,
     db: DbDep,
     settings: SettingsDep,
-    architecture: Annotated[str, Form(min_length=1, description="`paper-cnn` or `mlp`.")],
+    architecture: Annotated[str, Form(min_length=1, max_length=64,
+                                      description="`paper-cnn` or `mlp`.")],
     weights: Annotated[UploadFile, File(description="The weights, as a safetensors file.")],
-    spec: Annotated[str, Form(description="The architecture's arguments, a JSON object.")] = "{}",
+    spec: Annotated[str, Form(max_length=10_000,
+                              description="The architecture's arguments, a JSON object.")] = "{}",
     description: Annotated[StoredText, Form(max_length=10_000)] = "",
-    aliases: Annotated[str, Form(description="Comma-separated aliases to point here.")] = "",
+    aliases: Annotated[str, Form(max_length=10_000,
+                                 description="Comma-separated aliases to point here.")] = "",
 ) -> VersionPublic:
     """Add a Q-network version: a known architecture and its weights (multipart)."""
     try:
         spec_obj: Any = json.loads(spec)
     except json.JSONDecodeError as e:
         raise errors.InvalidInput("spec", f"expected a JSON object: {e}") from e
+    except RecursionError as e:
+        raise errors.InvalidInput("spec", "expected a JSON object of the architecture's "
+                                          "arguments; this one is nested too deeply") from e
     if not isinstance(spec_obj, dict):
         raise errors.InvalidInput("spec", "expected a JSON object of the architecture's "
                                           "arguments, e.g. {\"n_actions\": 3}")
