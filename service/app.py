@@ -23,7 +23,7 @@ from service.explain.batching import NetworkBatcher
 from service.explain.cache import AgentCache, AnswerCache
 from service.runtime.middleware import LimitsAndTiming
 from service.runtime.observability import RequestContext
-from service.runtime.ratelimit import RateLimit
+from service.runtime.ratelimit import AuthFailures, RateLimit
 from service.schemas import UNION_TAGS
 from service.settings import Settings, get_settings
 
@@ -64,7 +64,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app = FastAPI(
         title="xrl-explain", version="1.0.0", description=DESCRIPTION,
         generate_unique_id_function=operation_id, lifespan=lifespan,
-        docs_url=None, redoc_url=None,
+        docs_url=None, redoc_url=None, openapi_url=None,  # ours, behind the read key
+        # No redirect of /v1/agents/ to /v1/agents: Starlette would build its Location from
+        # the Host header, which the client chooses.
+        redirect_slashes=False,
         # FastAPI's own OpenTelemetry hooks look up the global providers on every request;
         # the service reports through /metrics and its JSON logs instead.
         telemetry={"tracing": False, "metrics": False, "logs": False},
@@ -76,16 +79,19 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.sessions = sessions
     app.state.db = Db(sessions)
     app.state.cache = AgentCache(engine, sessions)
-    app.state.answers = AnswerCache(settings.explain_cache_size)
+    app.state.answers = AnswerCache(settings.explain_cache_size, settings.explain_cache_bytes)
+    app.state.auth_failures = AuthFailures(settings.auth_failures_per_minute)
     app.state.batcher = NetworkBatcher(settings.network_batch_size)
     for router in ROUTERS:
         app.include_router(router)
     # Outermost last: Server-Timing covers request ids, metrics and the rate limit too.
     if settings.rate_limit_per_minute > 0:
-        app.add_middleware(RateLimit, per_minute=settings.rate_limit_per_minute)
+        app.add_middleware(RateLimit, per_minute=settings.rate_limit_per_minute,
+                           keys=settings.keys)
     app.add_middleware(RequestContext)
     app.add_middleware(LimitsAndTiming, max_body_bytes=settings.max_body_bytes,
-                       body_idle_timeout_s=settings.body_idle_timeout_s)
+                       body_idle_timeout_s=settings.body_idle_timeout_s,
+                       max_explain_body_bytes=settings.max_explain_body_bytes)
     app.mount("/static", StaticFiles(directory=STATIC), name="static")
     errors.install_handlers(app, ROUTES, UNION_TAGS)
     return app

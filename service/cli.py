@@ -67,18 +67,15 @@ def serve(
     elif not settings.auto_migrate:
         from service import db
 
-        engine = db.make_engine(settings.database_url)
-        try:
-            db.check_migrated(engine, db.head_revision(settings.database_url))
-        except db.DatabaseBehind as e:
-            typer.echo(f"not starting: {e}", err=True)
-            raise typer.Exit(1) from e
-        finally:
-            engine.dispose()
+        if problem := db.serve_problem(settings.database_url):  # one line, no traceback
+            typer.echo(f"not starting: {problem}", err=True)
+            raise typer.Exit(1)
     if settings.local_mode:
         typer.echo(f"local mode: no API keys configured, serving on {host} only")
+    from service.db import masked_url
+
     typer.echo(f"xrl-explain on http://{host}:{port} (docs at http://{host}:{port}/docs), "
-               f"database {settings.database_url}")
+               f"database {masked_url(settings.database_url)}")
     from service.runtime import serving
 
     status = serving.serve("service.app:create_app", host, port, workers, settings.log_format,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 from typing import Any
 
@@ -117,3 +118,44 @@ def check_migrated(engine: Engine, head: str | None) -> None:
     current = current_revision(engine)
     if current != head:
         raise DatabaseBehind(current, head)
+
+
+_PASSWORD_IN_URL = re.compile(r"(?P<head>[A-Za-z][A-Za-z0-9+.-]*://[^:/?#@\s]*:)[^@\s]*@")
+_PASSWORD_IN_CONNINFO = re.compile(r"(?P<head>\bpassword\s*=\s*)('(?:[^'\\]|\\.)*'|\S+)", re.I)
+
+
+def mask_passwords(text: str) -> str:
+    """`text` with the password of every URL (`postgresql://xrl:***@db/xrl`) and libpq
+    `password=...` masked: for logs, error messages and anything else anyone may read."""
+    text = _PASSWORD_IN_URL.sub(r"\g<head>***@", text)
+    return _PASSWORD_IN_CONNINFO.sub(r"\g<head>***", text)
+
+
+def masked_url(url: str) -> str:
+    """The database URL as it may be shown: its password replaced by ***."""
+    try:
+        return make_url(url).render_as_string(hide_password=True)
+    except Exception:  # noqa: BLE001 - not a URL SQLAlchemy reads: mask it as text
+        return mask_passwords(url)
+
+
+def serve_problem(url: str) -> str | None:
+    """Why `xrl serve` cannot start on the database at `url`, in one line (what failed and
+    what to check), or None when it is reachable and at the newest schema."""
+    from sqlalchemy.exc import SQLAlchemyError
+
+    engine = None
+    try:
+        engine = make_engine(url)
+        check_migrated(engine, head_revision(url))
+    except DatabaseBehind as e:
+        return str(e)
+    except (SQLAlchemyError, OSError) as e:
+        reason = mask_passwords(str(getattr(e, "orig", None) or e)).strip().splitlines()
+        return (f"cannot reach the database {masked_url(url)} "
+                f"({reason[0] if reason else type(e).__name__}); check XRL_DATABASE_URL "
+                "(host, port, user, password) and that the database server is running")
+    finally:
+        if engine is not None:
+            engine.dispose()
+    return None

@@ -28,13 +28,24 @@ class Settings(BaseSettings):
     """Also require a key for reading and /explain (open by default)."""
     max_body_bytes: int = 16 * 1024 * 1024
     """Requests with a larger body are refused with 413 before they are parsed."""
+    max_explain_body_bytes: int = 1024 * 1024
+    """The body limit of /explain and /explain/batch, far below the uploads': their bodies
+    are parsed on the event loop of a worker that other clients are waiting on."""
     body_idle_timeout_s: float = 10.0
     """A request whose body stops arriving for this long is answered 408 and closed."""
     explain_cache_size: int = 10_000
     """Answers of /explain kept per worker for discrete agents (0: none). Each is keyed by the
     agent, version and memory stamp as well as the request, so a change is never hidden."""
-    max_batch_states: int = 100_000
+    max_batch_states: int = 10_000
     """Most states one /explain/batch call may ask about."""
+    max_batch_observation_bytes: int = 64 * 1024 * 1024
+    """Most bytes the observations of one /explain/batch call take decoded (states x numbers
+    per observation x 8): a batch of small PNGs cannot take a worker's memory."""
+    max_batch_answer_bytes: int = 32 * 1024 * 1024
+    """Most bytes one /explain/batch answer may take, as estimated before it is computed from
+    its states and compared actions: a small request cannot ask for a huge answer."""
+    explain_cache_bytes: int = 64 * 1024 * 1024
+    """Bytes of made answers (and their keys) kept per worker, beside XRL_EXPLAIN_CACHE_SIZE."""
     network_batch_size: int = Field(default=32, ge=1)
     """Most /explain questions about a Q-network that, waiting together in a worker, share one
     forward pass (service.batching); 1 answers each alone (bit-for-bit the same answers)."""
@@ -44,6 +55,23 @@ class Settings(BaseSettings):
     """Upgrade the database to the newest schema at start-up (the demo does)."""
     rate_limit_per_minute: float = 0.0
     """Requests a minute per API key (or address without one); 0 turns the limit off."""
+    auth_failures_per_minute: float = Field(default=60.0, gt=0)
+    """Requests with a missing or wrong API key an address may make a minute (bursts of a
+    tenth of it) before it gets 429 on any request that needs a key: no key guessing."""
+    forwarded_allow_ips: str = ""
+    """Comma-separated addresses of reverse proxies whose X-Forwarded-For is believed (the
+    client address that rate limits and logs use); empty believes none."""
+    max_connections: int = Field(default=1000, ge=1)
+    """Open connections per worker; more are answered 503 and closed at once (uvicorn's
+    limit_concurrency, and a cap at accept): a flood cannot use up the file descriptors."""
+    max_connections_per_address: int = Field(default=256, ge=0)
+    """Open connections per worker from one client address (0: no cap); behind a reverse
+    proxy every connection comes from its address: set 0 and let the proxy cap them."""
+    header_timeout_s: float = Field(default=10.0, gt=0)
+    """A connection whose request line and headers have not all arrived this long after it
+    opened (or after its last response) is closed: slow-header clients cannot pile up."""
+    keep_alive_timeout_s: float = Field(default=5.0, gt=0)
+    """An idle keep-alive connection is closed after this long (uvicorn's timeout_keep_alive)."""
     log_format: str = "text"
     """`xrl serve`'s logs: "text", or "json" (one object a line, with request ids)."""
     access_log: bool = True

@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
-import hmac
-from collections.abc import Callable
-from typing import Annotated, Concatenate, ParamSpec, TypeVar
+import math
+from collections.abc import Callable, Coroutine
+from typing import Annotated, Any, Concatenate, ParamSpec, TypeVar
 
 from fastapi import Depends, Request
+from fastapi.routing import APIRoute
 from sqlalchemy.orm import Session, sessionmaker
 from starlette.concurrency import run_in_threadpool
+from starlette.responses import Response
 
 from service import errors
 from service.explain.cache import AgentCache
+from service.runtime.ratelimit import AuthFailures, client_address, verified_key
 from service.settings import Settings
 
 P = ParamSpec("P")
@@ -60,16 +63,19 @@ def check_key(request: Request, settings: Settings) -> None:
     keys = settings.keys
     if not keys:
         return  # local mode: the server only listens on 127.0.0.1
-    header = request.headers.get("authorization", "")
-    scheme, _, token = header.partition(" ")
+    failures: AuthFailures | None = getattr(request.app.state, "auth_failures", None)
+    address = client_address(request.scope)
+    if failures is not None and (wait := failures.blocked(address)):
+        raise errors.TooManyAuthFailures(max(1, math.ceil(wait)))
+    if verified_key(request.headers, keys) is not None:
+        return
+    if failures is not None:
+        failures.failed(address)
+    scheme, _, token = request.headers.get("authorization", "").partition(" ")
     if scheme.lower() != "bearer" or not token:
         raise errors.Unauthorized("this endpoint needs an API key: send the header "
                                   "`Authorization: Bearer <key>`")
-    ok = False
-    for k in keys:  # compare with every key, so timing says nothing about which matched
-        ok |= hmac.compare_digest(token.encode(), k.encode())
-    if not ok:
-        raise errors.Unauthorized("the API key is not valid")
+    raise errors.Unauthorized("the API key is not valid")
 
 
 async def require_write_key(request: Request) -> None:
@@ -86,3 +92,24 @@ async def require_read_key(request: Request) -> None:
 
 WriteAuth = Depends(require_write_key)
 ReadAuth = Depends(require_read_key)
+
+
+class KeyFirstRoute(APIRoute):
+    """A route whose API key is checked before its body is read and parsed: a request without
+    a valid key costs a header lookup, whatever body it sends. (FastAPI reads the body before
+    it solves dependencies; the dependency stays, for the OpenAPI document and direct calls.)"""
+
+    def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
+        handler = super().get_route_handler()
+        calls = {d.call for d in self.dependant.dependencies}
+        write, read = require_write_key in calls, require_read_key in calls
+        if not (write or read):
+            return handler
+
+        async def key_first(request: Request) -> Response:
+            settings: Settings = request.app.state.settings
+            if write or settings.read_requires_key:
+                check_key(request, settings)
+            return await handler(request)
+
+        return key_first

@@ -36,7 +36,8 @@ class AgentEntry:
 
 
 class AnswerCache:
-    """The last `size` answers of /explain, least recently used out.
+    """The last `size` answers of /explain, least recently used out, and at most `max_bytes`
+    of them (answers and keys) at once.
 
     An answer is a pure function of the version's tables, the memory counts and the request,
     so the key holds the loaded version's `token` (a new one whenever the agent's stamp makes
@@ -45,22 +46,43 @@ class AnswerCache:
     Robots ask about the same few states again and again; this spares recomputing them.
     """
 
-    def __init__(self, size: int):
+    ENTRY_OVERHEAD = 200
+    """Bytes an entry costs beside its answer and the text of its key (the dict slot, the
+    tuple, the bytes object's header): an estimate, on the safe side."""
+
+    def __init__(self, size: int, max_bytes: int = 64 * 1024 * 1024):
         self.size = size
-        self._answers: OrderedDict[tuple[Any, ...], bytes] = OrderedDict()
+        self.max_bytes = max_bytes
+        self.bytes = 0
+        self._answers: OrderedDict[tuple[Any, ...], tuple[bytes, int]] = OrderedDict()
 
     def get(self, key: tuple[Any, ...]) -> bytes | None:
-        answer = self._answers.get(key)
-        if answer is not None:
-            self._answers.move_to_end(key)
-        return answer
+        found = self._answers.get(key)
+        if found is None:
+            return None
+        self._answers.move_to_end(key)
+        return found[0]
+
+    @classmethod
+    def cost(cls, key: tuple[Any, ...], answer: bytes) -> int:
+        text = sum(len(x) if isinstance(x, str | bytes) else
+                   sum(len(y) + 50 for y in x) if isinstance(x, tuple) else 8 for x in key)
+        return cls.ENTRY_OVERHEAD + len(answer) + text
 
     def put(self, key: tuple[Any, ...], answer: bytes) -> None:
         if self.size <= 0:
             return
-        self._answers[key] = answer
-        if len(self._answers) > self.size:
-            self._answers.popitem(last=False)
+        cost = self.cost(key, answer)
+        if cost > self.max_bytes:
+            return
+        old = self._answers.pop(key, None)
+        if old is not None:
+            self.bytes -= old[1]
+        self._answers[key] = (answer, cost)
+        self.bytes += cost
+        while len(self._answers) > self.size or self.bytes > self.max_bytes:
+            _, (_, c) = self._answers.popitem(last=False)
+            self.bytes -= c
 
 
 _NOT_READ = object()

@@ -17,7 +17,7 @@ import threading
 from typing import Any
 
 from sqlalchemy import Engine, bindparam, select
-from sqlalchemy.exc import OperationalError
+from sqlalchemy.exc import DataError, OperationalError
 
 from service.models import Agent
 
@@ -47,7 +47,8 @@ class SqliteStamps:
     """
 
     MAX_NAMES = 1024
-    """Names remembered between commits, unknown ones too: bounded."""
+    """Names remembered between commits: bounded, and only names of agents that exist (a
+    name that matches no agent is looked up again each time, never kept)."""
 
     def __init__(self, engine: Engine):
         self.engine = engine
@@ -68,11 +69,14 @@ class SqliteStamps:
             if version != seen_version:
                 rows = {}
                 self._local.seen = (version, rows)
-            if name not in rows:
-                if len(rows) >= self.MAX_NAMES:
-                    rows.clear()
-                rows[name] = conn.execute(STAMP, {"name": name}).first()
-            return rows[name]
+            row = rows.get(name)
+            if row is None:
+                row = conn.execute(STAMP, {"name": name}).first()
+                if row is not None:
+                    if len(rows) >= self.MAX_NAMES:
+                        rows.clear()
+                    rows[name] = row
+            return row
         except Exception:
             self._local.conn = None
             conn.invalidate()
@@ -87,6 +91,13 @@ class SqliteStamps:
         self._local.conn = None
         conn.invalidate()
         return False
+
+
+class _Refused:
+    """The error of the one name, among those queried together, that the database refused."""
+
+    def __init__(self, error: Exception):
+        self.error = error
 
 
 class CoalescedStamps:
@@ -122,7 +133,10 @@ class CoalescedStamps:
         names.add(name)
         if self._task is None:
             self._task = loop.create_task(self._run())
-        return (await rows).get(name)
+        row = (await rows).get(name)
+        if isinstance(row, _Refused):
+            raise row.error
+        return row
 
     async def _run(self) -> None:
         try:
@@ -140,12 +154,34 @@ class CoalescedStamps:
         import psycopg
 
         try:
+            return await self._query_once(names)
+        except DataError:
+            if len(names) == 1:
+                raise
+        # One name the database refuses (the schema should have): each name alone, so only
+        # the request that sent it fails, with its own error.
+        rows: dict[str, Any] = {}
+        for name in names:
+            try:
+                rows.update(await self._query_once([name]))
+            except DataError as e:
+                rows[name] = _Refused(e)
+            except psycopg.Error as e:  # pragma: no cover - as _query_once raises them
+                raise OperationalError(self.SQL, None, e) from e
+        return rows
+
+    async def _query_once(self, names: list[str]) -> dict[str, Any]:
+        import psycopg
+
+        try:
             if self._conn is None or self._conn.closed:
                 self._conn = await psycopg.AsyncConnection.connect(
                     self.conninfo, autocommit=True, connect_timeout=10)
             cur = await self._conn.execute(self.SQL, (names,))
             self.queries += 1
             return {row[0]: row[1:] for row in await cur.fetchall()}
+        except psycopg.DataError as e:  # this query's data, not the database: keep the link
+            raise DataError(self.SQL, None, e) from e
         except psycopg.Error as e:
             conn, self._conn = self._conn, None
             if conn is not None:

@@ -3,6 +3,7 @@ resolved. Everything a client can get wrong is refused here, as a 4xx naming the
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -134,3 +135,30 @@ def ask(d: AgentDef, lv: LoadedVersion, states: list[Any], actions: list[str] | 
         compared_set.update(chosen_given.tolist())
     return Asked(methods_out, lead, sorted(compared_set), chosen_given,
                  parse_states(d, states, batch), batch)
+
+
+ANSWER_BYTES_PER_STATE = 400
+ANSWER_BYTES_PER_ACTION = 400
+"""An /explain/batch answer's bytes per state and per compared action of a state, estimated
+on the safe side (ids, phrases, numbers of every method, a sentence and a counterfactual)."""
+
+
+def check_batch_size(d: AgentDef, states: list[Any], actions: list[str] | None,
+                     max_observation_bytes: int, max_answer_bytes: int) -> None:
+    """Refuse a batch whose observations would take more than `max_observation_bytes` decoded
+    (XRL_MAX_BATCH_OBSERVATION_BYTES), or whose answer would be larger than `max_answer_bytes`
+    (XRL_MAX_BATCH_ANSWER_BYTES), before any of it is decoded or computed."""
+    n = len(states)
+    if not d.discrete:
+        per = 8 * math.prod(d.observation["shape"])  # decoded as float64
+        if n * per > max_observation_bytes:
+            raise errors.BadShape("states", f"has {n} observations of {per} bytes each "
+                                  f"decoded; at most {max_observation_bytes // per} per call "
+                                  "(setting XRL_MAX_BATCH_OBSERVATION_BYTES)")
+    k = min(len(d.action_ids), len(set(actions))) if actions else len(d.action_ids)
+    per_state = ANSWER_BYTES_PER_STATE + ANSWER_BYTES_PER_ACTION * k
+    if n * per_state > max_answer_bytes:
+        raise errors.BadShape("states", f"has {n} states comparing {k} actions each: the "
+                              f"answer would take about {n * per_state} bytes; at most "
+                              f"{max(1, max_answer_bytes // per_state)} states of {k} actions "
+                              "per call (setting XRL_MAX_BATCH_ANSWER_BYTES)")

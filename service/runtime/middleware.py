@@ -11,15 +11,18 @@ from fastapi import HTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 
-def _message(limit: int) -> str:
-    return f"request body is larger than the limit of {limit} bytes (setting XRL_MAX_BODY_BYTES)"
+def _message(limit: int, setting: str = "XRL_MAX_BODY_BYTES") -> str:
+    return f"request body is larger than the limit of {limit} bytes (setting {setting})"
+
+
+EXPLAIN_SETTING = "XRL_MAX_EXPLAIN_BODY_BYTES"
 
 
 class _TooLarge(HTTPException):
     """Raised from `receive`: FastAPI re-raises HTTPExceptions from body parsing as they are."""
 
-    def __init__(self, limit: int):
-        super().__init__(status_code=413, detail=_message(limit))
+    def __init__(self, limit: int, setting: str):
+        super().__init__(status_code=413, detail=_message(limit, setting))
 
 
 class _SlowBody(HTTPException):
@@ -33,15 +36,19 @@ class LimitsAndTiming:
     """Refuse bodies over `max_body_bytes` with 413 and stalled ones with 408; report server
     time as `Server-Timing`.
 
-    The limit is checked on Content-Length first and then on the bytes actually received,
+    /explain's bodies have their own, smaller limit (`max_explain_body_bytes`): they are
+    parsed on the event loop, and anyone may send them. The limit is checked on
+    Content-Length first and then on the bytes actually received,
     so a chunked upload cannot get round it; a client that stops sending its body cannot
     hold a worker longer than `body_idle_timeout_s`. Server time runs from the request's
     arrival to the response's start: routing, parsing, the work, and serialising the body.
     """
 
-    def __init__(self, app: ASGIApp, max_body_bytes: int, body_idle_timeout_s: float = 10.0):
+    def __init__(self, app: ASGIApp, max_body_bytes: int, body_idle_timeout_s: float = 10.0,
+                 max_explain_body_bytes: int | None = None):
         self.app = app
         self.limit = max_body_bytes
+        self.explain_limit = min(max_body_bytes, max_explain_body_bytes or max_body_bytes)
         self.idle = body_idle_timeout_s
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
@@ -49,7 +56,10 @@ class LimitsAndTiming:
             await self.app(scope, receive, send)
             return
         start = time.perf_counter()
-        limit = self.limit
+        if scope["path"].startswith("/explain"):
+            limit, setting = self.explain_limit, EXPLAIN_SETTING
+        else:
+            limit, setting = self.limit, "XRL_MAX_BODY_BYTES"
         for name, value in scope["headers"]:
             if name == b"content-length":
                 try:
@@ -57,7 +67,7 @@ class LimitsAndTiming:
                 except ValueError:
                     too_big = False
                 if too_big:
-                    await self._refuse(send)
+                    await self._refuse(send, limit, setting)
                     return
         received = 0
         started = False
@@ -76,7 +86,7 @@ class LimitsAndTiming:
             if message["type"] == "http.request":
                 received += len(message.get("body", b""))
                 if received > limit:
-                    raise _TooLarge(limit)
+                    raise _TooLarge(limit, setting)
                 body_done = not message.get("more_body", False)
             return message
 
@@ -94,10 +104,10 @@ class LimitsAndTiming:
             await self.app(scope, limited_receive, timed_send)
         except _TooLarge:
             if not started:
-                await self._refuse(send)
+                await self._refuse(send, limit, setting)
 
-    async def _refuse(self, send: Send) -> None:
-        body = json.dumps({"detail": _message(self.limit)}).encode()
+    async def _refuse(self, send: Send, limit: int, setting: str) -> None:
+        body = json.dumps({"detail": _message(limit, setting)}).encode()
         headers: list[Any] = [(b"content-type", b"application/json"),
                               (b"content-length", str(len(body)).encode()),
                               (b"connection", b"close")]

@@ -47,6 +47,9 @@ CACHE = Counter("xrl_agent_cache", "Loaded-agent cache lookups.", ["result"])
 ANSWERS = Counter("xrl_explain_answer_cache", "/explain answers found already made, or not.",
                   ["result"])
 EPISODES = Counter("xrl_episodes_ingested", "Episodes reported, by outcome.", ["status"])
+CONNECTIONS_REFUSED = Counter("xrl_connections_refused",
+                              "Connections closed by the limits of service.runtime.protocol.",
+                              ["reason"])
 NETWORK_BATCH = Histogram("xrl_explain_network_batch_size",
                           "/explain questions about a Q-network answered by one forward pass.",
                           buckets=(1, 2, 4, 8, 16, 32, 64))
@@ -90,7 +93,7 @@ class JsonFormatter(logging.Formatter):
                 entry[key] = getattr(record, key)
         if record.exc_info:
             entry["exc"] = self.formatException(record.exc_info)
-        return json.dumps(entry, separators=(",", ":"))
+        return _masked(json.dumps(entry, separators=(",", ":")))
 
 
 class TextFormatter(logging.Formatter):
@@ -105,7 +108,45 @@ class TextFormatter(logging.Formatter):
             record.msg = (f'{r.get("client") or "-"} "{r["method"]} {r["path"]}" {r["status"]} '
                           f'{r["duration_ms"]} ms {r.get("request_id", "")}')
             record.args = None
-        return super().format(record)
+            return super().format(record)
+        return _masked(super().format(record))  # no database password reaches a log
+
+
+class FloodGate(logging.Filter):
+    """At most `burst` records of one kind (logger and message template) every `window_s`
+    seconds; then one line saying how many were left out. A flood of clients makes a flood
+    of identical warnings (asyncio's "Too many open files", uvicorn's "Invalid HTTP
+    request"), which would fill the disk and stall the writer. The access log is left whole:
+    one line a request, bounded by the requests a worker can answer."""
+
+    def __init__(self, burst: int = 20, window_s: float = 10.0):
+        super().__init__()
+        self.burst, self.window_s = burst, window_s
+        self._seen: dict[tuple[str, str], list[float]] = {}  # kind -> [window start, count]
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if record.name == "xrl.access":
+            return True
+        kind = (record.name, str(record.msg)[:200])
+        now = record.created
+        seen = self._seen.get(kind)
+        if seen is None or now - seen[0] >= self.window_s:
+            left_out = int(seen[1]) - self.burst if seen is not None else 0
+            if len(self._seen) >= 1000:
+                self._seen.clear()
+            self._seen[kind] = [now, 1]
+            if left_out > 0:
+                record.msg = f"{record.msg} [{left_out} more like it in {self.window_s:g} s " \
+                             "left out of the log]"
+            return True
+        seen[1] += 1
+        return seen[1] <= self.burst
+
+
+def _masked(line: str) -> str:
+    from service.db import mask_passwords
+
+    return mask_passwords(line) if "@" in line or "password" in line.lower() else line
 
 
 class _Enqueue(logging.handlers.QueueHandler):
@@ -147,7 +188,9 @@ def configure_logging(fmt: str = "json", level: str = "info", access_log: bool =
     _listener.start()
     atexit.register(_listener.stop)  # what is still queued is written before the process ends
     root = logging.getLogger()
-    root.handlers = [_Enqueue(_listener.queue)]
+    enqueue = _Enqueue(_listener.queue)
+    enqueue.addFilter(FloodGate())
+    root.handlers = [enqueue]
     root.setLevel(level.upper())
     for name in ("uvicorn", "uvicorn.error", "uvicorn.access"):
         logging.getLogger(name).handlers = []

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import hmac
 import json
 import math
 import mmap
@@ -72,10 +73,29 @@ class Buckets:
         slots = len(table) // 24
         return cls(table[:8 * slots].cast("Q"), table[8 * slots:].cast("d"), _FileLock(fd))
 
+    @staticmethod
+    def _key(caller: str) -> int:
+        return int.from_bytes(hashlib.blake2b(caller.encode(), digest_size=8).digest(),
+                              "little") | 1
+
+    def peek(self, caller: str, rate: float, burst: float, now: float) -> float:
+        """0 when `caller` has a token now (a caller not in the table has a full bucket), else
+        the seconds until it has one; takes nothing and adds no caller to the table."""
+        key = self._key(caller)
+        with self.lock:
+            for probe in range(self.PROBES):
+                j = (key + probe) % self.slots
+                if self.keys[j] == key:
+                    tokens = min(burst, self.values[2 * j]
+                                 + (now - self.values[2 * j + 1]) * rate)
+                    return 0.0 if tokens >= 1.0 else (1.0 - tokens) / rate
+                if self.keys[j] == 0:
+                    break
+        return 0.0
+
     def take(self, caller: str, rate: float, burst: float, now: float) -> float:
         """0 when `caller` took a token, else the seconds until one is available."""
-        key = int.from_bytes(hashlib.blake2b(caller.encode(), digest_size=8).digest(),
-                             "little") | 1
+        key = self._key(caller)
         keys, values = self.keys, self.values
         with self.lock:
             slot, found = -1, False
@@ -122,19 +142,61 @@ def use_shared(buckets: Buckets) -> None:
     _shared = buckets
 
 
+def client_address(scope: Scope) -> str:
+    """The client's address: the peer's, or the one a trusted proxy forwarded (uvicorn puts it
+    in the scope when the peer is in XRL_FORWARDED_ALLOW_IPS)."""
+    client = scope.get("client")
+    return client[0] if client else "-"
+
+
+def verified_key(headers: Any, keys: tuple[str, ...]) -> str | None:
+    """The API key of `Authorization: Bearer <key>` (the scheme in any case) when it is one of
+    `keys`, else None. Every key is compared, so timing says nothing about which matched."""
+    header = headers.get("authorization", "") if hasattr(headers, "get") else ""
+    scheme, _, token = header.partition(" ")
+    token = token.strip()
+    if scheme.lower() != "bearer" or not token or not keys:
+        return None
+    match = None
+    for k in keys:
+        if hmac.compare_digest(token.encode(), k.encode()):
+            match = k
+    return match
+
+
+class AuthFailures:
+    """Requests with a missing or wrong key, per client address: past `per_minute` (bursts
+    of a tenth of it) an address gets 429 on anything that needs a key, a right key
+    included, until its bucket refills: keys cannot be guessed at speed."""
+
+    def __init__(self, per_minute: float, buckets: Buckets | None = None):
+        self.rate = per_minute / 60.0
+        self.burst = max(1.0, per_minute / 6.0)
+        self.buckets = buckets or _shared or Buckets.local(slots=1 << 12)
+
+    def blocked(self, address: str) -> float:
+        """Seconds until `address` may try a key again (0: now)."""
+        return self.buckets.peek("authfail:" + address, self.rate, self.burst, time.monotonic())
+
+    def failed(self, address: str) -> None:
+        self.buckets.take("authfail:" + address, self.rate, self.burst, time.monotonic())
+
+
 class RateLimit:
     """Answer 429 with Retry-After to a caller over `per_minute` requests a minute.
 
-    Callers are told apart by the bearer key they send (only a hash of it is kept), else by
-    their address. The workers that `xrl serve --workers N` starts share one table of buckets,
+    Callers are told apart by the API key they send when it is a valid one (only a hash of
+    it is kept), else by their address: made-up keys all count against their sender's
+    address. The workers that `xrl serve --workers N` starts share one table of buckets,
     so the limit holds for the server as a whole; health checks and metrics are never limited.
     """
 
     EXEMPT = ("/healthz", "/readyz", "/metrics")
 
     def __init__(self, app: ASGIApp, per_minute: float, burst: float | None = None,
-                 buckets: Buckets | None = None):
+                 buckets: Buckets | None = None, keys: tuple[str, ...] = ()):
         self.app = app
+        self.keys = keys
         self.rate = per_minute / 60.0
         self.burst = burst if burst is not None else max(1.0, per_minute / 6.0)
         self.buckets = buckets or _shared or Buckets.local()
@@ -142,9 +204,11 @@ class RateLimit:
     def caller(self, scope: Scope) -> str:
         for name, value in scope["headers"]:
             if name == b"authorization":
-                return "key:" + hashlib.sha256(value).hexdigest()[:32]
-        client = scope.get("client")
-        return f"addr:{client[0] if client else '-'}"
+                key = verified_key({"authorization": value.decode("latin-1")}, self.keys)
+                if key is not None:
+                    return "key:" + hashlib.sha256(key.encode()).hexdigest()[:32]
+                break
+        return "addr:" + client_address(scope)
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http" or scope["path"] in self.EXEMPT:

@@ -109,8 +109,18 @@ def _worker(app: str, host: str, port: int, options: dict[str, Any], buckets: st
     sock = _shared_port_socket(host, port)
     sock.listen(2048)
     config = uvicorn.Config(instance, log_config=None, log_level=options["log_level"],
-                            access_log=False)  # ours (service.runtime.observability) instead
+                            access_log=False,  # ours (service.runtime.observability) instead
+                            **_limits())
     uvicorn.Server(config).run(sockets=[sock])
+
+
+def _limits() -> dict[str, Any]:
+    """uvicorn's options for the connection limits of the settings (service.runtime.protocol);
+    read here, in the worker, from the environment it inherited."""
+    from service.runtime.protocol import uvicorn_options
+    from service.settings import get_settings
+
+    return uvicorn_options(get_settings())
 
 
 def can_reuse_port() -> bool:
@@ -128,12 +138,13 @@ def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "t
     one_torch_thread()
     if workers == 1:
         uvicorn.run(made_and_frozen(app, str(app_dir) if app_dir else None), host=host,
-                    port=port, log_config=None, log_level=log_level, access_log=False)
+                    port=port, log_config=None, log_level=log_level, access_log=False,
+                    **_limits())
         return 0
     if not can_reuse_port():  # uvicorn's workers make the app themselves (nothing frozen)
         uvicorn.run(app, factory=True, host=host, port=port, workers=workers, log_config=None,
                     log_level=log_level, access_log=False,
-                    app_dir=str(app_dir) if app_dir else "")
+                    app_dir=str(app_dir) if app_dir else "", **_limits())
         return 0
     if port == 0:
         log.error("several workers need a fixed port (--port): with 0 each would get its own")

@@ -81,8 +81,10 @@ def test_write_keys_are_compared_in_constant_time():
     import inspect
 
     from service.api import deps
+    from service.runtime import ratelimit
 
-    source = inspect.getsource(deps.check_key)
+    assert "verified_key" in inspect.getsource(deps.check_key)
+    source = inspect.getsource(ratelimit.verified_key)
     assert "hmac.compare_digest" in source and "for k in keys" in source
 
 

@@ -214,7 +214,8 @@ def test_batch_size_limit(settings, demo):
 def test_body_size_limit(client, demo):
     big = {"agent": "navigation-deterministic", "states": [0] * 1_000_000}
     r = client.post("/explain/batch", json=big)
-    assert r.status_code == 413 and "larger than the limit of 2000000 bytes" in r.json()["detail"]
+    assert r.status_code == 413 and ("larger than the limit of 1048576 bytes (setting "
+                                     "XRL_MAX_EXPLAIN_BODY_BYTES)") in r.json()["detail"]
 
     def chunks():  # no Content-Length: the limit counts the bytes as they arrive
         yield b'{"agent": "navigation-deterministic", "states": [0'

@@ -3,11 +3,11 @@ from __future__ import annotations
 from fastapi import APIRouter, Query, status
 from sqlalchemy.orm import Session
 
-from service.api.deps import DbDep, ReadAuth, WriteAuth
+from service.api.deps import DbDep, KeyFirstRoute, ReadAuth, WriteAuth
 from service.registry import crud
 from service.schemas import MAX_INT, AgentCreate, AgentPublic, AgentsPublic, error_responses
 
-router = APIRouter(prefix="/v1/agents", tags=["agents"],
+router = APIRouter(prefix="/v1/agents", tags=["agents"], route_class=KeyFirstRoute,
                    responses=error_responses(401, 404, 408, 409, 413, 503))
 
 

@@ -5,13 +5,13 @@ from typing import Annotated
 from fastapi import APIRouter, Path, status
 from sqlalchemy.orm import Session
 
-from service.api.deps import DbDep, ReadAuth, WriteAuth
+from service.api.deps import DbDep, KeyFirstRoute, ReadAuth, WriteAuth
 from service.registry import crud
 from service.schemas import NAME_PATTERN, AliasesPublic, AliasPublic, AliasSet, error_responses
 
 AliasName = Annotated[str, Path(pattern=NAME_PATTERN, description="URL-safe alias name.")]
 
-router = APIRouter(prefix="/v1/agents/{name}/aliases", tags=["aliases"],
+router = APIRouter(prefix="/v1/agents/{name}/aliases", tags=["aliases"], route_class=KeyFirstRoute,
                    responses=error_responses(401, 404, 408, 413, 503))
 
 

@@ -5,7 +5,7 @@ from typing import Any
 from fastapi import APIRouter, Query
 from sqlalchemy.orm import Session
 
-from service.api.deps import DbDep, ReadAuth, WriteAuth
+from service.api.deps import DbDep, KeyFirstRoute, ReadAuth, WriteAuth
 from service.registry import crud, episodes
 from service.runtime.observability import EPISODES, child
 from service.schemas import (
@@ -19,6 +19,7 @@ from service.schemas import (
 )
 
 router = APIRouter(prefix="/v1/agents/{name}/episodes", tags=["episodes"],
+                   route_class=KeyFirstRoute,
                    responses=error_responses(401, 404, 408, 409, 413, 503))
 
 

@@ -7,12 +7,12 @@ from fastapi import APIRouter, Request, Response
 from starlette.concurrency import run_in_threadpool
 
 from service import errors
-from service.api.deps import CacheDep, ReadAuth, SettingsDep
+from service.api.deps import CacheDep, KeyFirstRoute, ReadAuth, SettingsDep
 from service.explain import answers
 from service.explain.batching import NetworkBatcher
 from service.explain.cache import AgentCache, AnswerCache
 from service.explain.loaded import AgentDef, LoadedVersion
-from service.explain.questions import ask
+from service.explain.questions import ask, check_batch_size
 from service.registry.rules import lead_method
 from service.runtime.observability import ANSWERS, EXPLAIN_SECONDS, child
 from service.schemas import (
@@ -22,8 +22,10 @@ from service.schemas import (
     ExplainResponse,
     error_responses,
 )
+from service.settings import Settings
 
 router = APIRouter(prefix="/explain", tags=["explain"], dependencies=[ReadAuth],
+                   route_class=KeyFirstRoute,
                    responses=error_responses(401, 404, 408, 409, 413, 500, 503))
 
 
@@ -41,8 +43,9 @@ async def explain_batch(body: ExplainBatchRequest, cache: CacheDep,
     """Explanations for many states in one vectorised call."""
     if len(body.states) > settings.max_batch_states:
         raise errors.BadShape("states", f"has {len(body.states)} states; at most "
-                                        f"{settings.max_batch_states} per call")
-    return Response(await run_in_threadpool(answer_batch, cache, body),
+                                        f"{settings.max_batch_states} per call (setting "
+                                        "XRL_MAX_BATCH_STATES)")
+    return Response(await run_in_threadpool(answer_batch, cache, body, settings),
                     media_type="application/json")
 
 
@@ -54,8 +57,11 @@ async def answer(cache: AgentCache, made: AnswerCache, batcher: NetworkBatcher,
     start = time.perf_counter()
     key = None
     if d.discrete and isinstance(body.state, int | str):  # an id or label: small, exact keys
+        # The actions compared are a set (answers list them in the agent's order) and the
+        # methods an ordered set: the key holds each once, whatever the request repeats.
         key = (lv.token, lv.memory_stamp, body.state, body.chosen_action,
-               tuple(body.actions or ()), tuple(body.methods or ()), body.style)
+               tuple(sorted(set(body.actions or ()))), tuple(dict.fromkeys(body.methods or ())),
+               body.style)
         content = made.get(key)
         child(ANSWERS, "hit" if content is not None else "miss").inc()
         if content is not None:
@@ -73,9 +79,11 @@ async def answer(cache: AgentCache, made: AnswerCache, batcher: NetworkBatcher,
     return content
 
 
-def answer_batch(cache: AgentCache, body: ExplainBatchRequest) -> bytes:
+def answer_batch(cache: AgentCache, body: ExplainBatchRequest, settings: Settings) -> bytes:
     """The body of /explain/batch (in the thread pool: a large batch takes a while)."""
     d, lv = cache.get(body.agent, body.version, body.alias)
+    check_batch_size(d, body.states, body.actions, settings.max_batch_observation_bytes,
+                     settings.max_batch_answer_bytes)
     start = time.perf_counter()
     content = answers.explain(d, lv, body.states, body.actions, body.chosen_actions,
                               body.methods, body.style, batch=True)

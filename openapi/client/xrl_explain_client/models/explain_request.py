@@ -26,7 +26,7 @@ T = TypeVar("T", bound="ExplainRequest")
 class ExplainRequest:
     """ 
         Attributes:
-            agent (str):
+            agent (str): An agent's name: letters, digits, . _ -
             state (int | list[Any] | str):
             version (int | None | Unset):
             alias (None | str | Unset): Default `production`, else `latest`. With `version` too, the alias must point at
