@@ -70,6 +70,10 @@ class AgentExists(Conflict):
         super().__init__(f"an agent named {name!r} already exists")
 
 
+class UnsupportedMediaType(ServiceError):
+    status_code = 415
+
+
 class Unauthorized(ServiceError):
     status_code = 401
 

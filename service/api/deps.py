@@ -6,7 +6,7 @@ import math
 from collections.abc import Callable, Coroutine
 from typing import Annotated, Any, Concatenate, ParamSpec, TypeVar
 
-from fastapi import Depends, Request
+from fastapi import Depends, Request, params
 from fastapi.routing import APIRoute
 from sqlalchemy.orm import Session, sessionmaker
 from starlette.concurrency import run_in_threadpool
@@ -94,22 +94,38 @@ WriteAuth = Depends(require_write_key)
 ReadAuth = Depends(require_read_key)
 
 
+def _is_json(content_type: str) -> bool:
+    kind = content_type.partition(";")[0].strip().lower()
+    return kind == "application/json" or (kind.startswith("application/")
+                                          and kind.endswith("+json"))
+
+
 class KeyFirstRoute(APIRoute):
     """A route whose API key is checked before its body is read and parsed: a request without
     a valid key costs a header lookup, whatever body it sends. (FastAPI reads the body before
-    it solves dependencies; the dependency stays, for the OpenAPI document and direct calls.)"""
+    it solves dependencies; the dependency stays, for the OpenAPI document and direct calls.)
+    A route that takes a JSON body refuses another declared content type with 415, as
+    plainly as it refuses a bad key."""
 
     def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
         handler = super().get_route_handler()
         calls = {d.call for d in self.dependant.dependencies}
         write, read = require_write_key in calls, require_read_key in calls
-        if not (write or read):
+        json_body = bool(self.dependant.body_params) and not any(
+            isinstance(f.field_info, params.Form | params.File)
+            for f in self.dependant.body_params)
+        if not (write or read or json_body):
             return handler
 
         async def key_first(request: Request) -> Response:
             settings: Settings = request.app.state.settings
-            if write or settings.read_requires_key:
+            if write or (read and settings.read_requires_key):
                 check_key(request, settings)
+            content_type = request.headers.get("content-type")
+            if json_body and content_type is not None and not _is_json(content_type):
+                raise errors.UnsupportedMediaType(
+                    f"the body must be JSON (Content-Type: application/json), not "
+                    f"{content_type.partition(';')[0].strip()[:100]!r}")
             return await handler(request)
 
         return key_first

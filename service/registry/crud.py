@@ -37,10 +37,11 @@ def _bump(session: Session, agent: Agent, memory: bool = False) -> None:
     and its delete, takes that lock before anything else it writes, so that they queue in
     one order and never deadlock. An agent deleted meanwhile is a 404, not a half-write."""
     col = Agent.memory_stamp if memory else Agent.stamp
+    name = agent.name  # read now: a rollback expires the row's attributes
     result = session.execute(update(Agent).where(Agent.id == agent.id).values({col: col + 1}))
     if getattr(result, "rowcount", 1) == 0:
         session.rollback()
-        raise errors.UnknownAgent(agent.name)
+        raise errors.UnknownAgent(name)
 
 
 def aliases_of(session: Session, agent_id: int) -> dict[str, int]:
