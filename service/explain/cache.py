@@ -160,6 +160,10 @@ class AgentCache:
                                      .join(Version, Alias.version_id == Version.id)
                                      .where(Alias.agent_id == agent_id)).all())
             definition = AgentDef.of(a)
+        # Each SELECT sees the database as it is then (read committed; SQLite's reads run
+        # one by one): an alias may already point at a version the first read did not see.
+        # Such an entry is stale anyway (its stamp is older), so the next request reloads it.
+        aliases = {a: n for a, n in aliases.items() if n in versions}
         if versions:
             aliases[LATEST] = max(versions)
         return AgentEntry(definition, stamp, created, aliases, versions)

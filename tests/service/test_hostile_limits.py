@@ -155,3 +155,25 @@ def test_writers_of_a_deleted_agent_get_404_not_500(client):
     body = VersionCreate(q_table=[[0.0] * 3] * 7)
     with sessions() as s, pytest.raises(errors.UnknownAgent):
         crud.add_tabular_version(s, "gone", body)
+
+
+def test_a_name_the_database_refuses_fails_only_its_own_stamp_read(app, client, demo):
+    # The schema refuses NUL before any query; behind it, the coalesced stamp query of
+    # PostgreSQL still keeps one request's bad data from failing the others waiting with it.
+    import asyncio
+
+    from sqlalchemy.exc import DataError
+
+    coalesced = app.state.cache.coalesced
+    if coalesced is None:
+        pytest.skip("the coalesced stamp query is PostgreSQL's")
+
+    async def together():
+        return await asyncio.gather(coalesced.get("navigation-deterministic"),
+                                    coalesced.get("x\x00"), coalesced.get("ghost"),
+                                    return_exceptions=True)
+
+    good, bad, missing = asyncio.run(together())
+    assert good is not None and not isinstance(good, Exception)
+    assert isinstance(bad, DataError)
+    assert missing is None
