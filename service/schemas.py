@@ -300,6 +300,9 @@ class EpisodesPublic(BaseModel):
     count: int
 
 
+MAX_BATCH_STATES = 10_000
+"""Most states any /explain/batch may hold, checked while the body is validated (so a list of
+100,000 is refused after 10,001 items); XRL_MAX_BATCH_STATES may set a lower limit."""
 MAX_ACTIONS = 1000
 """Most actions an agent has, and so most a request can name."""
 
@@ -327,7 +330,7 @@ class ExplainRequest(ExplainBase):
 
 
 class ExplainBatchRequest(ExplainBase):
-    states: list[State] = Field(min_length=1)
+    states: list[State] = Field(min_length=1, max_length=MAX_BATCH_STATES)
     chosen_actions: list[ActionId] | None = Field(default=None,
                                              description="One per state; default the policy's.")
 

@@ -36,8 +36,8 @@ class Settings(BaseSettings):
     explain_cache_size: int = 10_000
     """Answers of /explain kept per worker for discrete agents (0: none). Each is keyed by the
     agent, version and memory stamp as well as the request, so a change is never hidden."""
-    max_batch_states: int = 10_000
-    """Most states one /explain/batch call may ask about."""
+    max_batch_states: int = Field(default=10_000, ge=1, le=10_000)
+    """Most states one /explain/batch call may ask about (at most the schema's 10,000)."""
     max_batch_observation_bytes: int = 64 * 1024 * 1024
     """Most bytes the observations of one /explain/batch call take decoded (states x numbers
     per observation x 8): a batch of small PNGs cannot take a worker's memory."""
