@@ -21,6 +21,7 @@ from service.api.deps import Db
 from service.api.main import ROUTERS, ROUTES
 from service.explain.batching import NetworkBatcher
 from service.explain.cache import AgentCache, AnswerCache
+from service.runtime.inflight import InFlight
 from service.runtime.middleware import LimitsAndTiming
 from service.runtime.observability import RequestContext
 from service.runtime.ratelimit import AuthFailures, RateLimit
@@ -81,6 +82,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.cache = AgentCache(engine, sessions)
     app.state.answers = AnswerCache(settings.explain_cache_size, settings.explain_cache_bytes)
     app.state.auth_failures = AuthFailures(settings.auth_failures_per_minute)
+    app.state.in_flight = InFlight(settings.max_answer_bytes_in_flight)
     app.state.batcher = NetworkBatcher(settings.network_batch_size)
     for router in ROUTERS:
         app.include_router(router)

@@ -44,6 +44,12 @@ class Settings(BaseSettings):
     max_batch_answer_bytes: int = 32 * 1024 * 1024
     """Most bytes one /explain/batch answer may take, as estimated before it is computed from
     its states and compared actions: a small request cannot ask for a huge answer."""
+    max_answer_bytes_in_flight: int = 256 * 1024 * 1024
+    """Bytes of /explain/batch answers a worker may be computing or sending at once (as
+    estimated before each is computed); past it a batch gets 503 with Retry-After."""
+    send_timeout_s: float = Field(default=60.0, gt=0)
+    """A connection whose client takes nothing of a response for this long (its buffers full)
+    is aborted, and the answer's memory freed."""
     explain_cache_bytes: int = 64 * 1024 * 1024
     """Bytes of made answers (and their keys) kept per worker, beside XRL_EXPLAIN_CACHE_SIZE."""
     network_batch_size: int = Field(default=32, ge=1)

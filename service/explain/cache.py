@@ -107,6 +107,11 @@ class AgentCache:
     def coalesced(self) -> CoalescedStamps | None:
         return self._fresh if isinstance(self._fresh, CoalescedStamps) else None
 
+    def action_count(self, name: str, default: int) -> int:
+        """The number of actions of `name` when it is loaded already, else `default`."""
+        entry = self._entries.get(name)
+        return len(entry.definition.action_ids) if entry is not None else default
+
     def clear(self) -> None:
         self._entries.clear()
 

@@ -7,6 +7,9 @@ accepted takes a file descriptor until the process has none left. Here:
 
 - a connection whose request line and headers are not all in `header_timeout` seconds after
   it opened, or after its last response, is closed (XRL_HEADER_TIMEOUT_S);
+- a connection whose client takes nothing of a response for `send_timeout` seconds (its
+  socket's buffers full) is aborted (XRL_SEND_TIMEOUT_S): a client that asks and never
+  reads cannot hold an answer in the worker's memory;
 - past `max_connections` open connections in the worker (XRL_MAX_CONNECTIONS), or
   `max_per_address` from one client address (XRL_MAX_CONNECTIONS_PER_ADDRESS), a new
   connection gets a 503 and is closed at once, so the worker always has descriptors left.
@@ -37,11 +40,13 @@ class GuardedH11Protocol(H11Protocol):
     max_connections = 1000
     max_per_address = 0  # 0: no cap per address
     header_timeout = 10.0
+    send_timeout = 60.0
     _per_address: Counter[str] = Counter()
 
     def connection_made(self, transport: asyncio.Transport) -> None:  # type: ignore[override]
         super().connection_made(transport)
         self._header_timer: asyncio.TimerHandle | None = None
+        self._send_timer: asyncio.TimerHandle | None = None
         self._address = self.client[0] if self.client else "-"
         self._counted = False
         if len(self.connections) > self.max_connections:
@@ -71,8 +76,29 @@ class GuardedH11Protocol(H11Protocol):
         if not self.transport.is_closing() and self.conn.their_state is h11.IDLE:
             self._arm_header_timer()  # the next request's headers have the same deadline
 
+    def pause_writing(self) -> None:
+        super().pause_writing()
+        if getattr(self, "_send_timer", None) is None:
+            self._send_timer = self.loop.call_later(self.send_timeout, self._not_reading)
+
+    def resume_writing(self) -> None:
+        self._cancel_send_timer()
+        super().resume_writing()
+
+    def _cancel_send_timer(self) -> None:
+        timer = getattr(self, "_send_timer", None)
+        if timer is not None:
+            timer.cancel()
+            self._send_timer = None
+
+    def _not_reading(self) -> None:
+        self._send_timer = None
+        child(CONNECTIONS_REFUSED, "send timeout").inc()
+        self.transport.abort()  # close() would wait for the buffer to drain: never
+
     def connection_lost(self, exc: Exception | None) -> None:
         self._cancel_header_timer()
+        self._cancel_send_timer()
         if getattr(self, "_counted", False):
             self._counted = False
             self._per_address[self._address] -= 1
@@ -97,12 +123,13 @@ class GuardedH11Protocol(H11Protocol):
             self.transport.close()
 
 
-def configured(max_connections: int, max_per_address: int,
-               header_timeout: float) -> type[GuardedH11Protocol]:
+def configured(max_connections: int, max_per_address: int, header_timeout: float,
+               send_timeout: float = 60.0) -> type[GuardedH11Protocol]:
     """The protocol class with these limits (and its own count of connections per address)."""
     attrs: dict[str, Any] = {"max_connections": max_connections,
                              "max_per_address": max_per_address,
-                             "header_timeout": header_timeout, "_per_address": Counter()}
+                             "header_timeout": header_timeout, "send_timeout": send_timeout,
+                             "_per_address": Counter()}
     return type("ConfiguredH11Protocol", (GuardedH11Protocol,), attrs)
 
 
@@ -126,7 +153,7 @@ def uvicorn_options(settings: Any) -> dict[str, Any]:
     allow = [a.strip() for a in settings.forwarded_allow_ips.split(",") if a.strip()]
     return {
         "http": configured(settings.max_connections, settings.max_connections_per_address,
-                           settings.header_timeout_s),
+                           settings.header_timeout_s, settings.send_timeout_s),
         "limit_concurrency": settings.max_connections,
         "timeout_keep_alive": settings.keep_alive_timeout_s,
         "h11_max_incomplete_event_size": 16 * 1024,  # request line and headers at most

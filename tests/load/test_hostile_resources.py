@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import base64
 import io
+import re
 import socket
 import threading
 import time
@@ -240,3 +241,48 @@ def test_unauthenticated_uploads_cost_no_parse_and_the_probe_stays_up(one_worker
         t.join(timeout=120)
     assert probes == [200] * 20
     assert codes and set(codes) <= {401, 429, 0}, set(codes)  # 429: failed keys throttled
+
+
+def test_clients_that_never_read_their_answers_cannot_fill_a_worker(tmp_path, make_agent):
+    server = start_server(fresh_database(tmp_path), tmp_path / "server.log", workers=1,
+                          extra_env={"XRL_MAX_ANSWER_BYTES_IN_FLIGHT": str(40 * MB),
+                                     "XRL_SEND_TIMEOUT_S": "5"})
+    readers: list[socket.socket] = []
+    try:
+        make_agent(server.url, "nav", 7, ["left", "right", "stay"], [[0.1, 0.2, 0.3]] * 7)
+        body = ('{"agent": "nav", "states": [' + ", ".join(str(i % 7) for i in range(10_000))
+                + "]}").encode()
+        request = (b"POST /explain/batch HTTP/1.1\r\nHost: x\r\nContent-Type: application/json"
+                   b"\r\nContent-Length: " + str(len(body)).encode() + b"\r\n\r\n" + body)
+
+        with PeakRss(server) as rss:
+            for i in range(30):  # each asks for a ~15 MB answer and never reads it
+                s = _connect(server, f"127.0.2.{i + 1}")
+                s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+                s.sendall(request)
+                readers.append(s)
+            time.sleep(3)
+            # The budget turned the rest away: 503, cheap to read.
+            busy = httpx.post(f"{server.url}/explain/batch", content=body, timeout=60,
+                              headers={"content-type": "application/json"})
+            assert busy.status_code in (200, 503), busy.status_code
+            # The send timeout (5 s) aborts the connections that take nothing, which gives
+            # their answers' memory (and the budget) back.
+            deadline = time.monotonic() + 60
+            while time.monotonic() < deadline:
+                text = httpx.get(f"{server.url}/metrics", timeout=30).text
+                aborted = re.search(r'^xrl_connections_refused_total\{reason="send timeout"\} '
+                                    r"([\d.]+)", text, re.M)
+                if aborted and float(aborted.group(1)) >= 1:
+                    break
+                time.sleep(1)
+            else:
+                raise AssertionError("no connection was aborted for not reading")
+        assert rss.peak - rss.start < 400 * MB, (rss.start, rss.peak)
+        r = httpx.post(f"{server.url}/explain/batch", content=body, timeout=60,
+                       headers={"content-type": "application/json"})
+        assert r.status_code == 200 and len(r.content) > 5 * MB
+    finally:
+        for s in readers:
+            s.close()
+        stop_server(server)

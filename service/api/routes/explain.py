@@ -12,8 +12,14 @@ from service.explain import answers
 from service.explain.batching import NetworkBatcher
 from service.explain.cache import AgentCache, AnswerCache
 from service.explain.loaded import AgentDef, LoadedVersion
-from service.explain.questions import ask, check_batch_size
+from service.explain.questions import (
+    ANSWER_BYTES_PER_ACTION,
+    ANSWER_BYTES_PER_STATE,
+    ask,
+    check_batch_size,
+)
 from service.registry.rules import lead_method
+from service.runtime.inflight import InFlight
 from service.runtime.observability import ANSWERS, EXPLAIN_SECONDS, child
 from service.schemas import (
     ExplainBatchRequest,
@@ -38,15 +44,26 @@ async def explain(body: ExplainRequest, request: Request) -> Response:
 
 
 @router.post("/batch", response_model=ExplainBatchResponse)
-async def explain_batch(body: ExplainBatchRequest, cache: CacheDep,
-                        settings: SettingsDep) -> Response:
+async def explain_batch(body: ExplainBatchRequest, cache: CacheDep, settings: SettingsDep,
+                        request: Request) -> Response:
     """Explanations for many states in one vectorised call."""
     if len(body.states) > settings.max_batch_states:
         raise errors.BadShape("states", f"has {len(body.states)} states; at most "
                                         f"{settings.max_batch_states} per call (setting "
                                         "XRL_MAX_BATCH_STATES)")
-    return Response(await run_in_threadpool(answer_batch, cache, body, settings),
-                    media_type="application/json")
+    # Reserved before it is computed, as estimated from the states and the actions compared
+    # (the agent's, when it is loaded already), then set to the answer's size once made.
+    in_flight: InFlight = request.app.state.in_flight
+    k = len(set(body.actions)) if body.actions else cache.action_count(body.agent, 3)
+    reserved = in_flight.reserve(min(settings.max_batch_answer_bytes, len(body.states) * (
+        ANSWER_BYTES_PER_STATE + ANSWER_BYTES_PER_ACTION * k)))
+    try:
+        content = await run_in_threadpool(answer_batch, cache, body, settings)
+    except BaseException:
+        in_flight.release(reserved)
+        raise
+    in_flight.release(reserved)
+    return in_flight.response(content, in_flight.reserve(len(content), force=True))
 
 
 async def answer(cache: AgentCache, made: AnswerCache, batcher: NetworkBatcher,
