@@ -101,7 +101,7 @@ def test_serve_prints_one_line_when_the_database_is_unreachable(monkeypatch):
     from typer.testing import CliRunner
 
     from service.settings import get_settings
-    from xrl_core.cli import app as cli
+    from service.cli import app as cli
 
     monkeypatch.setenv("XRL_DATABASE_URL", "postgresql+psycopg://xrl:S3cretPW@127.0.0.1:1/xrl")
     get_settings.cache_clear()
