@@ -8,14 +8,20 @@ from fastapi import APIRouter, Body, Request, Response
 from starlette.concurrency import run_in_threadpool
 
 from service import errors
-from service.api.deps import CacheDep, ReadAuth, SettingsDep
+from service.api.deps import CacheDep, KeyFirstRoute, ReadAuth, SettingsDep
 from service.calibration.answers import Calibration, batch_steps
 from service.explain import answers
 from service.explain.batching import NetworkBatcher
 from service.explain.cache import AgentCache, AnswerCache
 from service.explain.loaded import AgentDef, LoadedVersion
-from service.explain.questions import ask
+from service.explain.questions import (
+    ANSWER_BYTES_PER_ACTION,
+    ANSWER_BYTES_PER_STATE,
+    ask,
+    check_batch_size,
+)
 from service.registry.rules import lead_method
+from service.runtime.inflight import InFlight
 from service.runtime.observability import ANSWERS, EXPLAIN_SECONDS, child
 from service.schemas import (
     EXPLAIN_EXAMPLES,
@@ -25,8 +31,10 @@ from service.schemas import (
     ExplainResponse,
     error_responses,
 )
+from service.settings import Settings
 
 router = APIRouter(prefix="/explain", tags=["explain"], dependencies=[ReadAuth],
+                   route_class=KeyFirstRoute,
                    responses=error_responses(401, 404, 408, 409, 413, 500, 503))
 
 
@@ -41,15 +49,27 @@ async def explain(body: Annotated[ExplainRequest, Body(openapi_examples=EXPLAIN_
 
 
 @router.post("/batch", response_model=ExplainBatchResponse)
-async def explain_batch(body: ExplainBatchRequest, cache: CacheDep,
-                        settings: SettingsDep, request: Request) -> Response:
+async def explain_batch(body: ExplainBatchRequest, cache: CacheDep, settings: SettingsDep,
+                        request: Request) -> Response:
     """Explanations for many states in one vectorised call."""
     if len(body.states) > settings.max_batch_states:
         raise errors.BadShape("states", f"has {len(body.states)} states; at most "
-                                        f"{settings.max_batch_states} per call")
-    return Response(await run_in_threadpool(answer_batch, cache, body,
-                                            request.app.state.calibration),
-                    media_type="application/json")
+                                        f"{settings.max_batch_states} per call (setting "
+                                        "XRL_MAX_BATCH_STATES)")
+    # Reserved before it is computed, as estimated from the states and the actions compared
+    # (the agent's, when it is loaded already), then set to the answer's size once made.
+    in_flight: InFlight = request.app.state.in_flight
+    k = len(set(body.actions)) if body.actions else cache.action_count(body.agent, 3)
+    reserved = in_flight.reserve(min(settings.max_batch_answer_bytes, len(body.states) * (
+        ANSWER_BYTES_PER_STATE + ANSWER_BYTES_PER_ACTION * k)))
+    try:
+        content = await run_in_threadpool(answer_batch, cache, body, settings,
+                                          request.app.state.calibration)
+    except BaseException:
+        in_flight.release(reserved)
+        raise
+    in_flight.release(reserved)
+    return in_flight.response(content, in_flight.reserve(len(content), force=True))
 
 
 async def answer(cache: AgentCache, made: AnswerCache, batcher: NetworkBatcher,
@@ -70,9 +90,12 @@ async def _answer(d: AgentDef, lv: LoadedVersion, memory_stamp: int, made: Answe
     start = time.perf_counter()
     key = None
     if d.discrete and isinstance(body.state, int | str):  # an id or label: small, exact keys
-        # The calibration sums change only with episodes, which move the memory stamp.
+        # The actions compared are a set (answers list them in the agent's order) and the
+        # methods an ordered set: the key holds each once, whatever the request repeats. The
+        # calibration sums change only with episodes, which move the memory stamp.
         key = (lv.token, lv.memory_stamp, body.state, body.chosen_action,
-               tuple(body.actions or ()), tuple(body.methods or ()), body.style)
+               tuple(sorted(set(body.actions or ()))), tuple(dict.fromkeys(body.methods or ())),
+               body.style)
         content = made.get(key)
         child(ANSWERS, "hit" if content is not None else "miss").inc()
         if content is not None:
@@ -95,13 +118,15 @@ async def _answer(d: AgentDef, lv: LoadedVersion, memory_stamp: int, made: Answe
     return content
 
 
-def answer_batch(cache: AgentCache, body: ExplainBatchRequest,
+def answer_batch(cache: AgentCache, body: ExplainBatchRequest, settings: Settings,
                  calibration: Calibration | None = None) -> bytes:
     """The body of /explain/batch (in the thread pool: a large batch takes a while); with an
     `episode_id`, returned once its statements are committed."""
     steps = (batch_steps(len(body.states), body.steps) if body.episode_id is not None
              else None)
     d, lv = cache.get(body.agent, body.version, body.alias)
+    check_batch_size(d, body.states, body.actions, settings.max_batch_observation_bytes,
+                     settings.max_batch_answer_bytes)
     start = time.perf_counter()
     methods: Sequence[str] | None = body.methods
     if calibration is not None and methods is None:  # best_calibrated leads, all reported
