@@ -1,4 +1,10 @@
-"""Request and response schemas (pydantic), separate from the ORM models."""
+"""Request and response schemas (pydantic), separate from the ORM models.
+
+One module, longer than the others (about 650 lines), because the families of every resource
+share the field types defined at the top (names, stored text, integers, states) and the
+OpenAPI document and the SDK are generated from them together; splitting it by resource is
+open work.
+"""
 
 from __future__ import annotations
 

@@ -8,6 +8,10 @@ word is hard-coded here. Two styles:
   reaching the table." (the paper's proposal), hedged when the evidence is thin;
 - "q_value": "I chose to move to the right because it has a Q-value of 0.744." (the paper's
   baseline, kept word for word for user studies that compare the two, never hedged).
+
+Longer than the other modules (about 470 lines): the same sentences are written two ways,
+`explain_rows` (one string per state) and `sentence_pieces` (byte pieces for the batch
+encoder), and keeping them side by side is what keeps them the same (tests compare them).
 """
 
 from __future__ import annotations
