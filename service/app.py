@@ -75,7 +75,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.head = head
     app.state.sessions = sessions
     app.state.db = Db(sessions)
-    app.state.cache = AgentCache(engine, sessions)
+    app.state.cache = AgentCache(engine, sessions, settings.network_runtime)
     app.state.answers = AnswerCache(settings.explain_cache_size)
     app.state.batcher = NetworkBatcher(settings.network_batch_size)
     for router in ROUTERS:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 from pathlib import Path
+from typing import Literal
 
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
@@ -39,7 +40,14 @@ class Settings(BaseSettings):
     """Most /explain questions about a Q-network that, waiting together in a worker, share one
     forward pass (service.batching); 1 answers each alone (bit-for-bit the same answers)."""
     max_network_parameters: int = 50_000_000
-    """Largest Q-network (in parameters) a version may declare."""
+    """Largest Q-network (in parameters) a version may declare or an ONNX model may hold."""
+    max_model_bytes: int = 64 * 1024 * 1024
+    """Largest ONNX file a network version may upload."""
+    max_model_nodes: int = 10_000
+    """Most operator nodes (subgraphs' included) an uploaded ONNX graph may have."""
+    network_runtime: Literal["onnx", "torch"] = "onnx"
+    """What Q-networks compute on: ONNX Runtime; "torch" serves the known architectures with
+    torch, only as the benchmark's same-run baseline."""
     auto_migrate: bool = False
     """Upgrade the database to the newest schema at start-up (the demo does)."""
     rate_limit_per_minute: float = 0.0

@@ -69,9 +69,12 @@ _NOT_READ = object()
 class AgentCache:
     """In-process cache of loaded agents keyed by name, then version number."""
 
-    def __init__(self, engine: Engine, sessions: sessionmaker[Session] | None = None):
-        """`sessions`: the app's session factory (service.db.session_factory of `engine`)."""
+    def __init__(self, engine: Engine, sessions: sessionmaker[Session] | None = None,
+                 runtime: str = "onnx"):
+        """`sessions`: the app's session factory (service.db.session_factory of `engine`);
+        `runtime`: what Q-networks compute on (XRL_NETWORK_RUNTIME)."""
         self.engine = engine
+        self.runtime = runtime
         self.sessions = sessions or session_factory(engine)
         self._fresh: CoalescedStamps | SqliteStamps = (
             CoalescedStamps(engine.url) if engine.dialect.name == "postgresql"
@@ -120,7 +123,8 @@ class AgentCache:
         if lv is None:
             with self._lock, self.sessions() as session:
                 self.loads += 1
-                lv = load_version(session, entry.definition, entry.version_ids[number], number)
+                lv = load_version(session, entry.definition, entry.version_ids[number], number,
+                                  self.runtime)
                 entry.versions[number] = lv
         if lv.memory_stamp != memory_stamp and entry.definition.discrete:
             with self._lock, self.sessions() as session:

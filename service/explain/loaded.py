@@ -143,7 +143,8 @@ class TabularVersion(LoadedVersion):
 
 @dataclass(kw_only=True)
 class NetworkVersion(LoadedVersion):
-    """A Q-network of one of the known architectures (torch): states are observations."""
+    """A Q-network of one of the known architectures on torch (XRL_NETWORK_RUNTIME=torch, the
+    benchmark's baseline): states are observations."""
 
     net: Any
     architecture: str
@@ -162,8 +163,12 @@ class NetworkVersion(LoadedVersion):
         return q, None if pt is None else np.nan_to_num(pt.double().numpy(), nan=0.0)
 
 
-def load_version(session: Session, d: AgentDef, version_id: int, number: int) -> LoadedVersion:
-    """The version's artifacts (but the memory counts: `load_memory`), checked and loaded."""
+def load_version(session: Session, d: AgentDef, version_id: int, number: int,
+                 runtime: str = "onnx") -> LoadedVersion:
+    """The version's artifacts (but the memory counts: `load_memory`), checked and loaded.
+
+    `runtime` (XRL_NETWORK_RUNTIME): "onnx" serves every Q-network on ONNX Runtime; "torch"
+    serves the known architectures with torch, kept for the benchmark's baseline."""
     kind = session.scalar(select(Version.kind).where(Version.id == version_id))
     arts = {a.kind: a for a in session.scalars(select(Artifact).where(
         Artifact.version_id == version_id, Artifact.kind.not_in(MEMORY_KINDS)))}
@@ -182,9 +187,17 @@ def load_version(session: Session, d: AgentDef, version_id: int, number: int) ->
             raise ArtifactCorrupt(f"q_table of {d.name} v{number} (missing)")
         return TabularVersion(id=version_id, number=number, q_table=q, p_table=p,
                               has_success_estimate=p is not None)
+    for art in arts.values():
+        if sha256(art.data) != art.sha256:
+            raise ArtifactCorrupt(f"{art.kind} of {d.name} v{number}")
+    from service.explain import onnx
+
+    if "onnx" in arts and runtime == "onnx":
+        return onnx.onnx_version(version_id, number, arts["onnx"].data, arts["onnx"].meta)
     art = arts["q_network"]
-    if sha256(art.data) != art.sha256:
-        raise ArtifactCorrupt(f"q_network of {d.name} v{number}")
+    if runtime == "onnx":
+        return onnx.exported_version(version_id, number, art.data, art.meta, d.observation,
+                                     len(d.action_ids))
     return NetworkVersion(id=version_id, number=number, net=load_network(art.meta, art.data),
                           architecture=art.meta["architecture"], dtype=d.observation["dtype"],
                           has_success_estimate=bool(art.meta.get("success_head")))

@@ -21,6 +21,7 @@ from sqlalchemy.orm import Session
 from service import errors
 from service.models import Agent, Alias, Artifact, Episode, Version
 from service.registry.artifacts import array_to_npy, sha256
+from service.registry.networks import ModelLimits
 from service.registry.rules import LATEST, check_settable, methods_of, version_number
 from service.schemas import AgentCreate, AgentPublic, ArtifactPublic, VersionCreate, VersionPublic
 
@@ -169,18 +170,23 @@ def add_tabular_version(session: Session, name: str, body: VersionCreate) -> Ver
 
 def add_network_version(session: Session, name: str, architecture: str, spec: dict[str, Any],
                         weights: bytes, description: str, aliases: Sequence[str],
-                        max_parameters: int) -> Version:
-    from service.registry.networks import validate_network
+                        max_parameters: int, *, probes: list[dict[str, Any]] | None = None,
+                        limits: ModelLimits | None = None) -> Version:
+    """A network version: `weights` are safetensors for a known architecture, the model's
+    bytes for `onnx`; either way the version is served from its checked ONNX model."""
+    from service.registry.networks import validate_upload
 
     agent = get_agent(session, name)
     if agent.observation["type"] != "box":
         raise errors.InvalidInput("architecture", "this agent has discrete states: add a "
                                   "tabular version (JSON tables) instead of a Q-network")
     _check_alias_names(aliases)
-    meta = validate_network(architecture, spec, weights, agent.observation,
-                            len(agent.actions), max_parameters)
+    limits = limits or ModelLimits(max_parameters=max_parameters)
+    arts = validate_upload(architecture, spec, weights, agent.observation,
+                           [a["id"] for a in agent.actions], limits, probes)
     version = _new_version(session, agent, "network", description)
-    _add_artifact(session, version, "q_network", "safetensors", weights, meta)
+    for kind, fmt, data, meta in arts:
+        _add_artifact(session, version, kind, fmt, data, meta)
     _point_aliases(session, agent, version, aliases)
     session.commit()
     return version
@@ -213,7 +219,8 @@ def version_public(session: Session, agent: Agent, version: Version,
     ).all()
     kinds = {a[0] for a in arts}
     methods = methods_of(
-        "p_table" in kinds or any(a[0] == "q_network" and a[4].get("success_head") for a in arts),
+        "p_table" in kinds or any(a[0] in ("q_network", "onnx") and a[4].get("success_head")
+                                  for a in arts),
         "t_total" in kinds)
     return VersionPublic(
         agent=agent.name, number=version.number, kind=version.kind,  # type: ignore[arg-type]

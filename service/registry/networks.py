@@ -1,12 +1,15 @@
 """Q-networks of box-observation agents: uploads checked, stored weights loaded, and
 observations turned into the network's input.
 
-Only the architectures of `xrl_core.agents.networks` can be built, from a JSON spec; weights
-come as safetensors. Nothing a client sends is unpickled or executed.
+A network comes as ONNX (`architecture=onnx`, checked by service.registry.onnx_checks) or as
+one of the architectures of `xrl_core.agents.networks`, built from a JSON spec with
+safetensors weights and exported to ONNX at registration: every version is served on ONNX
+Runtime. Nothing a client sends is unpickled or executed.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -87,3 +90,57 @@ def load_network(meta: dict[str, Any], weights: bytes) -> Any:
     from xrl_core.agents.networks import build_network, load_weights
 
     return load_weights(build_network(meta["architecture"], meta["spec"]), weights)
+
+
+ONNX = "onnx"
+"""The architecture name of an uploaded ONNX model, and the artifact kind of every version's
+served model."""
+
+
+@dataclass(frozen=True)
+class ModelLimits:
+    """The budgets of an upload (settings: XRL_MAX_MODEL_BYTES, _NODES, _NETWORK_PARAMETERS)."""
+
+    max_bytes: int = 64 * 1024 * 1024
+    max_nodes: int = 10_000
+    max_parameters: int = 50_000_000
+
+
+def exported(architecture: str, spec: dict[str, Any], weights: bytes,
+             observation: dict[str, Any], n_actions: int,
+             limits: ModelLimits) -> tuple[bytes, dict[str, Any], Any]:
+    """A known architecture's network as the ONNX model that serves it: (bytes, meta, runner)."""
+    from service.registry.onnx_checks import check_model
+    from xrl_core.convert.torch_export import export_known
+
+    model, _ = export_known(architecture, spec, weights, observation)
+    meta, run = check_model(model, {}, observation, n_actions, max_bytes=max(
+        limits.max_bytes, len(model)), max_nodes=limits.max_nodes,
+        max_parameters=limits.max_parameters)
+    return model, {**meta, "exported_from": architecture}, run
+
+
+def validate_upload(architecture: str, spec: dict[str, Any], data: bytes,
+                    observation: dict[str, Any], action_ids: list[str], limits: ModelLimits,
+                    probes: list[dict[str, Any]] | None = None
+                    ) -> list[tuple[str, str, bytes, dict[str, Any]]]:
+    """The artifacts (kind, format, bytes, meta) of a checked network upload: the ONNX model
+    that serves it, and for a known architecture its safetensors weights beside it."""
+    from service.registry.onnx_checks import check_model, check_probes
+
+    n_actions = len(action_ids)
+    arts: list[tuple[str, str, bytes, dict[str, Any]]] = []
+    if architecture == ONNX:
+        meta, run = check_model(data, spec, observation, n_actions, max_bytes=limits.max_bytes,
+                                max_nodes=limits.max_nodes,
+                                max_parameters=limits.max_parameters)
+        model = data
+    else:
+        arts.append(("q_network", "safetensors", data,
+                     validate_network(architecture, spec, data, observation, n_actions,
+                                      limits.max_parameters)))
+        model, meta, run = exported(architecture, spec, data, observation, n_actions, limits)
+    check_probes(run, probes or [], observation, action_ids, bool(meta["success_head"]))
+    meta["probes"] = len(probes or [])
+    arts.append((ONNX, ONNX, model, meta))
+    return arts

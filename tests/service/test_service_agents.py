@@ -159,8 +159,11 @@ def test_network_versions(client):
     assert r.status_code == 201, r.text
     v = r.json()
     assert v["kind"] == "network" and v["methods"] == ["learning", "introspection"]
-    art = v["artifacts"][0]
+    arts = {a["kind"]: a for a in v["artifacts"]}
+    art = arts["q_network"]
     assert art["format"] == "safetensors" and art["meta"]["architecture"] == "mlp"
+    # Served on ONNX Runtime: the export made at registration is stored beside the weights.
+    assert arts["onnx"]["meta"]["exported_from"] == "mlp"
     assert sorted(v["aliases"]) == ["latest", "production"]
 
 

@@ -38,13 +38,27 @@ async def add_network_version(
     name: str,
     db: DbDep,
     settings: SettingsDep,
-    architecture: Annotated[str, Form(min_length=1, description="`paper-cnn` or `mlp`.")],
-    weights: Annotated[UploadFile, File(description="The weights, as a safetensors file.")],
-    spec: Annotated[str, Form(description="The architecture's arguments, a JSON object.")] = "{}",
+    architecture: Annotated[str, Form(min_length=1, description=(
+        "`onnx` (any Q-network, the file in `model`), or `paper-cnn` or `mlp` (the weights "
+        "in `weights`)."))],
+    model: Annotated[UploadFile | None, File(description=(
+        "The ONNX model (architecture `onnx`): one float32 input (N, *observation shape), "
+        "the Q-values (N, n_actions) and optionally the success head as outputs."))] = None,
+    weights: Annotated[UploadFile | None, File(description=(
+        "The weights, as a safetensors file (architectures `paper-cnn`, `mlp`)."))] = None,
+    spec: Annotated[str, Form(description=(
+        "A JSON object: the architecture's arguments, or for `onnx` optionally `input`, "
+        "`q_output`, `success_output`, `channels_first`, `divide_by`."))] = "{}",
+    probes: Annotated[str, Form(description=(
+        "Optional JSON list of `{observation, q_values, success?}` computed by the uploader's "
+        "framework; the version is refused when the served model differs."))] = "",
     description: Annotated[StoredText, Form(max_length=10_000)] = "",
     aliases: Annotated[str, Form(description="Comma-separated aliases to point here.")] = "",
 ) -> VersionPublic:
-    """Add a Q-network version: a known architecture and its weights (multipart)."""
+    """Add a Q-network version: an ONNX model, or a known architecture and its weights."""
+    from service.registry.networks import ONNX, ModelLimits
+    from service.registry.onnx_checks import parse_probes
+
     try:
         spec_obj: Any = json.loads(spec)
     except json.JSONDecodeError as e:
@@ -56,11 +70,25 @@ async def add_network_version(
     for i, a in enumerate(names):
         if not re.match(NAME_PATTERN, a):
             raise errors.InvalidInput(["aliases", i], f"alias {a!r} is not URL-safe")
+    field, upload, other = (("model", model, weights) if architecture == ONNX
+                            else ("weights", weights, model))
+    if upload is None:
+        raise errors.InvalidInput(field, f"architecture {architecture!r} needs its file in the "
+                                         f"field {field!r}")
+    if other is not None:
+        raise errors.InvalidInput("model" if field == "weights" else "weights",
+                                  f"architecture {architecture!r} takes its file in {field!r} "
+                                  f"only")
+    probe_list = parse_probes(probes)
+    limits = ModelLimits(settings.max_model_bytes, settings.max_model_nodes,
+                         settings.max_network_parameters)
+    data = upload.file.read(limits.max_bytes + 1)
 
     def work(s: Session) -> VersionPublic:
         agent = crud.get_agent(s, name)
-        version = crud.add_network_version(s, name, architecture, spec_obj, weights.file.read(),
-                                           description, names, settings.max_network_parameters)
+        version = crud.add_network_version(s, name, architecture, spec_obj, data,
+                                           description, names, settings.max_network_parameters,
+                                           probes=probe_list, limits=limits)
         return crud.version_public(s, agent, version)
     return await db.run(work)
 

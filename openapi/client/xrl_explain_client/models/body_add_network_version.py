@@ -13,6 +13,7 @@ from ..types import UNSET, Unset
 from ..types import File, FileTypes
 from ..types import UNSET, Unset
 from io import BytesIO
+from typing import cast
 
 
 
@@ -27,16 +28,24 @@ T = TypeVar("T", bound="BodyAddNetworkVersion")
 class BodyAddNetworkVersion:
     """ 
         Attributes:
-            architecture (str): `paper-cnn` or `mlp`.
-            weights (File): The weights, as a safetensors file.
-            spec (str | Unset): The architecture's arguments, a JSON object. Default: '{}'.
+            architecture (str): `onnx` (any Q-network, the file in `model`), or `paper-cnn` or `mlp` (the weights in
+                `weights`).
+            model (File | None | Unset): The ONNX model (architecture `onnx`): one float32 input (N, *observation shape),
+                the Q-values (N, n_actions) and optionally the success head as outputs.
+            weights (File | None | Unset): The weights, as a safetensors file (architectures `paper-cnn`, `mlp`).
+            spec (str | Unset): A JSON object: the architecture's arguments, or for `onnx` optionally `input`, `q_output`,
+                `success_output`, `channels_first`, `divide_by`. Default: '{}'.
+            probes (str | Unset): Optional JSON list of `{observation, q_values, success?}` computed by the uploader's
+                framework; the version is refused when the served model differs. Default: ''.
             description (str | Unset):  Default: ''.
             aliases (str | Unset): Comma-separated aliases to point here. Default: ''.
      """
 
     architecture: str
-    weights: File
+    model: File | None | Unset = UNSET
+    weights: File | None | Unset = UNSET
     spec: str | Unset = '{}'
+    probes: str | Unset = ''
     description: str | Unset = ''
     aliases: str | Unset = ''
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
@@ -48,10 +57,27 @@ class BodyAddNetworkVersion:
     def to_dict(self) -> dict[str, Any]:
         architecture = self.architecture
 
-        weights = self.weights.to_tuple()
+        model: FileTypes | None | Unset
+        if isinstance(self.model, Unset):
+            model = UNSET
+        elif isinstance(self.model, File):
+            model = self.model.to_tuple()
 
+        else:
+            model = self.model
+
+        weights: FileTypes | None | Unset
+        if isinstance(self.weights, Unset):
+            weights = UNSET
+        elif isinstance(self.weights, File):
+            weights = self.weights.to_tuple()
+
+        else:
+            weights = self.weights
 
         spec = self.spec
+
+        probes = self.probes
 
         description = self.description
 
@@ -62,10 +88,15 @@ class BodyAddNetworkVersion:
         field_dict.update(self.additional_properties)
         field_dict.update({
             "architecture": architecture,
-            "weights": weights,
         })
+        if model is not UNSET:
+            field_dict["model"] = model
+        if weights is not UNSET:
+            field_dict["weights"] = weights
         if spec is not UNSET:
             field_dict["spec"] = spec
+        if probes is not UNSET:
+            field_dict["probes"] = probes
         if description is not UNSET:
             field_dict["description"] = description
         if aliases is not UNSET:
@@ -81,12 +112,29 @@ class BodyAddNetworkVersion:
 
 
 
-        files.append(("weights", self.weights.to_tuple()))
+        if not isinstance(self.model, Unset):
+            if isinstance(self.model, File):
 
+                files.append(("model", self.model.to_tuple()))
+            else:
+                files.append(("model", (None, str(self.model).encode(), "text/plain")))
+
+
+        if not isinstance(self.weights, Unset):
+            if isinstance(self.weights, File):
+
+                files.append(("weights", self.weights.to_tuple()))
+            else:
+                files.append(("weights", (None, str(self.weights).encode(), "text/plain")))
 
 
         if not isinstance(self.spec, Unset):
             files.append(("spec", (None, str(self.spec).encode(), "text/plain")))
+
+
+
+        if not isinstance(self.probes, Unset):
+            files.append(("probes", (None, str(self.probes).encode(), "text/plain")))
 
 
 
@@ -114,14 +162,53 @@ class BodyAddNetworkVersion:
         d = dict(src_dict)
         architecture = d.pop("architecture")
 
-        weights = File(
-             payload = BytesIO(d.pop("weights"))
-        )
+        def _parse_model(data: object) -> File | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, bytes):
+                    raise TypeError()
+                model_type_0 = File(
+                     payload = BytesIO(data)
+                )
 
 
+
+                return model_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(File | None | Unset, data)
+
+        model = _parse_model(d.pop("model", UNSET))
+
+
+        def _parse_weights(data: object) -> File | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, bytes):
+                    raise TypeError()
+                weights_type_0 = File(
+                     payload = BytesIO(data)
+                )
+
+
+
+                return weights_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(File | None | Unset, data)
+
+        weights = _parse_weights(d.pop("weights", UNSET))
 
 
         spec = d.pop("spec", UNSET)
+
+        probes = d.pop("probes", UNSET)
 
         description = d.pop("description", UNSET)
 
@@ -129,8 +216,10 @@ class BodyAddNetworkVersion:
 
         body_add_network_version = cls(
             architecture=architecture,
+            model=model,
             weights=weights,
             spec=spec,
+            probes=probes,
             description=description,
             aliases=aliases,
         )

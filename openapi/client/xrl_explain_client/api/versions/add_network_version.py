@@ -117,7 +117,7 @@ def sync_detailed(
 ) -> Response[ErrorPublic | HTTPValidationError | VersionPublic]:
     """ Add Network Version
 
-     Add a Q-network version: a known architecture and its weights (multipart).
+     Add a Q-network version: an ONNX model, or a known architecture and its weights.
 
     Args:
         name (str):
@@ -153,7 +153,7 @@ def sync(
 ) -> ErrorPublic | HTTPValidationError | VersionPublic | None:
     """ Add Network Version
 
-     Add a Q-network version: a known architecture and its weights (multipart).
+     Add a Q-network version: an ONNX model, or a known architecture and its weights.
 
     Args:
         name (str):
@@ -184,7 +184,7 @@ async def asyncio_detailed(
 ) -> Response[ErrorPublic | HTTPValidationError | VersionPublic]:
     """ Add Network Version
 
-     Add a Q-network version: a known architecture and its weights (multipart).
+     Add a Q-network version: an ONNX model, or a known architecture and its weights.
 
     Args:
         name (str):
@@ -220,7 +220,7 @@ async def asyncio(
 ) -> ErrorPublic | HTTPValidationError | VersionPublic | None:
     """ Add Network Version
 
-     Add a Q-network version: a known architecture and its weights (multipart).
+     Add a Q-network version: an ONNX model, or a known architecture and its weights.
 
     Args:
         name (str):
