@@ -21,8 +21,11 @@ app.registered_commands += core_app.registered_commands
 db_app = typer.Typer(help="The service's database: migrations.", no_args_is_help=True)
 register_app = typer.Typer(help="Register trained agents in the service's registry.",
                            no_args_is_help=True)
+convert_app = typer.Typer(help="Trained Q-networks into ONNX, with probes (client side).",
+                          no_args_is_help=True)
 app.add_typer(db_app, name="db")
 app.add_typer(register_app, name="register")
+app.add_typer(convert_app, name="convert")
 
 
 @app.command("serve")
@@ -152,6 +155,110 @@ def register_navigation_agent(
     with db.session_factory(engine)() as session:
         number = register_navigation(session, name, sigma, episodes, seed, loaded)
     typer.echo(f"registered {name} version {number} (alias production) in {url}")
+
+
+def _print_registration(out: Path, probes: Path, shape: tuple[int, ...], dtype: str,
+                        n_actions: int, gamma: float = 0.99, r_t: float = 1.0,
+                        extra: str = "") -> None:
+    """The agent registration and the upload that fit the converted model."""
+    import json
+
+    agent = {"name": "my-agent", "goal": "reaching the goal",
+             "actions": [{"id": f"a{i}", "phrase": f"take action {i}"} for i in range(n_actions)],
+             "observation": {"type": "box", "shape": list(shape), "dtype": dtype},
+             "r_t": r_t, "gamma": gamma}
+    typer.echo(f"wrote {out} and {probes}{extra}")
+    typer.echo(f"observation: Box shape {list(shape)} {dtype}; actions: Discrete({n_actions})")
+    typer.echo("register it (edit the name, goal, action phrases and r_t first):")
+    typer.echo(f"  curl -X POST $XRL/v1/agents -H 'content-type: application/json' "
+               f"-d '{json.dumps(agent)}'")
+    typer.echo(f"  curl -X POST $XRL/v1/agents/my-agent/versions/network -F architecture=onnx "
+               f"-F model=@{out} -F probes=<{probes} -F aliases=production")
+
+
+@convert_app.command("sb3")
+def convert_sb3(
+    model: Path = typer.Argument(..., help="An SB3 DQN saved with model.save (a .zip)."),  # noqa: B008
+    out: Path = typer.Argument(..., help="Where to write the .onnx (probes beside it)."),  # noqa: B008
+    channels_first: bool = typer.Option(False, help="The robot's images come (C, H, W) as "
+                                        "SB3 stored them (default: (H, W, C))."),
+) -> None:
+    """A Stable-Baselines3 DQN (MlpPolicy, CnnPolicy) into ONNX; nothing is unpickled."""
+    from xrl_core.convert.sb3 import NotConvertible, convert
+
+    try:
+        m, onnx_path, probe_path = convert(model, out, channels_first or None)
+    except NotConvertible as e:
+        typer.echo(f"cannot convert {model}: {e}", err=True)
+        raise typer.Exit(2) from e
+    _print_registration(onnx_path, probe_path, m.obs_shape, m.obs_dtype, m.n_actions,
+                        extra=f" ({m.policy}, {m.activation}"
+                              f"{', images / 255' if m.divide_by != 1 else ''}"
+                              f"{', (H, W, C) in' if m.channels_first else ''})")
+
+
+@convert_app.command("dqn")
+def convert_dqn(
+    agent_dir: Path = typer.Argument(..., help="A folder written by `xrl train sorting`."),  # noqa: B008
+    out: Path = typer.Argument(..., help="Where to write the .onnx (probes beside it)."),  # noqa: B008
+) -> None:
+    """An agent of `xrl train sorting` (agent.json + weights.safetensors) into ONNX."""
+    import json
+
+    from xrl_core.convert.torch_export import export_known, write
+
+    meta = json.loads((agent_dir / "agent.json").read_text())
+    spec = meta["spec"]
+    size, channels = spec.get("size", 64), spec.get("in_channels", 3)
+    observation = {"shape": [size, size, channels], "dtype": "uint8"}
+    model, probes = export_known(meta["architecture"], spec,
+                                 (agent_dir / "weights.safetensors").read_bytes(), observation,
+                                 n_probes=4)
+    onnx_path, probe_path = write(out, model, probes)
+    _print_registration(onnx_path, probe_path, (size, size, channels), "uint8",
+                        spec["n_actions"], meta.get("config", {}).get("gamma", 0.99),
+                        meta.get("r_t", 1.0))
+
+
+@convert_app.command("torch")
+def convert_torch(
+    factory: str = typer.Argument(..., help="module:function that returns the nn.Module "
+                                  "(its weights loaded, or see --weights)."),
+    out: Path = typer.Argument(..., help="Where to write the .onnx (probes beside it)."),  # noqa: B008
+    shape: str = typer.Option(..., help="The observation's shape, e.g. 4 or 64,64,3."),
+    dtype: str = typer.Option("float32", help="The observation's dtype (uint8 or float32)."),
+    weights: Path | None = typer.Option(None, help="A state dict to load: .safetensors or a "  # noqa: B008
+                                        ".pt read with torch.load(weights_only=True)."),
+    divide_by: float = typer.Option(1.0, help="The network takes observation / this."),
+    channels_first: bool = typer.Option(False, help="The network takes (C, H, W) images."),
+) -> None:
+    """Any torch Q-network (module -> Q-values, or (Q-values, success)) into ONNX."""
+    import importlib
+    import sys
+
+    import torch
+
+    from xrl_core.convert.torch_export import export, write
+
+    sys.path.insert(0, ".")
+    module_name, _, fn = factory.partition(":")
+    net = getattr(importlib.import_module(module_name), fn or "build")()
+    if weights is not None:
+        if weights.suffix == ".safetensors":
+            from safetensors.torch import load_file
+
+            state = load_file(str(weights))
+        else:
+            state = torch.load(weights, weights_only=True, map_location="cpu")
+        net.load_state_dict(state)
+    dims = tuple(int(x) for x in shape.split(","))
+    model, probes = export(net, dims, dtype, divide_by=divide_by,
+                           channels_first=channels_first)
+    onnx_path, probe_path = write(out, model, probes)
+    with torch.inference_mode():
+        n_actions = int(net.eval()(torch.zeros(1, *(
+            (dims[2], dims[0], dims[1]) if channels_first else dims))).shape[-1])
+    _print_registration(onnx_path, probe_path, dims, dtype, n_actions)
 
 
 if __name__ == "__main__":
