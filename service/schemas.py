@@ -203,6 +203,9 @@ class VersionPublic(BaseModel):
     aliases: list[str]
     artifacts: list[ArtifactPublic]
     methods: list[Method] = Field(description="Estimators this version can answer with.")
+    warnings: list[str] = Field(default_factory=list, description=(
+        "At registration: what in the Q-values (the table's, or the probes') would make the "
+        "explanations misleading with the agent's r_t and r_min."))
 
 
 class VersionsPublic(BaseModel):
@@ -375,6 +378,53 @@ class Ready(BaseModel):
 class AliasesPublic(BaseModel):
     data: list[AliasPublic]
     count: int
+
+
+class ActionWords(Input):
+    """New words for an existing action: its id stays."""
+
+    id: Name
+    phrase: str = Field(min_length=1, max_length=200)
+    gerund: str | None = Field(default=None, max_length=200)
+
+
+class AgentUpdate(Input):
+    """The fields of PATCH /v1/agents/{name}: only those sent change (null clears
+    `temperature` and `r_min`). The name, observation, actions' ids and gamma stay."""
+
+    model_config = ConfigDict(strict=True, extra="forbid")
+
+    description: StoredText | None = Field(default=None, max_length=10_000)
+    goal: StoredText | None = Field(default=None, min_length=1, max_length=200)
+    actions: list[ActionWords] | None = Field(
+        default=None, min_length=1, max_length=1000,
+        description="Every action, in the registered order, with its new phrase (and gerund).")
+    r_t: Finite | None = Field(default=None, gt=0)
+    sigma: Finite | None = Field(default=None, ge=0, le=1)
+    temperature: Finite | None = Field(default=None, gt=0)
+    r_min: Finite | None = None
+    default_method: Method | None = None
+    min_evidence: Annotated[int, Field(ge=0, le=MAX_INT), BeforeValidator(_integral)] | None = None
+
+
+class ArtifactTable(BaseModel):
+    """A stored table read back: a version's Q-table, P-table or memory counts."""
+
+    agent: str
+    version: int
+    kind: str
+    shape: list[int]
+    data: list[list[float]] | list[list[int]]
+
+
+class StepPublic(BaseModel):
+    state: int
+    state_label: str | None = None
+    action: str
+
+
+class EpisodeDetail(EpisodePublic):
+    steps: list[StepPublic]
 
 
 class ErrorPublic(BaseModel):

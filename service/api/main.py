@@ -3,7 +3,17 @@ robots call it after every action and a request is matched against the routes in
 
 from fastapi.routing import APIRoute
 
-from service.api.routes import agents, aliases, docs, episodes, explain, health, versions
+from service.api.routes import (
+    agents,
+    aliases,
+    docs,
+    episodes,
+    explain,
+    health,
+    tables,
+    versions,
+)
 
-ROUTERS = [m.router for m in (explain, agents, versions, aliases, episodes, health, docs)]
+ROUTERS = [m.router for m in (explain, agents, versions, tables, aliases, episodes, health,
+                                   docs)]
 ROUTES = [r for router in ROUTERS for r in router.routes if isinstance(r, APIRoute)]

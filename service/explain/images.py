@@ -35,7 +35,20 @@ def decode_png(text: str, shape: list[int], field: Any) -> NDArray[np.uint8]:
         mode = {1: "L", 3: "RGB", 4: "RGBA"}.get(channels)
         if mode is None:
             raise errors.BadShape(field, f"images need 1, 3 or 4 channels, not shape {shape}")
+        has = _channels(img)
+        if has != channels:
+            raise errors.BadShape(field, f"image has {has} channel{'s' * (has != 1)} (PNG mode "
+                                         f"{img.mode}); the agent's observations have "
+                                         f"{channels} (shape {shape}): send the camera's own "
+                                         f"image, not a converted one")
         arr = np.asarray(img.convert(mode), dtype=np.uint8)
     except (UnidentifiedImageError, OSError, Image.DecompressionBombError) as e:
         raise errors.BadShape(field, f"not a readable PNG image: {e}") from e
     return arr.reshape(shape)
+
+
+def _channels(img: Any) -> int:
+    """The channels a PNG holds: a palette image counts as RGB (RGBA with transparency)."""
+    if img.mode == "P":
+        return 4 if "transparency" in img.info else 3
+    return len(img.getbands())

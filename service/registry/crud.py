@@ -23,7 +23,14 @@ from service.models import Agent, Alias, Artifact, Episode, Version
 from service.registry.artifacts import array_to_npy, sha256
 from service.registry.networks import ModelLimits
 from service.registry.rules import LATEST, check_settable, methods_of, version_number
-from service.schemas import AgentCreate, AgentPublic, ArtifactPublic, VersionCreate, VersionPublic
+from service.schemas import (
+    AgentCreate,
+    AgentPublic,
+    AgentUpdate,
+    ArtifactPublic,
+    VersionCreate,
+    VersionPublic,
+)
 
 
 def get_agent(session: Session, name: str) -> Agent:
@@ -81,6 +88,45 @@ def create_agent(session: Session, body: AgentCreate) -> Agent:
         session.rollback()
         raise errors.AgentExists(body.name) from e
     return agent
+
+
+def update_agent(session: Session, name: str, body: AgentUpdate) -> Agent:
+    """Change the agent's words and parameters; the stamp moves, so every worker reloads it
+    and no cached answer made with the old ones is served again."""
+    agent = get_agent(session, name)
+    sent = body.model_fields_set
+    values: dict[str, Any] = {k: getattr(body, k) for k in sent if k != "actions"}
+    for k in ("description", "goal", "r_t", "sigma", "default_method", "min_evidence"):
+        if k in values and values[k] is None:
+            raise errors.InvalidInput(k, "cannot be null")
+    if body.actions is not None:
+        ids = [a["id"] for a in agent.actions]
+        if [a.id for a in body.actions] != ids:
+            raise errors.InvalidInput("actions", f"give every action, in the registered order, "
+                                                 f"with the same ids {ids}; ids cannot change")
+        values["actions"] = [{**old, "phrase": a.phrase, "gerund": a.gerund}
+                             for old, a in zip(agent.actions, body.actions, strict=True)]
+    r_t = values.get("r_t", agent.r_t)
+    r_min = values.get("r_min", agent.r_min)
+    if r_min is not None and not r_min < r_t:
+        raise errors.InvalidInput("r_min", "must be below r_t")
+    _bump(session, agent)
+    for k, v in values.items():
+        setattr(agent, k, v)
+    session.commit()
+    return agent
+
+
+def read_table(session: Session, agent: Agent, number: int, kind: str) -> NDArray[Any]:
+    """A version's stored table (q_table, p_table, t_total, t_success), checked."""
+    from service.registry.artifacts import npy_to_array
+
+    version = get_version(session, agent, number)
+    art = session.scalar(select(Artifact).where(Artifact.version_id == version.id,
+                                                Artifact.kind == kind))
+    if art is None or art.format != "npy":
+        raise errors.NotFound(f"version {number} of agent {agent.name!r} has no table {kind!r}")
+    return npy_to_array(art.data, art.sha256, f"{kind} of {agent.name} v{number}")
 
 
 def list_agents(session: Session, skip: int, limit: int) -> tuple[list[Agent], int]:

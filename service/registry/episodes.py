@@ -351,3 +351,12 @@ def list_episodes(session: Session, agent: Agent, skip: int,
         .where(Episode.agent_id == agent.id).order_by(Episode.id).offset(skip).limit(limit)
     ).all()
     return [(ep, num) for ep, num in rows], count
+
+
+def get_episode(session: Session, agent: Agent, episode_id: str) -> tuple[Episode, int]:
+    row = session.execute(
+        select(Episode, Version.number).join(Version, Episode.version_id == Version.id)
+        .where(Episode.agent_id == agent.id, Episode.episode_id == episode_id)).first()
+    if row is None:
+        raise errors.NotFound(f"agent {agent.name!r} has no episode {episode_id!r}")
+    return row[0], row[1]

@@ -5,7 +5,14 @@ from sqlalchemy.orm import Session
 
 from service.api.deps import DbDep, ReadAuth, WriteAuth
 from service.registry import crud
-from service.schemas import MAX_INT, AgentCreate, AgentPublic, AgentsPublic, error_responses
+from service.schemas import (
+    MAX_INT,
+    AgentCreate,
+    AgentPublic,
+    AgentsPublic,
+    AgentUpdate,
+    error_responses,
+)
 
 router = APIRouter(prefix="/v1/agents", tags=["agents"],
                    responses=error_responses(401, 404, 408, 409, 413, 503))
@@ -34,6 +41,14 @@ async def get_agent(name: str, db: DbDep) -> AgentPublic:
     """Get one agent, with its version count and aliases."""
     def work(s: Session) -> AgentPublic:
         return crud.agent_public(s, crud.get_agent(s, name))
+    return await db.run(work)
+
+
+@router.patch("/{name}", dependencies=[WriteAuth])
+async def update_agent(name: str, body: AgentUpdate, db: DbDep) -> AgentPublic:
+    """Change an agent's words and parameters (only the fields sent); answers follow at once."""
+    def work(s: Session) -> AgentPublic:
+        return crud.agent_public(s, crud.update_agent(s, name, body))
     return await db.run(work)
 
 

@@ -10,11 +10,13 @@ from service.registry import crud, episodes
 from service.runtime.observability import EPISODES, child
 from service.schemas import (
     MAX_INT,
+    EpisodeDetail,
     EpisodePublic,
     EpisodesBody,
     EpisodesIn,
     EpisodesPublic,
     EpisodesResult,
+    StepPublic,
     error_responses,
 )
 
@@ -47,3 +49,19 @@ async def list_episodes(name: str, db: DbDep, skip: int = Query(0, ge=0, le=MAX_
                                               success=e.success, n_steps=e.n_steps,
                                               created_at=e.created_at) for e, v in rows],
                           count=count)
+
+
+@router.get("/{episode_id}", dependencies=[ReadAuth])
+async def get_episode(name: str, episode_id: str, db: DbDep) -> EpisodeDetail:
+    """Get one reported episode with its steps (states with their labels, action ids)."""
+    def work(s: Session) -> EpisodeDetail:
+        agent = crud.get_agent(s, name)
+        ep, number = episodes.get_episode(s, agent, episode_id)
+        ids = [a["id"] for a in agent.actions]
+        labels = agent.observation.get("labels")
+        return EpisodeDetail(
+            episode_id=ep.episode_id, version=number, success=ep.success, n_steps=ep.n_steps,
+            created_at=ep.created_at,
+            steps=[StepPublic(state=st, state_label=labels[st] if labels else None,
+                              action=ids[a]) for st, a in ep.pairs])
+    return await db.run(work)

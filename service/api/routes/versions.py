@@ -10,6 +10,7 @@ from sqlalchemy.orm import Session
 from service import errors
 from service.api.deps import DbDep, ReadAuth, SettingsDep, WriteAuth
 from service.registry import crud
+from service.registry.advice import q_warnings
 from service.schemas import (
     MAX_INT,
     NAME_PATTERN,
@@ -29,7 +30,9 @@ async def add_version(name: str, body: VersionCreate, db: DbDep) -> VersionPubli
     """Add a tabular version: Q-table, optional P-table and memory counts, as JSON arrays."""
     def work(s: Session) -> VersionPublic:
         agent = crud.get_agent(s, name)
-        return crud.version_public(s, agent, crud.add_tabular_version(s, name, body))
+        public = crud.version_public(s, agent, crud.add_tabular_version(s, name, body))
+        public.warnings = q_warnings(body.q_table, agent.r_t, agent.r_min, "q_table")
+        return public
     return await db.run(work)
 
 
@@ -89,7 +92,10 @@ async def add_network_version(
         version = crud.add_network_version(s, name, architecture, spec_obj, data,
                                            description, names, settings.max_network_parameters,
                                            probes=probe_list, limits=limits)
-        return crud.version_public(s, agent, version)
+        public = crud.version_public(s, agent, version)
+        public.warnings = q_warnings([p["q_values"] for p in probe_list], agent.r_t,
+                                     agent.r_min, "probes")
+        return public
     return await db.run(work)
 
 

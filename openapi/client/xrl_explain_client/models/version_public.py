@@ -10,6 +10,7 @@ from ..types import UNSET, Unset
 
 from ..models.version_public_kind import VersionPublicKind
 from ..models.version_public_methods_item import VersionPublicMethodsItem
+from ..types import UNSET, Unset
 from typing import cast
 import datetime
 
@@ -36,6 +37,8 @@ class VersionPublic:
             aliases (list[str]):
             artifacts (list[ArtifactPublic]):
             methods (list[VersionPublicMethodsItem]): Estimators this version can answer with.
+            warnings (list[str] | Unset): At registration: what in the Q-values (the table's, or the probes') would make the
+                explanations misleading with the agent's r_t and r_min.
      """
 
     agent: str
@@ -46,6 +49,7 @@ class VersionPublic:
     aliases: list[str]
     artifacts: list[ArtifactPublic]
     methods: list[VersionPublicMethodsItem]
+    warnings: list[str] | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
@@ -82,6 +86,12 @@ class VersionPublic:
 
 
 
+        warnings: list[str] | Unset = UNSET
+        if not isinstance(self.warnings, Unset):
+            warnings = self.warnings
+
+
+
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
@@ -95,6 +105,8 @@ class VersionPublic:
             "artifacts": artifacts,
             "methods": methods,
         })
+        if warnings is not UNSET:
+            field_dict["warnings"] = warnings
 
         return field_dict
 
@@ -143,6 +155,9 @@ class VersionPublic:
             methods.append(methods_item)
 
 
+        warnings = cast(list[str], d.pop("warnings", UNSET))
+
+
         version_public = cls(
             agent=agent,
             number=number,
@@ -152,6 +167,7 @@ class VersionPublic:
             aliases=aliases,
             artifacts=artifacts,
             methods=methods,
+            warnings=warnings,
         )
 
 

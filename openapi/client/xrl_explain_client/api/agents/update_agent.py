@@ -1,0 +1,258 @@
+from http import HTTPStatus
+from typing import Any, cast
+from urllib.parse import quote
+
+import httpx
+
+from ...client import AuthenticatedClient, Client
+from ...types import Response, UNSET
+from ... import errors
+
+from ...models.agent_public import AgentPublic
+from ...models.agent_update import AgentUpdate
+from ...models.error_public import ErrorPublic
+from ...models.http_validation_error import HTTPValidationError
+from typing import cast
+
+
+
+def _get_kwargs(
+    name: str,
+    *,
+    body: AgentUpdate,
+
+) -> dict[str, Any]:
+    headers: dict[str, Any] = {}
+
+
+    
+
+    
+
+    _kwargs: dict[str, Any] = {
+        "method": "patch",
+        "url": "/v1/agents/{name}".format(name=quote(str(name), safe=""),),
+    }
+
+    _kwargs["json"] = body.to_dict()
+
+    headers["Content-Type"] = "application/json"
+
+    _kwargs["headers"] = headers
+    return _kwargs
+
+
+
+def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> AgentPublic | ErrorPublic | HTTPValidationError | None:
+    if response.status_code == 200:
+        response_200 = AgentPublic.from_dict(response.json())
+
+
+
+        return response_200
+
+    if response.status_code == 401:
+        response_401 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_401
+
+    if response.status_code == 404:
+        response_404 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_404
+
+    if response.status_code == 408:
+        response_408 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_408
+
+    if response.status_code == 409:
+        response_409 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_409
+
+    if response.status_code == 413:
+        response_413 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_413
+
+    if response.status_code == 422:
+        response_422 = HTTPValidationError.from_dict(response.json())
+
+
+
+        return response_422
+
+    if response.status_code == 503:
+        response_503 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_503
+
+    if client.raise_on_unexpected_status:
+        raise errors.UnexpectedStatus(response.status_code, response.content)
+    else:
+        return None
+
+
+def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> Response[AgentPublic | ErrorPublic | HTTPValidationError]:
+    return Response(
+        status_code=HTTPStatus(response.status_code),
+        content=response.content,
+        headers=response.headers,
+        parsed=_parse_response(client=client, response=response),
+    )
+
+
+def sync_detailed(
+    name: str,
+    *,
+    client: AuthenticatedClient | Client,
+    body: AgentUpdate,
+
+) -> Response[AgentPublic | ErrorPublic | HTTPValidationError]:
+    """ Update Agent
+
+     Change an agent's words and parameters (only the fields sent); answers follow at once.
+
+    Args:
+        name (str):
+        body (AgentUpdate): The fields of PATCH /v1/agents/{name}: only those sent change (null
+            clears
+            `temperature` and `r_min`). The name, observation, actions' ids and gamma stay.
+
+    Raises:
+        errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
+        httpx.TimeoutException: If the request takes longer than Client.timeout.
+
+    Returns:
+        Response[AgentPublic | ErrorPublic | HTTPValidationError]
+     """
+
+
+    kwargs = _get_kwargs(
+        name=name,
+body=body,
+
+    )
+
+    response = client.get_httpx_client().request(
+        **kwargs,
+    )
+
+    return _build_response(client=client, response=response)
+
+def sync(
+    name: str,
+    *,
+    client: AuthenticatedClient | Client,
+    body: AgentUpdate,
+
+) -> AgentPublic | ErrorPublic | HTTPValidationError | None:
+    """ Update Agent
+
+     Change an agent's words and parameters (only the fields sent); answers follow at once.
+
+    Args:
+        name (str):
+        body (AgentUpdate): The fields of PATCH /v1/agents/{name}: only those sent change (null
+            clears
+            `temperature` and `r_min`). The name, observation, actions' ids and gamma stay.
+
+    Raises:
+        errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
+        httpx.TimeoutException: If the request takes longer than Client.timeout.
+
+    Returns:
+        AgentPublic | ErrorPublic | HTTPValidationError
+     """
+
+
+    return sync_detailed(
+        name=name,
+client=client,
+body=body,
+
+    ).parsed
+
+async def asyncio_detailed(
+    name: str,
+    *,
+    client: AuthenticatedClient | Client,
+    body: AgentUpdate,
+
+) -> Response[AgentPublic | ErrorPublic | HTTPValidationError]:
+    """ Update Agent
+
+     Change an agent's words and parameters (only the fields sent); answers follow at once.
+
+    Args:
+        name (str):
+        body (AgentUpdate): The fields of PATCH /v1/agents/{name}: only those sent change (null
+            clears
+            `temperature` and `r_min`). The name, observation, actions' ids and gamma stay.
+
+    Raises:
+        errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
+        httpx.TimeoutException: If the request takes longer than Client.timeout.
+
+    Returns:
+        Response[AgentPublic | ErrorPublic | HTTPValidationError]
+     """
+
+
+    kwargs = _get_kwargs(
+        name=name,
+body=body,
+
+    )
+
+    response = await client.get_async_httpx_client().request(
+        **kwargs
+    )
+
+    return _build_response(client=client, response=response)
+
+async def asyncio(
+    name: str,
+    *,
+    client: AuthenticatedClient | Client,
+    body: AgentUpdate,
+
+) -> AgentPublic | ErrorPublic | HTTPValidationError | None:
+    """ Update Agent
+
+     Change an agent's words and parameters (only the fields sent); answers follow at once.
+
+    Args:
+        name (str):
+        body (AgentUpdate): The fields of PATCH /v1/agents/{name}: only those sent change (null
+            clears
+            `temperature` and `r_min`). The name, observation, actions' ids and gamma stay.
+
+    Raises:
+        errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
+        httpx.TimeoutException: If the request takes longer than Client.timeout.
+
+    Returns:
+        AgentPublic | ErrorPublic | HTTPValidationError
+     """
+
+
+    return (await asyncio_detailed(
+        name=name,
+client=client,
+body=body,
+
+    )).parsed
