@@ -21,6 +21,9 @@ ROOT = HERE.parent
 SPEC = HERE / "openapi.json"
 CLIENT = HERE / "client"
 CONFIG = HERE / "config.yml"
+FACADE = HERE / "facade"
+"""Hand-written files copied into the generated package: the facade, the robot wrapper, and
+the README that replaces the generator's."""
 
 
 def generate_client(spec: Path, out: Path) -> None:
@@ -30,6 +33,9 @@ def generate_client(spec: Path, out: Path) -> None:
            "--path", str(spec), "--output-path", str(out), "--config", str(CONFIG),
            "--overwrite"]
     subprocess.run(cmd, check=True, capture_output=True, text=True)
+    for path in sorted(FACADE.glob("*.py")):
+        shutil.copyfile(path, out / "xrl_explain_client" / path.name)
+    shutil.copyfile(FACADE / "README.md", out / "README.md")
 
 
 def diff_trees(a: Path, b: Path) -> list[str]:

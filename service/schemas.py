@@ -414,7 +414,7 @@ class ArtifactTable(BaseModel):
     version: int
     kind: str
     shape: list[int]
-    data: list[list[float]] | list[list[int]]
+    data: list[list[float | int]]
 
 
 class StepPublic(BaseModel):

@@ -28,14 +28,14 @@ class ArtifactTable:
             version (int):
             kind (str):
             shape (list[int]):
-            data (list[list[float]] | list[list[int]]):
+            data (list[list[float | int]]):
      """
 
     agent: str
     version: int
     kind: str
     shape: list[int]
-    data: list[list[float]] | list[list[int]]
+    data: list[list[float | int]]
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
@@ -53,24 +53,16 @@ class ArtifactTable:
 
 
 
-        data: list[list[float]] | list[list[int]]
-        if isinstance(self.data, list):
-            data = []
-            for data_type_0_item_data in self.data:
-                data_type_0_item = data_type_0_item_data
+        data = []
+        for data_item_data in self.data:
+            data_item = []
+            for data_item_item_data in data_item_data:
+                data_item_item: float | int
+                data_item_item = data_item_item_data
+                data_item.append(data_item_item)
 
 
-                data.append(data_type_0_item)
-
-
-        else:
-            data = []
-            for data_type_1_item_data in self.data:
-                data_type_1_item = data_type_1_item_data
-
-
-                data.append(data_type_1_item)
-
+            data.append(data_item)
 
 
 
@@ -101,32 +93,20 @@ class ArtifactTable:
         shape = cast(list[int], d.pop("shape"))
 
 
-        def _parse_data(data: object) -> list[list[float]] | list[list[int]]:
-            try:
-                if not isinstance(data, list):
-                    raise TypeError()
-                data_type_0 = []
-                _data_type_0 = data
-                for data_type_0_item_data in (_data_type_0):
-                    data_type_0_item = cast(list[float], data_type_0_item_data)
+        data = []
+        _data = d.pop("data")
+        for data_item_data in (_data):
+            data_item = []
+            _data_item = data_item_data
+            for data_item_item_data in (_data_item):
+                def _parse_data_item_item(data: object) -> float | int:
+                    return cast(float | int, data)
 
-                    data_type_0.append(data_type_0_item)
+                data_item_item = _parse_data_item_item(data_item_item_data)
 
-                return data_type_0
-            except (TypeError, ValueError, AttributeError, KeyError):
-                pass
-            if not isinstance(data, list):
-                raise TypeError()
-            data_type_1 = []
-            _data_type_1 = data
-            for data_type_1_item_data in (_data_type_1):
-                data_type_1_item = cast(list[int], data_type_1_item_data)
+                data_item.append(data_item_item)
 
-                data_type_1.append(data_type_1_item)
-
-            return data_type_1
-
-        data = _parse_data(d.pop("data"))
+            data.append(data_item)
 
 
         artifact_table = cls(
