@@ -1,0 +1,67 @@
+"""docs/own-agents.md run as written: a tiny SB3 DQN to its first explanation over HTTP, and
+the PyTorch recipe on a network of an architecture the project has never seen."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from service_helpers import free_port
+
+ROOT = Path(__file__).resolve().parents[2]
+DOC = (ROOT / "docs" / "own-agents.md").read_text()
+
+
+def blocks(lang: str) -> list[str]:
+    return re.findall(rf"```{lang}\n(.*?)```", DOC, flags=re.S)
+
+
+def env() -> dict[str, str]:
+    bin_dir = str(Path(sys.executable).parent)
+    return {**os.environ, "PYTHONPATH": str(ROOT), "MUJOCO_GL": "egl",
+            "PATH": f"{bin_dir}:{os.environ['PATH']}", "XRL_PORT": str(free_port()),
+            "XRL_API_KEYS": ""}
+
+
+def test_from_an_sb3_model_to_the_first_explanation_as_written(tmp_path):
+    sb3 = pytest.importorskip("stable_baselines3")
+    import gymnasium as gym
+
+    sb3.DQN("MlpPolicy", gym.make("CartPole-v1"), learning_starts=50, buffer_size=500,
+            seed=0).learn(300).save(tmp_path / "model.zip")
+    (script,) = blocks("bash")
+    assert len([line for line in script.splitlines() if line.strip()]) <= 10
+    out = subprocess.run(["bash", "-ec", "trap 'kill $(jobs -p) 2>/dev/null' EXIT\n" + script],
+                         cwd=tmp_path, env=env(), capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stdout + out.stderr + (tmp_path / "serve.log").read_text()
+    # curl prints the three answers back to back; the explanation is the last.
+    version = json.JSONDecoder().raw_decode(out.stdout[out.stdout.index('{"agent"'):])[0]
+    assert version["warnings"] and "never approaches r_t (100)" in version["warnings"][0]
+    answer = json.loads(out.stdout[out.stdout.rindex('{"agent"'):])
+    assert re.fullmatch(r"I chose to push the cart to the (left|right) because it has a "
+                        r".*% probability of keeping the pole up\.", answer["explanation"])
+
+
+def test_the_pytorch_recipe_as_written(tmp_path):
+    recipe = blocks("python")[0]
+    out = subprocess.run([sys.executable, "-c", recipe], cwd=tmp_path, env=env(),
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    from dbkit import empty_database
+    from fastapi.testclient import TestClient
+    from test_onnx_convert import register, upload
+
+    from service.app import create_app
+    from service.settings import Settings
+
+    with TestClient(create_app(Settings(database_url=empty_database(tmp_path)))) as client:
+        register(client, "mynet", [32, 32, 3], "uint8", 4)
+        r = upload(client, "mynet", tmp_path / "mynet.onnx")
+        assert r.status_code == 201, r.text
+        img = [[[0, 128, 255]] * 32] * 32
+        assert client.post("/explain", json={"agent": "mynet", "state": img}).status_code == 200
