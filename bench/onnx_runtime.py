@@ -1,0 +1,147 @@
+"""POST /explain of the sorting DQN computed on ONNX Runtime against the same server
+computing with torch (XRL_NETWORK_RUNTIME=torch), same run, rounds alternating.
+
+Load: `wrk` with 32 clients, each a connection that sends its next camera image (a base64
+PNG) when it has the last answer. Also: the worker's RSS after it answered (the whole
+process tree of the server, largest process), and the bare forward pass in-process at batch
+1 and 16. Targets (issue 13): ONNX Runtime at least 1.5x torch's throughput; a worker under
+200 MB of RSS.
+
+    .venv/bin/python bench/onnx_runtime.py [--rounds 3] [--duration 5]
+
+Needs `wrk` (Debian: apt-get install wrk).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import httpx
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
+
+from http_load import camera_bodies, free_port, wrk  # noqa: E402
+
+from service import db  # noqa: E402
+from service.app import create_app  # noqa: E402
+from service.demo import register_sorting  # noqa: E402
+from service.settings import Settings  # noqa: E402
+
+
+def rss_mb(pid: int) -> float:
+    """The largest resident set (MB) of `pid` and its descendants: the worker's."""
+    out = subprocess.run(["ps", "-e", "-o", "pid=,ppid=,rss="], capture_output=True,
+                         text=True, check=True).stdout
+    rows = [tuple(int(x) for x in line.split()) for line in out.splitlines() if line.strip()]
+    tree, changed = {pid}, True
+    while changed:
+        changed = False
+        for p, pp, _ in rows:
+            if pp in tree and p not in tree:
+                tree.add(p)
+                changed = True
+    return max(r for p, _, r in rows if p in tree) / 1024
+
+
+def serve(url: str, runtime: str) -> tuple[subprocess.Popen[bytes], str]:
+    port = free_port()
+    env = {**os.environ, "XRL_DATABASE_URL": url, "XRL_NETWORK_RUNTIME": runtime,
+           "XRL_ACCESS_LOG": "false", "PYTHONPATH": str(ROOT)}
+    log = (Path(tempfile.gettempdir()) / f"xrl-bench-onnx-{port}.log").open("w")
+    server = subprocess.Popen([sys.executable, "-m", "service.cli", "serve", "--port",
+                               str(port)], cwd=ROOT, env=env, stdout=log, stderr=log)
+    base = f"http://127.0.0.1:{port}"
+    for _ in range(600):
+        try:
+            if httpx.get(f"{base}/readyz", timeout=1).status_code == 200:
+                break
+        except httpx.HTTPError:
+            pass
+        time.sleep(0.2)
+    return server, base
+
+
+def forward_ms(url: str, runtime: str, batch: int, repeats: int = 200) -> float:
+    """Median ms an image of the loaded version's `values` at `batch` images a call."""
+    from service.explain.cache import AgentCache
+
+    engine = db.make_engine(url)
+    cache = AgentCache(engine, runtime=runtime)
+    _, lv = cache.get("sorting", None, None)
+    x = np.random.default_rng(0).integers(0, 256, (batch, 64, 64, 3)).astype(np.uint8)
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        lv.values(x)
+        times.append(time.perf_counter() - t)
+    engine.dispose()
+    return statistics.median(times) * 1000 / batch
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--duration", type=int, default=5)
+    parser.add_argument("--connections", type=int, default=32)
+    args = parser.parse_args()
+    import torch
+
+    torch.set_num_threads(1)
+    with tempfile.TemporaryDirectory() as tmp:
+        url = f"sqlite:///{Path(tmp) / 'bench.db'}"
+        db.upgrade(url)
+        app = create_app(Settings(database_url=url))
+        with app.state.sessions() as s:
+            register_sorting(s)
+        app.state.engine.dispose()
+        bodies = camera_bodies(16)
+        forward = {(rt, b): forward_ms(url, rt, b) for rt in ("torch", "onnx") for b in (1, 16)}
+        runs: dict[str, list[dict[str, float]]] = {"torch": [], "onnx": []}
+        for _ in range(args.rounds):
+            for runtime in ("torch", "onnx"):
+                server, base = serve(url, runtime)
+                try:
+                    for body in bodies:  # loads the version (and torch) before the clock runs
+                        assert httpx.post(f"{base}/explain", json=body,
+                                          timeout=60).status_code == 200
+                    wrk(f"{base}/explain", args.connections, 2, Path(tmp), bodies)
+                    r = wrk(f"{base}/explain", args.connections, args.duration, Path(tmp),
+                            bodies)
+                    r["rss"] = rss_mb(server.pid)
+                    runs[runtime].append(r)
+                finally:
+                    server.terminate()
+                    server.wait(timeout=30)
+    print(f"xrl-explain /explain of the sorting DQN (64x64 PNG), {args.connections} clients "
+          f"(wrk), one worker, {args.rounds} rounds of {args.duration} s, medians")
+    print(f"{'runtime':10} {'images/s':>9} {'p50 ms':>8} {'p99 ms':>8} {'RSS MB':>8} "
+          f"{'fwd b1 ms':>10} {'fwd b16 ms/img':>15}")
+    med = {}
+    for runtime, rs in runs.items():
+        med[runtime] = {k: statistics.median(r[k] for r in rs) for k in ("rps", "p50", "p99",
+                                                                         "rss")}
+        m = med[runtime]
+        print(f"{runtime:10} {m['rps']:9.0f} {m['p50']:8.2f} {m['p99']:8.2f} {m['rss']:8.0f} "
+              f"{forward[(runtime, 1)]:10.3f} {forward[(runtime, 16)]:15.3f}")
+        print(f"  rounds: images/s {[round(r['rps']) for r in rs]}, "
+              f"p99 {[round(r['p99'], 1) for r in rs]}, "
+              f"non-2xx {[r['non_2xx'] for r in rs]}")
+    ratio = med["onnx"]["rps"] / med["torch"]["rps"]
+    print(f"ONNX Runtime / torch throughput: {ratio:.2f}x "
+          f"(target 1.5x: {'met' if ratio >= 1.5 else 'NOT met'})")
+    print(f"worker RSS on ONNX Runtime: {med['onnx']['rss']:.0f} MB "
+          f"(target < 200 MB: {'met' if med['onnx']['rss'] < 200 else 'NOT met'})")
+
+
+if __name__ == "__main__":
+    main()
