@@ -15,9 +15,10 @@ from service.api.routes import (
     pages,
     ratings,
     studies,
+    tables,
     versions,
 )
 
-ROUTERS = [m.router for m in (explain, agents, versions, aliases, episodes, calibration, health,
-                              docs, live, studies, ratings, pages)]
+ROUTERS = [m.router for m in (explain, agents, versions, tables, aliases, episodes, calibration,
+                              health, docs, live, studies, ratings, pages)]
 ROUTES = [r for router in ROUTERS for r in router.routes if isinstance(r, APIRoute)]

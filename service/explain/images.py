@@ -41,9 +41,14 @@ def decode_png(text: str, shape: list[int], field: Any) -> NDArray[np.uint8]:
         with warnings.catch_warnings():
             warnings.simplefilter("error", Image.DecompressionBombWarning)
             img = Image.open(io.BytesIO(raw), formats=["PNG"])
+            has = _channels(img)
             if img.size != (w, h):
                 problem = (f"image is {img.size[0]}x{img.size[1]}; expected {w}x{h} "
                            f"(shape {shape})")
+            elif has != channels:
+                problem = (f"image has {has} channel{'s' * (has != 1)} (PNG mode {img.mode}); "
+                           f"the agent's observations have {channels} (shape {shape}): send "
+                           "the camera's own image, not a converted one")
             else:
                 arr = np.asarray(img.convert(mode), dtype=np.uint8)
     except (Image.DecompressionBombError, Image.DecompressionBombWarning) as e:
@@ -65,3 +70,10 @@ def _reason(e: Exception) -> str:
     if isinstance(e, EOFError | OSError) and "truncated" in str(e).lower():
         return "the file is truncated"
     return "a chunk of the file is malformed or too large"
+
+
+def _channels(img: Any) -> int:
+    """The channels a PNG holds: a palette image counts as RGB (RGBA with transparency)."""
+    if img.mode == "P":
+        return 4 if "transparency" in img.info else 3
+    return len(img.getbands())

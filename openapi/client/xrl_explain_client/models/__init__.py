@@ -2,17 +2,21 @@
 
 from .action_explanation import ActionExplanation
 from .action_spec import ActionSpec
+from .action_words import ActionWords
 from .agent_create import AgentCreate
 from .agent_create_default_method import AgentCreateDefaultMethod
 from .agent_public import AgentPublic
 from .agent_public_aliases import AgentPublicAliases
 from .agent_public_default_method import AgentPublicDefaultMethod
+from .agent_update import AgentUpdate
+from .agent_update_default_method_type_0 import AgentUpdateDefaultMethodType0
 from .agents_public import AgentsPublic
 from .alias_public import AliasPublic
 from .alias_set import AliasSet
 from .aliases_public import AliasesPublic
 from .artifact_public import ArtifactPublic
 from .artifact_public_meta import ArtifactPublicMeta
+from .artifact_table import ArtifactTable
 from .body_add_network_version import BodyAddNetworkVersion
 from .box_observation import BoxObservation
 from .box_observation_dtype import BoxObservationDtype
@@ -20,6 +24,7 @@ from .calibration_brief import CalibrationBrief
 from .calibration_brief_source import CalibrationBriefSource
 from .calibration_public import CalibrationPublic
 from .discrete_observation import DiscreteObservation
+from .episode_detail import EpisodeDetail
 from .episode_in import EpisodeIn
 from .episode_public import EpisodePublic
 from .episode_result import EpisodeResult
@@ -48,6 +53,8 @@ from .get_calibration_method_type_0 import GetCalibrationMethodType0
 from .get_calibration_png_method_type_0 import GetCalibrationPngMethodType0
 from .get_calibration_png_source import GetCalibrationPngSource
 from .get_calibration_source_type_0 import GetCalibrationSourceType0
+from .get_table_format import GetTableFormat
+from .get_table_kind import GetTableKind
 from .health import Health
 from .http_validation_error import HTTPValidationError
 from .live_public import LivePublic
@@ -69,6 +76,7 @@ from .ready import Ready
 from .reliability_bin_public import ReliabilityBinPublic
 from .statement_counts import StatementCounts
 from .step_in import StepIn
+from .step_public import StepPublic
 from .study_create import StudyCreate
 from .study_create_design import StudyCreateDesign
 from .study_create_styles_item import StudyCreateStylesItem
@@ -92,17 +100,21 @@ from .versions_public import VersionsPublic
 __all__ = (
     "ActionExplanation",
     "ActionSpec",
+    "ActionWords",
     "AgentCreate",
     "AgentCreateDefaultMethod",
     "AgentPublic",
     "AgentPublicAliases",
     "AgentPublicDefaultMethod",
     "AgentsPublic",
+    "AgentUpdate",
+    "AgentUpdateDefaultMethodType0",
     "AliasesPublic",
     "AliasPublic",
     "AliasSet",
     "ArtifactPublic",
     "ArtifactPublicMeta",
+    "ArtifactTable",
     "BodyAddNetworkVersion",
     "BoxObservation",
     "BoxObservationDtype",
@@ -110,6 +122,7 @@ __all__ = (
     "CalibrationBriefSource",
     "CalibrationPublic",
     "DiscreteObservation",
+    "EpisodeDetail",
     "EpisodeIn",
     "EpisodePublic",
     "EpisodeResult",
@@ -138,6 +151,8 @@ __all__ = (
     "GetCalibrationPngMethodType0",
     "GetCalibrationPngSource",
     "GetCalibrationSourceType0",
+    "GetTableFormat",
+    "GetTableKind",
     "Health",
     "HTTPValidationError",
     "LivePublic",
@@ -159,6 +174,7 @@ __all__ = (
     "ReliabilityBinPublic",
     "StatementCounts",
     "StepIn",
+    "StepPublic",
     "StudyCreate",
     "StudyCreateDesign",
     "StudyCreateStylesItem",
