@@ -189,3 +189,19 @@ def test_state_restore_reproduces_the_future_exactly(env):
     obs_b2, *_ = env.step(DROP)
     assert np.array_equal(obs_a, obs_a2) and np.array_equal(obs_b, obs_b2) and r_a == r_a2
     assert not np.array_equal(obs0, obs_b2)
+
+
+def test_a_grab_at_the_start_changes_the_image_clearly_and_shows_the_class(env):
+    """From straight above, an object under the pad is hidden: the arm holds it in view."""
+    for seed in range(8):
+        obs, _ = env.reset(seed=seed)
+        start = env.get_state()
+        after_grab, *_ = env.step(GRAB)
+        held = int(env.classes[env.holding])
+        env.set_state(start)
+        after_move, *_ = env.step(MOVE_LEFT)
+        grab_px = int((obs != after_grab).any(-1).sum())
+        move_px = int((obs != after_move).any(-1).sum())
+        assert grab_px >= 150 and grab_px >= move_px / 3, (seed, grab_px, move_px)
+        before, after = red_blue_pixels(obs), red_blue_pixels(after_grab)
+        assert after[held] > before[held], (seed, held, before, after)

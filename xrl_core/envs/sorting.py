@@ -45,6 +45,10 @@ ARM_JOINTS = ("yaw", "shoulder", "elbow", "wrist")
 TABLE_GEOMS = ("table_left", "table_centre", "table_right")
 HOVER_Z = 0.55
 """Height of the suction site when carrying or waiting over a table."""
+CARRY_CENTRE = (0.0, 0.02, 0.8)
+"""Where the suction site holds an object at the centre station: in front of the centre
+table and raised towards the camera. Straight above the table the overhead camera sees an
+object under the pad hidden by the pad and the arm, and a grab would look like a no-op."""
 SLOT_OFFSETS = ((-0.06, -0.06), (0.06, -0.06), (-0.06, 0.06), (0.06, 0.06))
 """Where successive drops land on a lateral table, relative to its centre: four places,
 enough for its three objects and one wrong one (which ends the episode)."""
@@ -267,7 +271,8 @@ class ObjectSortingEnv(gym.Env[NDArray[np.uint8], int]):
     The arm waits over one of three stations: left table, centre table, right table. A step
     is one action:
     - `grab` at the centre with the pad free: the pad goes down on the remaining object
-      nearest the table's centre, suction on, and back up. Anywhere else, or while holding,
+      nearest the table's centre, suction on, and back up, then holds the object in front
+      of the table, raised towards the camera (`CARRY_CENTRE`), so the image shows it. Anywhere else, or while holding,
       nothing happens (a step still passes).
     - `move right` / `move left`: to the neighbouring station, carrying what is held;
       nothing happens at the right / left end.
@@ -326,6 +331,10 @@ class ObjectSortingEnv(gym.Env[NDArray[np.uint8], int]):
 
     # -- geometry of the task ------------------------------------------------------------
     def _hover(self, station: int) -> NDArray[np.float64]:
+        """Where the arm waits at `station`: over its table, or, holding at the centre, at
+        `CARRY_CENTRE`, where the camera sees what it holds."""
+        if station == CENTRE and self._holding >= 0:
+            return np.array(CARRY_CENTRE, dtype=np.float64)
         xy = self.physics.table_centre[station]
         return np.array([xy[0], xy[1], HOVER_Z])
 
@@ -445,9 +454,9 @@ class ObjectSortingEnv(gym.Env[NDArray[np.uint8], int]):
         ph.detach()
         ph.wait(10)
         ph.move_to([xy[0], xy[1], HOVER_Z], 20)
+        self._holding = -1  # before returning: the free arm waits over the centre table
         if self._station != CENTRE:
             ph.move_to(self._hover(CENTRE), 35)
-        self._holding = -1
         if self._station == CENTRE:
             self._status[obj] = ON_CENTRE
             return True, None
