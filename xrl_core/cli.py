@@ -208,7 +208,7 @@ def train_sorting_agents(
     memory: int = typer.Option(128, min=1, help="Replay memory size (the paper's 128)."),
     epsilon_min: float = typer.Option(0.0, min=0.0, max=1.0, help="Floor of epsilon."),
     target_sync: int = typer.Option(0, min=0, help="Target-network sync period; 0: none."),
-    train_every: int = typer.Option(8, min=1, help="Environment steps per gradient step."),
+    train_every: int = typer.Option(1, min=1, help="Environment steps per gradient step."),
     out: Path = typer.Option(Path("out/sorting-agents"), help="Folder, one subfolder per agent."),  # noqa: B008
 ) -> None:
     """Train DQN agents on xrl/ObjectSorting-v0; save agent.json + weights.safetensors each."""
@@ -244,9 +244,10 @@ def reproduce_sorting(
     memory: int = typer.Option(128, min=1, help="Replay memory size (the paper's 128)."),
     epsilon_min: float = typer.Option(0.0, min=0.0, max=1.0, help="Floor of epsilon."),
     target_sync: int = typer.Option(0, min=0, help="Target-network sync period; 0: none."),
-    train_every: int = typer.Option(8, min=1, help="Environment steps per gradient step."),
+    train_every: int = typer.Option(1, min=1, help="Environment steps per gradient step."),
     out: Path = typer.Option(Path("out/sorting"), help="Folder for JSON, PNGs and agents."),  # noqa: B008
     plots: bool = typer.Option(True, help="Write the PNG figures."),
+    workers: int = typer.Option(1, min=1, help="Agents trained at a time (processes)."),
 ) -> None:
     """Run (or resume) the sorting experiment; quick: --agents 2 --episodes 20."""
     from xrl_core.agents.dqn import DQNConfig
@@ -261,7 +262,8 @@ def reproduce_sorting(
                                              train_every=train_every))
     with RichReporter(agents) as reporter:
         summary = reproduce(agents=agents, episodes=episodes, seed=seed, out=out,
-                            settings=settings, reporter=reporter, plots=plots)
+                            settings=settings, reporter=reporter, plots=plots,
+                            workers=workers)
     s = summary["summary"]
     typer.echo(f"{agents} agents x {episodes} episodes: {s['elapsed_s']:.0f} s "
                f"({s['rollout_s']:.0f} s of rollouts), {s['env_steps']} env steps")

@@ -42,9 +42,10 @@ class DQNConfig:
     """Random actions taken first, to fill the replay memory, before any learning."""
     batch_size: int = 32
     """Transitions per gradient step, drawn uniformly from the memory."""
-    train_every: int = 8
-    """Environment steps per gradient step (the paper does not say; 8 keeps learning no more
-    costly than simulating on one CPU core, see bench/sorting_env.py)."""
+    train_every: int = 1
+    """Environment steps per gradient step. The paper does not say; 1 is the Keras recipe it
+    follows, and with epsilon decaying every step fewer updates leave epsilon near 0 before
+    the network has learned anything."""
     epsilon_start: float = 1.0
     """Initial exploration rate of epsilon-greedy action selection."""
     epsilon_decay: float = 0.9995
@@ -284,6 +285,8 @@ class EpisodeStats:
     q0: list[float]
     p0: list[float] | None
     steps_per_s: float
+    ineffective: int = 0
+    """Steps whose action changed nothing (`info["effective"]` false): do-nothing loops."""
 
 
 def warm_up(agent: DQNAgent, env: gym.Env, seed: int) -> None:
@@ -313,10 +316,12 @@ def train(agent: DQNAgent, env: gym.Env, episodes: int, seed: int = 0,
         obs, _ = env.reset(seed=seed + 1 + agent.episodes)
         q0, p0 = agent.values(obs)
         ret, length, success, t0 = 0.0, 0, False, time.perf_counter()
+        ineffective = 0
         while True:
             a = agent.act(obs)
             nxt, r, terminated, truncated, info = env.step(a)
             success = bool(info.get("success"))
+            ineffective += not info.get("effective", True)
             agent.observe(obs, a, float(r), nxt, terminated, success, truncated=truncated)
             ret += float(r)
             length += 1
@@ -328,7 +333,7 @@ def train(agent: DQNAgent, env: gym.Env, episodes: int, seed: int = 0,
             agent.decay_epsilon()
         stats = EpisodeStats(agent.episodes, ret, length, success, agent.epsilon,
                              q0[0].tolist(), None if p0 is None else p0[0].tolist(),
-                             length / max(time.perf_counter() - t0, 1e-9))
+                             length / max(time.perf_counter() - t0, 1e-9), ineffective)
         history.append(stats)
         if on_episode is not None:
             on_episode(stats)

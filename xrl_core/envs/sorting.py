@@ -272,8 +272,8 @@ class ObjectSortingEnv(gym.Env[NDArray[np.uint8], int]):
     is one action:
     - `grab` at the centre with the pad free: the pad goes down on the remaining object
       nearest the table's centre, suction on, and back up, then holds the object in front
-      of the table, raised towards the camera (`CARRY_CENTRE`), so the image shows it. Anywhere else, or while holding,
-      nothing happens (a step still passes).
+      of the table, raised towards the camera (`CARRY_CENTRE`), so the image shows it.
+      Anywhere else, or while holding, nothing happens (a step still passes).
     - `move right` / `move left`: to the neighbouring station, carrying what is held;
       nothing happens at the right / left end.
     - `drop` while holding: over a lateral table the object is set down on that table's next

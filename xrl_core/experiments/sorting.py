@@ -157,6 +157,35 @@ class Reporter:
     def finish_agent(self, index: int, skipped: bool = False) -> None: ...
 
 
+class LineReporter(Reporter):
+    """One printed line every `every` episodes per agent: for logs and worker processes."""
+
+    def __init__(self, every: int = 10):
+        self.every = every
+        self.t0: dict[int, float] = {}
+
+    def _say(self, text: str) -> None:
+        print(time.strftime("%H:%M:%S"), text, flush=True)  # noqa: T201
+
+    def start_agent(self, index: int, episodes: int) -> None:
+        self.t0[index] = time.perf_counter()
+        self._say(f"agent {index}: start, {episodes} episodes")
+
+    def episode(self, index: int, stats: EpisodeStats) -> None:
+        if stats.episode % self.every == 0:
+            self._say(f"agent {index}: episode {stats.episode} R {stats.ret:.2f} "
+                      f"len {stats.length} eps {stats.epsilon:.3f} "
+                      f"Q0 {' '.join(f'{q:.3f}' for q in stats.q0)} "
+                      f"{time.perf_counter() - self.t0.get(index, 0.0):.0f} s")
+
+    def phase(self, index: int, text: str) -> None:
+        if text:
+            self._say(f"agent {index}: {text}")
+
+    def finish_agent(self, index: int, skipped: bool = False) -> None:
+        self._say(f"agent {index}: {'already done' if skipped else 'done'}")
+
+
 class RichReporter(Reporter):
     """A rich progress bar per agent: episodes, reward, epsilon, steps/s."""
 
@@ -351,11 +380,24 @@ def aggregate(results: list[dict[str, Any]], settings: SortingSettings) -> dict[
 
 def reproduce(agents: int = 10, episodes: int = 300, seed: int = 0,
               out: Path | str = "out/sorting", settings: SortingSettings | None = None,
-              reporter: Reporter | None = None, plots: bool = True) -> dict[str, Any]:
-    """Run (or resume) the sorting experiment and write `sorting_results.json` and figures."""
+              reporter: Reporter | None = None, plots: bool = True,
+              workers: int = 1) -> dict[str, Any]:
+    """Run (or resume) the sorting experiment and write `sorting_results.json` and figures;
+    `workers` > 1 trains that many agents at a time, in separate processes."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     settings = replace(settings or SortingSettings(), episodes=episodes)
+    if workers > 1:
+        # Agents are independent: train the unfinished ones in parallel processes, then read
+        # every result back below (run_agent skips finished agents).
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn")) as pool:
+            jobs = [pool.submit(run_agent, k, seed, settings, out, LineReporter())
+                    for k in range(agents)]
+            for job in jobs:
+                job.result()
     results = [run_agent(k, seed, settings, out, reporter) for k in range(agents)]
     summary = aggregate(results, settings)
     summary["seed"] = seed
