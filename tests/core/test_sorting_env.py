@@ -48,6 +48,11 @@ def red_blue_pixels(img):
     return int(red.sum()), int(blue.sum())
 
 
+def changed_pixels(a, b, levels=30):
+    """Pixels where some channel differs by more than `levels` (not just a shading change)."""
+    return int((np.abs(a.astype(int) - b.astype(int)).max(-1) > levels).sum())
+
+
 def carry_to_wrong_table(env):
     """Grab the first object and take it to the table of the other class."""
     env.step(GRAB)
@@ -200,8 +205,7 @@ def test_a_grab_at_the_start_changes_the_image_clearly_and_shows_the_class(env):
         held = int(env.classes[env.holding])
         env.set_state(start)
         after_move, *_ = env.step(MOVE_LEFT)
-        grab_px = int((obs != after_grab).any(-1).sum())
-        move_px = int((obs != after_move).any(-1).sum())
-        assert grab_px >= 150 and grab_px >= move_px / 3, (seed, grab_px, move_px)
+        grab_px, move_px = changed_pixels(obs, after_grab), changed_pixels(obs, after_move)
+        assert grab_px >= 120 and grab_px >= move_px / 3, (seed, grab_px, move_px)
         before, after = red_blue_pixels(obs), red_blue_pixels(after_grab)
         assert after[held] > before[held], (seed, held, before, after)

@@ -40,8 +40,10 @@ class DQNConfig:
     """Experience-replay capacity M, in transitions."""
     warmup_steps: int = 1000
     """Random actions taken first, to fill the replay memory, before any learning."""
-    batch_size: int = 32
-    """Transitions per gradient step, drawn uniformly from the memory."""
+    batch_size: int = 8
+    """Transitions per gradient step, drawn uniformly from the memory. The paper does not
+    say; 8 with a step every environment step replays 8 transitions per step, as standard
+    DQN's 32 every 4 steps does, at a quarter of the cost of a batch of 32 per step."""
     train_every: int = 1
     """Environment steps per gradient step. The paper does not say; 1 is the Keras recipe it
     follows, and with epsilon decaying every step fewer updates leave epsilon near 0 before
