@@ -108,6 +108,7 @@ def reproduce_sorting(
     r_t: float = typer.Option(3.0, help="R_T of the introspection estimate."),
     out: Path = typer.Option(Path("out/sorting"), help="Folder for JSON, PNGs and agents."),  # noqa: B008
     plots: bool = typer.Option(True, help="Write the PNG figures."),
+    workers: int = typer.Option(1, min=1, help="Agents trained at a time (processes)."),
 ) -> None:
     """Run (or resume) the sorting experiment; quick: --agents 2 --episodes 20."""
     from dataclasses import replace
@@ -120,7 +121,8 @@ def reproduce_sorting(
                                dqn=replace(dqn, r_t=r_t))
     with RichReporter(agents) as reporter:
         summary = reproduce(agents=agents, episodes=episodes, seed=seed, out=out,
-                            settings=settings, reporter=reporter, plots=plots)
+                            settings=settings, reporter=reporter, plots=plots,
+                            workers=workers)
     s = summary["summary"]
     typer.echo(f"{agents} agents x {episodes} episodes: {s['elapsed_s']:.0f} s "
                f"({s['rollout_s']:.0f} s of rollouts), {s['env_steps']} env steps")

@@ -48,6 +48,11 @@ def red_blue_pixels(img):
     return int(red.sum()), int(blue.sum())
 
 
+def changed_pixels(a, b, levels=30):
+    """Pixels where some channel differs by more than `levels` (not just a shading change)."""
+    return int((np.abs(a.astype(int) - b.astype(int)).max(-1) > levels).sum())
+
+
 def carry_to_wrong_table(env):
     """Grab the first object and take it to the table of the other class."""
     env.step(GRAB)
@@ -189,3 +194,18 @@ def test_state_restore_reproduces_the_future_exactly(env):
     obs_b2, *_ = env.step(DROP)
     assert np.array_equal(obs_a, obs_a2) and np.array_equal(obs_b, obs_b2) and r_a == r_a2
     assert not np.array_equal(obs0, obs_b2)
+
+
+def test_a_grab_at_the_start_changes_the_image_clearly_and_shows_the_class(env):
+    """From straight above, an object under the pad is hidden: the arm holds it in view."""
+    for seed in range(8):
+        obs, _ = env.reset(seed=seed)
+        start = env.get_state()
+        after_grab, *_ = env.step(GRAB)
+        held = int(env.classes[env.holding])
+        env.set_state(start)
+        after_move, *_ = env.step(MOVE_LEFT)
+        grab_px, move_px = changed_pixels(obs, after_grab), changed_pixels(obs, after_move)
+        assert grab_px >= 120 and grab_px >= move_px / 3, (seed, grab_px, move_px)
+        before, after = red_blue_pixels(obs), red_blue_pixels(after_grab)
+        assert after[held] > before[held], (seed, held, before, after)

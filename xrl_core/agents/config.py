@@ -40,11 +40,13 @@ class DQNConfig:
     """Experience-replay capacity M, in transitions (the paper's 128)."""
     warmup_steps: int = field(default=1000, metadata={"min": 0})
     """Random actions taken first, to fill the replay memory, before any learning."""
-    batch_size: int = field(default=32, metadata={"min": 1})
+    # The paper does not say; 8 with a step every environment step replays 8 transitions per
+    # step, as standard DQN's 32 every 4 steps does, at a quarter of the cost of 32 per step.
+    batch_size: int = field(default=8, metadata={"min": 1})
     """Transitions per gradient step, drawn uniformly from the memory."""
-    # The paper does not say; 8 keeps learning no more costly than simulating on one CPU core
-    # (bench/sorting_env.py measures both).
-    train_every: int = field(default=8, metadata={"min": 1})
+    # The paper does not say; 1 is the Keras recipe it follows, and with epsilon decaying every
+    # step fewer updates leave epsilon near 0 before the network has learned anything.
+    train_every: int = field(default=1, metadata={"min": 1})
     """Environment steps per gradient step."""
     epsilon_start: float = field(default=1.0, metadata={"min": 0.0, "max": 1.0})
     """Initial exploration rate of epsilon-greedy action selection."""

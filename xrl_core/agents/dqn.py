@@ -244,6 +244,8 @@ class EpisodeStats:
     q0: list[float]
     p0: list[float] | None
     steps_per_s: float
+    ineffective: int = 0
+    """Steps whose action changed nothing (`info["effective"]` false): do-nothing loops."""
 
 
 def warm_up(agent: DQNAgent, env: gym.Env, seed: int) -> None:
@@ -273,10 +275,12 @@ def train(agent: DQNAgent, env: gym.Env, episodes: int, seed: int = 0,
         obs, _ = env.reset(seed=seed + 1 + agent.episodes)
         q0, p0 = agent.values(obs)
         ret, length, success, t0 = 0.0, 0, False, time.perf_counter()
+        ineffective = 0
         while True:
             a = agent.act(obs)
             nxt, r, terminated, truncated, info = env.step(a)
             success = bool(info.get("success"))
+            ineffective += not info.get("effective", True)
             agent.observe(obs, a, float(r), nxt, terminated, success, truncated=truncated)
             ret += float(r)
             length += 1
@@ -288,7 +292,7 @@ def train(agent: DQNAgent, env: gym.Env, episodes: int, seed: int = 0,
             agent.decay_epsilon()
         stats = EpisodeStats(agent.episodes, ret, length, success, agent.epsilon,
                              q0[0].tolist(), None if p0 is None else p0[0].tolist(),
-                             length / max(time.perf_counter() - t0, 1e-9))
+                             length / max(time.perf_counter() - t0, 1e-9), ineffective)
         history.append(stats)
         if on_episode is not None:
             on_episode(stats)
