@@ -213,7 +213,7 @@ def load_version(session: Session, d: AgentDef, version_id: int, number: int,
         return npy_to_array(a.data, a.sha256, f"{k} of {d.name} v{number}").astype(np.float64)
 
     needed = "q_table" if kind == "tabular" else "q_network"
-    if needed not in arts:
+    if needed not in arts and not (kind == "network" and "onnx" in arts):
         # Each SELECT sees the database as it is then: the agent may have been deleted
         # between the two. Only an artifact missing from a version that is still there is
         # a corrupt registry.
