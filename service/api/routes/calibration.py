@@ -5,7 +5,7 @@ from typing import Annotated
 from fastapi import APIRouter, Query, Response
 from starlette.concurrency import run_in_threadpool
 
-from service.api.deps import DbDep, ReadAuth
+from service.api.deps import DbDep, KeyFirstRoute, ReadAuth
 from service.calibration.summary import SOURCES, calibration_of, reliability_png
 from service.registry.rules import METHOD_ORDER
 from service.schemas import (
@@ -18,7 +18,8 @@ from service.schemas import (
     error_responses,
 )
 
-router = APIRouter(prefix="/v1/agents/{name}", tags=["calibration"], dependencies=[ReadAuth],
+router = APIRouter(prefix="/v1/agents/{name}", tags=["calibration"], route_class=KeyFirstRoute,
+                   dependencies=[ReadAuth],
                    responses=error_responses(401, 404, 503))
 
 VersionQuery = Annotated[int | None, Query(ge=1, le=MAX_INT, description="Default "

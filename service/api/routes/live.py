@@ -3,11 +3,11 @@ from __future__ import annotations
 from fastapi import APIRouter, Request, Response
 
 from service import errors
-from service.api.deps import ReadAuth
+from service.api.deps import KeyFirstRoute, ReadAuth
 from service.live import LiveBoard
 from service.schemas import LivePublic, error_responses
 
-router = APIRouter(prefix="/v1/agents/{name}/live", tags=["explain"],
+router = APIRouter(prefix="/v1/agents/{name}/live", tags=["explain"], route_class=KeyFirstRoute,
                    responses=error_responses(401, 404))
 
 

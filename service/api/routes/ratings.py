@@ -6,10 +6,10 @@ from fastapi import APIRouter, Query, Response, status
 from sqlalchemy.orm import Session
 
 from service import ratings
-from service.api.deps import DbDep, ReadAuth, WriteAuth
+from service.api.deps import DbDep, KeyFirstRoute, ReadAuth, WriteAuth
 from service.schemas import RatingCreate, RatingPublic, RatingsPublic, error_responses
 
-router = APIRouter(prefix="/v1/ratings", tags=["ratings"],
+router = APIRouter(prefix="/v1/ratings", tags=["ratings"], route_class=KeyFirstRoute,
                    responses=error_responses(401, 408, 413, 503))
 
 

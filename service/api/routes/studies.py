@@ -6,7 +6,7 @@ from fastapi import APIRouter, Path, Query, Response, status
 from sqlalchemy.orm import Session
 
 from service import ratings
-from service.api.deps import CacheDep, DbDep, ReadAuth, WriteAuth
+from service.api.deps import CacheDep, DbDep, KeyFirstRoute, ReadAuth, WriteAuth
 from service.schemas import (
     NAME_PATTERN,
     RatingsPublic,
@@ -22,7 +22,7 @@ from service.schemas import (
 StudyName = Annotated[str, Path(pattern=NAME_PATTERN, description="URL-safe study name.")]
 Format = Annotated[Literal["json", "csv"], Query(description="`csv` for a spreadsheet.")]
 
-router = APIRouter(prefix="/v1/studies/{study}", tags=["studies"],
+router = APIRouter(prefix="/v1/studies/{study}", tags=["studies"], route_class=KeyFirstRoute,
                    responses=error_responses(401, 404, 408, 409, 413, 503))
 
 

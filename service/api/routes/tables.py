@@ -10,11 +10,12 @@ from fastapi import APIRouter, Path, Query
 from fastapi.responses import Response
 from sqlalchemy.orm import Session
 
-from service.api.deps import DbDep, ReadAuth
+from service.api.deps import DbDep, KeyFirstRoute, ReadAuth
 from service.registry import crud
 from service.schemas import MAX_INT, ArtifactTable, error_responses
 
 router = APIRouter(prefix="/v1/agents/{name}/versions/{number}/tables", tags=["versions"],
+                   route_class=KeyFirstRoute,
                    responses=error_responses(401, 404, 408, 413, 500, 503))
 
 TableKind = Literal["q_table", "p_table", "t_total", "t_success"]
