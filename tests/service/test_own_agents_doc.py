@@ -43,8 +43,10 @@ def test_from_an_sb3_model_to_the_first_explanation_as_written(tmp_path):
     version = json.JSONDecoder().raw_decode(out.stdout[out.stdout.index('{"agent"'):])[0]
     assert version["warnings"] and "never approaches r_t (100)" in version["warnings"][0]
     answer = json.loads(out.stdout[out.stdout.rindex('{"agent"'):])
-    assert re.fullmatch(r"I chose to push the cart to the (left|right) because it has a "
-                        r".*% probability of keeping the pole up\.", answer["explanation"])
+    # A chosen action at 0% is said as such ("..., although it has only a 0% ...").
+    assert re.fullmatch(r"I chose to push the cart to the (left|right)(,)? (because|although) "
+                        r"it has (only )?a .*% probability of keeping the pole up\.",
+                        answer["explanation"])
 
 
 def test_the_pytorch_recipe_as_written(tmp_path):
