@@ -90,7 +90,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.in_flight = InFlight(settings.max_answer_bytes_in_flight)
     app.state.batcher = NetworkBatcher(settings.network_batch_size)
     app.state.live = LiveBoard(live_folder(settings.database_url, settings.live_dir),
-                               settings.live_writes_per_second)
+                               settings.live_writes_per_second,
+                               parents=bool(settings.live_dir)
+                               or not settings.database_url.startswith("sqlite:///"))
     app.state.calibration = Calibration(engine, settings.statement_ttl_s)
     for router in ROUTERS:
         app.include_router(router)

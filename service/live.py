@@ -45,8 +45,12 @@ class LiveBoard:
     a busy disk, and an explanation must not wait for the live view.
     """
 
-    def __init__(self, folder: Path, per_second: float = 10.0) -> None:
+    def __init__(self, folder: Path, per_second: float = 10.0, parents: bool = True) -> None:
+        """`parents=False`: `folder` sits in a folder that must already be there (the SQLite
+        database's): if it has gone (a lost volume), it is not made again, so the database
+        file is not recreated empty in it either."""
         self.folder = folder
+        self.parents = parents
         self.interval = 1.0 / per_second if per_second > 0 else 0.0
         self._lock = threading.Condition()
         self._latest: dict[str, tuple[bytes, float]] = {}
@@ -112,7 +116,7 @@ class LiveBoard:
             return
         try:
             if not self._made:
-                self.folder.mkdir(parents=True, exist_ok=True)
+                self.folder.mkdir(parents=self.parents, exist_ok=True)
                 self._made = True
             stamp = datetime.fromtimestamp(asked, UTC).isoformat().encode()
             path = self.folder / f"{agent}.json"
