@@ -14,7 +14,7 @@ runs from other loopback addresses:
 
 Printed, for each run: the legitimate clients' success rate (200s over all they sent, socket
 errors counted as failures), their p50 and p99 (each request timed by the wrk script) and the
-workers' peak RSS; with the attack, what each attack got. Targets (issue 12): at least 99% of
+workers' peak RSS; with the attack, what each attack got. Targets: at least 99% of
 legitimate requests answered 200, p99 within 3x of the quiet run, no worker above 1 GB.
 
     .venv/bin/python bench/hostile.py                              # SQLite

@@ -208,7 +208,7 @@ def http_path(url: str, episodes: list[EpisodeIn], batch: int) -> float:
 def clear_episodes(engine: Engine) -> None:
     with engine.begin() as conn:
         conn.execute(delete(Episode))
-        # Calibration (issue 15): the statements wait for their episodes again, no sums yet.
+        # Calibration: the statements wait for their episodes again, no sums yet.
         conn.execute(update(Statement).values(resolved_at=None, success=None))
         conn.execute(delete(CalibrationBin))
 

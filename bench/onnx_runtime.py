@@ -4,7 +4,7 @@ computing with torch (XRL_NETWORK_RUNTIME=torch), same run, rounds alternating.
 Load: `wrk` with 32 clients, each a connection that sends its next camera image (a base64
 PNG) when it has the last answer. Also: the worker's RSS after it answered (the whole
 process tree of the server, largest process), and the bare forward pass in-process at batch
-1 and 16. Targets (issue 13): ONNX Runtime at least 1.5x torch's throughput; a worker under
+1 and 16. Targets: ONNX Runtime at least 1.5x torch's throughput; a worker under
 200 MB of RSS.
 
     .venv/bin/python bench/onnx_runtime.py [--rounds 3] [--duration 5]

@@ -1,6 +1,6 @@
 """Request and response schemas (pydantic), separate from the ORM models.
 
-One module, longer than the others (about 650 lines), because the families of every resource
+One module, longer than the others (about 730 lines), because the families of every resource
 share the field types defined at the top (names, stored text, integers, states) and the
 OpenAPI document and the SDK are generated from them together; splitting it by resource is
 open work.
@@ -32,7 +32,7 @@ Name = Annotated[str, Field(pattern=NAME_PATTERN, description="URL-safe: letters
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Method = Literal["memory", "learning", "introspection"]
 DefaultMethod = Literal["memory", "learning", "introspection", "best_calibrated"]
-"""`best_calibrated` (issue 15): the method with the lowest Brier score leads."""
+"""`best_calibrated`: the method with the lowest Brier score leads."""
 MAX_INT = 2**31 - 1
 """Integers a client sends fit a 32-bit column on every database."""
 
@@ -690,7 +690,7 @@ class LivePublic(BaseModel):
     answer: ExplainResponse
 
 
-# --- Calibration (issue 15) ---
+# --- Calibration ---
 
 CalibrationSource = Literal["statements", "episodes"]
 

@@ -1,4 +1,4 @@
-"""Calibration of the stated probabilities against reported outcomes (issue 15).
+"""Calibration of the stated probabilities against reported outcomes.
 
 statements (what /explain said for a named episode, committed before the answer goes out),
 scoring (at episode ingestion: statements resolved, episodes scored prequentially, sums added),

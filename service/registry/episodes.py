@@ -154,7 +154,7 @@ _AGENTS, _VERSIONS, _ALIASES, _ARTIFACTS, _EPISODES = (
 _LOCK_EPISODE_AGENT = (update(_AGENTS).where(_AGENTS.c.name == bindparam("agent_name"))
                        .values(memory_stamp=_AGENTS.c.memory_stamp + 1)
                        .returning(_AGENTS.c.id, _AGENTS.c.observation, _AGENTS.c.actions,
-                                  # what calibration.scoring needs of the agent (issue 15)
+                                  # what calibration.scoring needs of the agent
                                   _AGENTS.c.r_t, _AGENTS.c.sigma, _AGENTS.c.r_min))
 _SET_ARTIFACT = (update(_ARTIFACTS).where(_ARTIFACTS.c.id == bindparam("artifact_id"))
                  .values(data=bindparam("new_data"), sha256=bindparam("new_sha256")))

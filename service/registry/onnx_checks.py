@@ -7,6 +7,11 @@ and refused, before ONNX Runtime sees it, when it has any tensor with external d
 operator outside the default domains, a sequence, map or optional type, an opset outside
 `OPSETS`, a local function, or more nodes, parameters or intermediate elements than the
 budgets allow. Each refusal is a 422 naming its reason.
+
+Longer than the guide (about 460 lines) because it holds two jobs that belong apart: the
+checks above, and `make_session`/`OnnxRunner`, which run a model (the checks' probes and
+service.explain.onnx's serving both use them). Moving the runner to service/explain is open
+work.
 """
 
 from __future__ import annotations

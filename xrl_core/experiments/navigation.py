@@ -258,7 +258,7 @@ def reproduce(agents: int = 20, episodes: int = 300, seed: int = 0,
         if repeats > 1:
             results[name]["repeats"] = repeat_statistics(sigma, agents, episodes, repeat_seeds,
                                                          config)
-        if field_episodes > 0:  # the service's field calibration (issue 15)
+        if field_episodes > 0:  # the service's field calibration
             from xrl_core.experiments.navigation_field import field_calibration
 
             results[name]["field_calibration"] = {

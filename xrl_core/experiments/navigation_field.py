@@ -76,7 +76,7 @@ def field_calibration(agent: VectorSarsa, sigma: float, r_t: float, episodes: in
 def field_markdown(r: dict[str, Any], names: dict[str, str]) -> list[str]:
     """The section of navigation_tables.md."""
     fc = r["field_calibration"]
-    lines = ["", f"Field calibration (issue 15): the trained agents as robots, "
+    lines = ["", f"Field calibration: the trained agents as robots, "
              f"{fc['episodes']} episodes each, every step scored as the service scores "
              "reported episodes, next to the MSE against the exact truth (room 0, mean of "
              "the actions):", "",
