@@ -116,9 +116,9 @@ def png() -> str:
 
 def start(url: str, log: Path) -> tuple[subprocess.Popen[bytes], str]:
     port = free_port()
-    env = {**os.environ, "XRL_DATABASE_URL": url, "XRL_API_KEYS": KEY, "XRL_ACCESS_LOG": "false"}
+    env = {**os.environ, "XRL_DATABASE_URL": url, "XRL_API_KEYS": KEY}
     out = open(log, "wb")  # noqa: SIM115  (the process holds it)
-    proc = subprocess.Popen([sys.executable, "-m", "xrl_core.cli", "serve", "--port", str(port),
+    proc = subprocess.Popen([sys.executable, "-m", "service.cli", "serve", "--port", str(port),
                              "--workers", "2"], cwd=ROOT, env=env, stdout=out,
                             stderr=subprocess.STDOUT)
     base = f"http://127.0.0.1:{port}"
