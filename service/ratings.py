@@ -15,7 +15,6 @@ import secrets
 from collections.abc import Iterable, Sequence
 from typing import Any
 
-from scipy import stats
 from sqlalchemy import func, select
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
@@ -199,6 +198,8 @@ def mean_interval(values: Sequence[int]) -> tuple[float | None, float | None, fl
     if n < 2:
         return mean, None, None
     sd = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1))
+    from scipy import stats  # here, not at import: scipy.stats costs a worker about 64 MB
+
     half = float(stats.t.ppf(0.975, n - 1)) * sd / math.sqrt(n)
     return mean, max(mean - half, SCALE[0]), min(mean + half, SCALE[1])
 
