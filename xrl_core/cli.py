@@ -13,6 +13,7 @@ import typer
 
 from xrl_core.agents.config import DQNConfig, SarsaConfig
 from xrl_core.cli_options import config_options
+from xrl_core.experiments.config import SortingSettings
 
 app = typer.Typer(help="Explanations of RL agents as probabilities of success.",
                   no_args_is_help=True, add_completion=False)
@@ -80,7 +81,8 @@ def train_sorting_agents(
     out: Path = typer.Option(Path("out/sorting-agents"), help="Folder, one subfolder per agent."),  # noqa: B008
 ) -> None:
     """Train DQN agents on xrl/ObjectSorting-v0; save agent.json + weights.safetensors each."""
-    from xrl_core.experiments.sorting import RichReporter, agent_folder, train_agents
+    from xrl_core.experiments.progress import RichReporter
+    from xrl_core.experiments.sorting import agent_folder, train_agents
 
     with RichReporter(agents) as reporter:
         results = train_agents(agents, episodes, seed, out, config, reporter)
@@ -93,19 +95,13 @@ def train_sorting_agents(
 
 
 @reproduce_app.command("sorting")
-# --r-t below sets both R^T: the estimate's in the results and the one saved with each agent.
-@config_options("dqn", DQNConfig, exclude={"r_t"}, aliases=DQN_ALIASES)
+# --r-t sets both R^T: the estimate's in the results and the one saved with each agent.
+@config_options("settings", SortingSettings, exclude={"dqn.r_t"},
+                aliases={f"dqn.{k}": v for k, v in DQN_ALIASES.items()})
 def reproduce_sorting(
-    dqn: DQNConfig,
+    settings: SortingSettings,
     agents: int = typer.Option(10, min=1, help="Independent agents averaged over."),
-    episodes: int = typer.Option(300, min=1, help="Learning episodes per agent."),
     seed: int = typer.Option(0, help="Seed of the whole run."),
-    checkpoint_every: int = typer.Option(50, min=0, help="Episodes between rollout checks."),
-    eval_states: int = typer.Option(3, min=0, help="Start states checked by rollouts."),
-    rollouts: int = typer.Option(10, min=1, help="Monte-Carlo rollouts per state and action."),
-    rollout_epsilon: float = typer.Option(0.05, min=0.0, max=1.0,
-                                          help="Exploration of the rolled-out policy."),
-    r_t: float = typer.Option(3.0, help="R_T of the introspection estimate."),
     out: Path = typer.Option(Path("out/sorting"), help="Folder for JSON, PNGs and agents."),  # noqa: B008
     plots: bool = typer.Option(True, help="Write the PNG figures."),
     workers: int = typer.Option(1, min=1, help="Agents trained at a time (processes)."),
@@ -113,12 +109,11 @@ def reproduce_sorting(
     """Run (or resume) the sorting experiment; quick: --agents 2 --episodes 20."""
     from dataclasses import replace
 
-    from xrl_core.experiments.sorting import RichReporter, SortingSettings, reproduce
+    from xrl_core.experiments.progress import RichReporter
+    from xrl_core.experiments.sorting import reproduce
 
-    settings = SortingSettings(episodes=episodes, checkpoint_every=checkpoint_every,
-                               eval_states=eval_states, rollouts=rollouts,
-                               rollout_epsilon=rollout_epsilon, r_t=r_t,
-                               dqn=replace(dqn, r_t=r_t))
+    settings = replace(settings, dqn=replace(settings.dqn, r_t=settings.r_t))
+    episodes = settings.episodes
     with RichReporter(agents) as reporter:
         summary = reproduce(agents=agents, episodes=episodes, seed=seed, out=out,
                             settings=settings, reporter=reporter, plots=plots,

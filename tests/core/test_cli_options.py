@@ -9,6 +9,7 @@ from typer.testing import CliRunner
 from xrl_core.agents.config import DQNConfig, SarsaConfig
 from xrl_core.cli import app
 from xrl_core.cli_options import config_options, field_docs
+from xrl_core.experiments.config import SortingSettings
 
 
 @dataclass(frozen=True)
@@ -65,7 +66,7 @@ def test_excluded_fields_keep_their_defaults_and_clashes_are_refused():
         def clash(config: Outer, out: str = "", size: int = 0) -> None: ...
 
 
-@pytest.mark.parametrize("cls", [DQNConfig, SarsaConfig])
+@pytest.mark.parametrize("cls", [DQNConfig, SarsaConfig, SortingSettings])
 def test_every_hyperparameter_has_a_one_line_docstring(cls):
     docs = field_docs(cls)
     assert set(docs) == {f.name for f in fields(cls)}

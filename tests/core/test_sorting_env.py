@@ -24,11 +24,11 @@ from xrl_core.envs.sorting import (  # noqa: E402
     N_OBJECTS,
     PERFECT_RETURN,
     RIGHT,
-    SCENE,
     TARGET_TABLE,
     ObjectSortingEnv,
     correct_action,
 )
+from xrl_core.envs.sorting_physics import SCENE  # noqa: E402
 
 INFO_KEYS = {"reward_sorted", "reward_complete", "reward_wrong", "reward_step", "n_sorted",
              "n_remaining", "success", "wrong_sort", "holding", "station", "effective", "steps"}

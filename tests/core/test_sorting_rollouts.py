@@ -22,9 +22,9 @@ from xrl_core.envs.sorting import (  # noqa: E402
     ObjectSortingEnv,
     correct_action,
 )
+from xrl_core.experiments.config import SortingSettings  # noqa: E402
+from xrl_core.experiments.progress import Reporter  # noqa: E402
 from xrl_core.experiments.sorting import (  # noqa: E402
-    Reporter,
-    SortingSettings,
     calibration,
     reproduce,
     rollout_success,

@@ -13,7 +13,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +23,8 @@ from numpy.typing import NDArray
 from xrl_core.agents.dqn import DQNAgent, DQNConfig, EpisodeStats, train
 from xrl_core.envs.sorting import ACTIONS, PERFECT_RETURN, ObjectSortingEnv, SortingState
 from xrl_core.evaluation import expected_calibration_error, mse, reliability_table
+from xrl_core.experiments.config import SortingSettings
+from xrl_core.experiments.progress import LineReporter, Reporter
 from xrl_core.success import introspection_probability, wilson_interval
 
 Policy = Callable[[NDArray[np.uint8], np.random.Generator], int]
@@ -128,110 +130,6 @@ def smooth(curves: NDArray[np.float64], window: int = 15, order: int = 3) -> NDA
 
 
 # -- one agent ------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class SortingSettings:
-    """What a sorting run does besides training: checkpoints and their rollouts."""
-
-    episodes: int = 300
-    """Learning episodes per agent (after the warm-up)."""
-    checkpoint_every: int = 50
-    """Episodes between ground-truth checkpoints (also one after warm-up and one at the end);
-    0 for none."""
-    eval_states: int = 3
-    """Start states (fixed seeds) the rollouts are run from at each checkpoint."""
-    rollouts: int = 10
-    """Monte-Carlo rollouts per (state, action)."""
-    rollout_epsilon: float = 0.05
-    """Exploration of the policy the rollouts follow (0 makes every rollout identical)."""
-    r_t: float = R_T
-    """R^T of the introspection-based estimate."""
-    dqn: DQNConfig = field(default_factory=DQNConfig)
-
-
-class Reporter:
-    """Progress hooks of a run; this one does nothing (see `RichReporter`)."""
-
-    def start_agent(self, index: int, episodes: int) -> None: ...
-    def episode(self, index: int, stats: EpisodeStats) -> None: ...
-    def phase(self, index: int, text: str) -> None: ...
-    def finish_agent(self, index: int, skipped: bool = False) -> None: ...
-
-
-class LineReporter(Reporter):
-    """One printed line every `every` episodes per agent: for logs and worker processes."""
-
-    def __init__(self, every: int = 10):
-        self.every = every
-        self.t0: dict[int, float] = {}
-
-    def _say(self, text: str) -> None:
-        print(time.strftime("%H:%M:%S"), text, flush=True)  # noqa: T201
-
-    def start_agent(self, index: int, episodes: int) -> None:
-        self.t0[index] = time.perf_counter()
-        self._say(f"agent {index}: start, {episodes} episodes")
-
-    def episode(self, index: int, stats: EpisodeStats) -> None:
-        if stats.episode % self.every == 0:
-            self._say(f"agent {index}: episode {stats.episode} R {stats.ret:.2f} "
-                      f"len {stats.length} eps {stats.epsilon:.3f} "
-                      f"Q0 {' '.join(f'{q:.3f}' for q in stats.q0)} "
-                      f"{time.perf_counter() - self.t0.get(index, 0.0):.0f} s")
-
-    def phase(self, index: int, text: str) -> None:
-        if text:
-            self._say(f"agent {index}: {text}")
-
-    def finish_agent(self, index: int, skipped: bool = False) -> None:
-        self._say(f"agent {index}: {'already done' if skipped else 'done'}")
-
-
-class RichReporter(Reporter):
-    """A rich progress bar per agent: episodes, reward, epsilon, steps/s."""
-
-    def __init__(self, agents: int):
-        from rich.progress import (
-            BarColumn,
-            MofNCompleteColumn,
-            Progress,
-            TextColumn,
-            TimeElapsedColumn,
-            TimeRemainingColumn,
-        )
-
-        self.progress = Progress(
-            TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-            TextColumn("{task.fields[stats]}"), TextColumn("{task.fields[note]}"),
-            TimeElapsedColumn(), TimeRemainingColumn())
-        self.overall = self.progress.add_task("agents", total=agents, stats="", note="")
-        self.tasks: dict[int, Any] = {}
-
-    def __enter__(self) -> RichReporter:
-        self.progress.start()
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.progress.stop()
-
-    def start_agent(self, index: int, episodes: int) -> None:
-        self.tasks[index] = self.progress.add_task(f"agent {index}", total=episodes, stats="",
-                                                   note="warm-up")
-
-    def episode(self, index: int, stats: EpisodeStats) -> None:
-        text = (f"R {stats.ret:6.2f}  eps {stats.epsilon:.3f}  "
-                f"{stats.steps_per_s:4.0f} steps/s")
-        self.progress.update(self.tasks[index], advance=1, stats=text, note="")
-
-    def phase(self, index: int, text: str) -> None:
-        if index in self.tasks:
-            self.progress.update(self.tasks[index], note=text)
-
-    def finish_agent(self, index: int, skipped: bool = False) -> None:
-        if index in self.tasks:
-            self.progress.update(self.tasks[index], note="done", visible=not skipped)
-        self.progress.advance(self.overall)
-
-
 def agent_folder(out: Path, index: int, nested: bool = True) -> Path:
     """Where agent `index` of a run in `out` lives: `out/agents/agent_XX` (or `out/agent_XX`)."""
     name = f"agent_{index:02d}"
@@ -403,6 +301,8 @@ def reproduce(agents: int = 10, episodes: int = 300, seed: int = 0,
     summary["seed"] = seed
     (out / "sorting_results.json").write_text(json.dumps(summary, indent=1))
     if plots:
+        from xrl_core.experiments.sorting_plots import plot_results
+
         summary["figures"] = plot_results(summary, out)
         (out / "sorting_results.json").write_text(json.dumps(summary, indent=1))
     return summary
@@ -416,96 +316,3 @@ def train_agents(agents: int, episodes: int, seed: int, out: Path | str,
                                dqn=config or DQNConfig())
     return [run_agent(k, seed, settings, Path(out), reporter, nested=False)
             for k in range(agents)]
-
-
-# -- figures --------------------------------------------------------------------------------
-COLOURS = ("tab:green", "tab:purple", "tab:blue", "tab:red")
-
-
-def _save(fig: Any, path: Path) -> str:
-    """Lay out, write and close a figure; the file's name."""
-    import matplotlib.pyplot as plt
-
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path.name
-
-
-def plot_results(summary: dict[str, Any], out: Path) -> list[str]:
-    """Figures like the paper's sorting results, plus calibration against the rollouts."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    actions = summary["actions"]
-    curves = summary["curves"]
-    files = []
-    panels: list[tuple[str, str, str, tuple[int, int] | None]] = [
-        ("q_values", "Q-values from the initial state", "Q-value", None)]
-    panels.append(("introspection", f"introspection-based P (R_T = {summary['r_t']:g})",
-                   "probability of success", (0, 1)))
-    if curves.get("learning"):
-        panels.append(("learning", "learning-based P (success head)", "probability of success",
-                       (0, 1)))
-    fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 3.8))
-    cks = summary["checkpoints"]
-    for ax, (key, title, ylabel, ylim) in zip(np.atleast_1d(axes), panels, strict=True):
-        sm = np.array(curves[key]["smoothed"])
-        raw = np.array(curves[key]["raw"])
-        ep = np.arange(1, len(sm) + 1)
-        for i, a in enumerate(actions):
-            ax.plot(ep, raw[:, i], color=COLOURS[i], lw=0.5, alpha=0.25)
-            ax.plot(ep, sm[:, i], color=COLOURS[i], lw=1.6, label=a)
-            if key != "q_values" and cks:
-                ax.plot([c["episode"] for c in cks], [c["observed_mean"][i] for c in cks],
-                        "o--", color=COLOURS[i], ms=4, lw=0.8, alpha=0.8)
-        ax.set_title(title, fontsize=10)
-        ax.set_xlabel("episode")
-        ax.set_ylabel(ylabel)
-        if ylim:
-            ax.set_ylim(*ylim)
-        ax.grid(alpha=0.3)
-    np.atleast_1d(axes)[0].legend(fontsize=8)
-    fig.suptitle(f"Sorting task, {summary['agents']} agents, smoothed (Savitzky-Golay 15/3); "
-                 "dots: Monte-Carlo success rate", fontsize=10)
-    files.append(_save(fig, out / "sorting_results.png"))
-
-    if cks:
-        fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.8))
-        for method, colour in (("introspection", "tab:orange"), ("learning", "tab:cyan")):
-            table = summary["calibration"]["all_checkpoints"][method]["reliability"]
-            if table:
-                ax1.plot([b["mean_predicted"] for b in table], [b["observed"] for b in table],
-                         "o-", color=colour, label=method)
-            ms = [c[method]["mse"] for c in cks]
-            if any(m is not None for m in ms):
-                ax2.plot([c["episode"] for c in cks], ms, "o-", color=colour, label=method)
-        ax1.plot([0, 1], [0, 1], "k:", lw=0.8)
-        ax1.set_xlim(0, 1)
-        ax1.set_ylim(0, 1)
-        ax1.set_xlabel("predicted probability of success")
-        ax1.set_ylabel("Monte-Carlo success rate")
-        ax1.set_title("reliability (all checkpoints)", fontsize=10)
-        ax2.set_xlabel("episode")
-        ax2.set_ylabel("MSE against rollouts")
-        ax2.set_title("calibration during training", fontsize=10)
-        for ax in (ax1, ax2):
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=8)
-        files.append(_save(fig, out / "sorting_calibration.png"))
-
-    fig, ax = plt.subplots(figsize=(5, 3.5))
-    ep = np.arange(1, len(summary["return"]["raw"]) + 1)
-    ax.plot(ep, summary["return"]["raw"], color="0.7", lw=0.6)
-    ax.plot(ep, summary["return"]["smoothed"], color="k", lw=1.5, label="return")
-    rate = np.clip(smooth(np.array(summary["success_rate"])), 0, 1)
-    ax.plot(ep, rate, color="tab:green", label="success rate")
-    ax.axhline(PERFECT_RETURN, color="k", ls=":", lw=0.8)
-    ax.set_xlabel("episode")
-    ax.set_title("learning curve (mean over agents)", fontsize=10)
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    files.append(_save(fig, out / "sorting_learning.png"))
-    return files
