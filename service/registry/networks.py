@@ -177,7 +177,8 @@ def validate_upload(architecture: str, spec: dict[str, Any], data: bytes,
                     ) -> list[tuple[str, str, bytes, dict[str, Any]]]:
     """The artifacts (kind, format, bytes, meta) of a checked network upload: the ONNX model
     that serves it, and for a known architecture its safetensors weights beside it."""
-    from service.registry.onnx_checks import check_model, check_probes
+    from service.registry.onnx_checks import check_model
+    from service.registry.onnx_probes import check_probes
 
     n_actions = len(action_ids)
     arts: list[tuple[str, str, bytes, dict[str, Any]]] = []

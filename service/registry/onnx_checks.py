@@ -8,10 +8,8 @@ operator outside the default domains, a sequence, map or optional type, an opset
 `OPSETS`, a local function, or more nodes, parameters or intermediate elements than the
 budgets allow. Each refusal is a 422 naming its reason.
 
-Longer than the guide (about 460 lines) because it holds two jobs that belong apart: the
-checks above, and `make_session`/`OnnxRunner`, which run a model (the checks' probes and
-service.explain.onnx's serving both use them). Moving the runner to service/explain is open
-work.
+The uploader's probes are checked in `service.registry.onnx_probes`; the model runs on
+`service.explain.onnx`'s runner, the one that serves it.
 """
 
 from __future__ import annotations
@@ -22,7 +20,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from service import errors
 
@@ -304,6 +301,8 @@ def check_model(data: bytes, spec_obj: dict[str, Any], observation: dict[str, An
             "batch_fixed": batch_fixed, "opset": _default_opset(model),
             "nodes": sum(1 for _ in _nodes_of(g)),
             "parameters": sum(_check_tensor(n, t) for n, t in _tensors_of(g))}
+    from service.explain.onnx import OnnxRunner, make_session
+
     session = make_session(data)
     run = OnnxRunner(session, meta)
     q, p = run(np.zeros([1, *observation["shape"]], dtype=np.float32))
@@ -321,141 +320,3 @@ def check_model(data: bytes, spec_obj: dict[str, Any], observation: dict[str, An
 
 def _default_opset(model: Any) -> int:
     return next(int(o.version) for o in model.opset_import if o.domain in ("", "ai.onnx"))
-
-
-def make_session(data: bytes) -> Any:
-    """An ONNX Runtime session on the model's bytes: one thread, nothing read from disk."""
-    import onnxruntime as ort
-
-    opts = ort.SessionOptions()
-    opts.intra_op_num_threads = 1
-    opts.inter_op_num_threads = 1
-    opts.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
-    opts.log_severity_level = 3
-    try:
-        return ort.InferenceSession(data, sess_options=opts, providers=["CPUExecutionProvider"])
-    except Exception as e:  # noqa: BLE001 - ORT raises its own Fail/InvalidGraph types
-        raise _bad(f"ONNX Runtime cannot load the model: {str(e).splitlines()[0][:300]}") from e
-
-
-class OnnxRunner:
-    """Observations in, (Q-values, success estimates or None) out, on an ONNX Runtime session."""
-
-    def __init__(self, session: Any, meta: dict[str, Any]):
-        self.session = session
-        self.input = meta["input"]
-        self.outputs = [meta["q_output"]] + ([meta["success_output"]]
-                                             if meta.get("success_output") else [])
-        self.channels_first = bool(meta.get("channels_first"))
-        self.divide_by = float(meta.get("divide_by", 1.0))
-        self.batch_fixed = bool(meta.get("batch_fixed"))
-
-    def __call__(self, x: NDArray[Any]) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
-        x = np.asarray(x, dtype=np.float32)
-        if self.divide_by != 1.0:
-            x = x / np.float32(self.divide_by)
-        if self.channels_first:
-            x = x.transpose(0, 3, 1, 2)
-        x = np.ascontiguousarray(x)
-        if self.batch_fixed and len(x) != 1:
-            parts = [self._run(x[i:i + 1]) for i in range(len(x))]
-            q = np.concatenate([a for a, _ in parts])
-            p = None if parts[0][1] is None else np.concatenate(
-                [b for _, b in parts if b is not None])
-            return q, p
-        return self._run(x)
-
-    def _run(self, x: NDArray[np.float32]) -> tuple[NDArray[np.float64],
-                                                    NDArray[np.float64] | None]:
-        try:
-            res = self.session.run(self.outputs, {self.input: x})
-        except Exception as e:  # noqa: BLE001 - ORT's own error types
-            raise errors.InvalidInput("state", f"the agent's model cannot compute this input: "
-                                               f"{str(e).splitlines()[0][:300]}") from e
-        q = np.asarray(res[0], dtype=np.float64).reshape(len(x), -1)
-        p = None if len(res) < 2 else np.asarray(res[1], dtype=np.float64).reshape(len(x), -1)
-        return q, p
-
-
-MAX_PROBES = 64
-PROBE_ATOL = 1e-3
-PROBE_RTOL = 1e-3
-"""A probe passes where |computed - expected| <= PROBE_ATOL + PROBE_RTOL * |expected|: float32
-arithmetic in two runtimes, not a second way to compute."""
-
-
-def parse_probes(text: str) -> list[dict[str, Any]]:
-    """The form field `probes`: a JSON list of {observation, q_values, success?}."""
-    import json
-
-    if not text.strip():
-        return []
-    try:
-        probes = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise errors.InvalidInput("probes", f"expected a JSON list: {e}") from e
-    if not isinstance(probes, list) or not all(isinstance(p, dict) for p in probes):
-        raise errors.InvalidInput("probes", "expected a JSON list of objects "
-                                            "{\"observation\": [...], \"q_values\": [...]}")
-    if len(probes) > MAX_PROBES:
-        raise errors.InvalidInput("probes", f"has {len(probes)} probes; at most {MAX_PROBES}")
-    for i, p in enumerate(probes):
-        extra = sorted(set(p) - {"observation", "q_values", "success"})
-        if extra or "observation" not in p or "q_values" not in p:
-            raise errors.InvalidInput(["probes", i], "expected the keys observation, q_values "
-                                                     "and optionally success")
-    return probes
-
-
-def check_probes(run: Any, probes: list[dict[str, Any]], observation: dict[str, Any],
-                 action_ids: list[str], has_success: bool) -> None:
-    """Refuse the version (422 with the largest difference) where the served model's answers
-    differ from those the uploader's framework computed for the same observations."""
-    if not probes:
-        return
-    n = len(action_ids)
-    shape = tuple(observation["shape"])
-    xs, qs, ps = [], [], []
-    for i, p in enumerate(probes):
-        try:
-            x = np.asarray(p["observation"], dtype=np.float64)
-            q = np.asarray(p["q_values"], dtype=np.float64)
-            s = None if p.get("success") is None else np.asarray(p["success"], dtype=np.float64)
-        except (ValueError, TypeError) as e:
-            raise errors.InvalidInput(["probes", i], f"expected arrays of numbers: {e}") from e
-        if x.shape != shape:
-            raise errors.BadShape(["probes", i, "observation"], f"has shape {list(x.shape)}; "
-                                  f"the agent's observations are {list(shape)}")
-        if q.shape != (n,) or (s is not None and s.shape != (n,)):
-            raise errors.BadShape(["probes", i], f"expected {n} values, one per action")
-        if s is not None and not has_success:
-            raise errors.InvalidInput(["probes", i, "success"], "the model has no success head")
-        for what, a in (("observation", x), ("q_values", q), ("success", s)):
-            if a is not None and not np.isfinite(a).all():
-                raise errors.NonFinite(["probes", i, what])
-        xs.append(x)
-        qs.append(q)
-        ps.append(s)
-    q_got, p_got = run(np.stack(xs).astype(np.float32))
-    worst: tuple[float, int, int, str, float, float] | None = None
-    for i in range(len(xs)):
-        pairs: list[tuple[str, NDArray[np.float64], NDArray[np.float64]]] = [
-            ("Q-value", qs[i], q_got[i])]
-        s_i = ps[i]
-        if s_i is not None and p_got is not None:
-            pairs.append(("success estimate", s_i, p_got[i]))
-        for what, want, got in pairs:
-            over = np.abs(got - want) - (PROBE_ATOL + PROBE_RTOL * np.abs(want))
-            k = int(np.argmax(over))
-            if over[k] > 0 and (worst is None or abs(got[k] - want[k]) > worst[0]):
-                worst = (float(abs(got[k] - want[k])), i, k, what, float(want[k]),
-                         float(got[k]))
-    if worst is not None:
-        diff, i, k, what, expected, computed = worst
-        raise errors.InvalidInput("probes", f"the served model differs from the probes by up "
-                                  f"to {diff:.6g} (probe {i}, action {action_ids[k]!r}: "
-                                  f"{what} {expected:.6g} expected, {computed:.6g} computed); "
-                                  f"check "
-                                  f"the input scaling (spec.divide_by) and channel order "
-                                  f"(spec.channels_first), or the activations of the "
-                                  f"architecture")

@@ -62,7 +62,7 @@ async def add_network_version(
 ) -> VersionPublic:
     """Add a Q-network version: an ONNX model, or a known architecture and its weights."""
     from service.registry.networks import ONNX, ModelLimits
-    from service.registry.onnx_checks import parse_probes
+    from service.registry.onnx_probes import parse_probes
 
     try:
         spec_obj: Any = json.loads(spec)
