@@ -16,6 +16,7 @@ import os
 import queue
 import re
 import sys
+import threading
 import time
 import uuid
 from typing import Any
@@ -97,7 +98,7 @@ class JsonFormatter(logging.Formatter):
             "logger": record.name,
             "msg": record.getMessage(),
             "request_id": getattr(record, "request_id", None) or request_id.get(),
-            "pid": record.process,  # which worker process
+            "pid": record.process or _ids.pid,  # which worker process
         }
         for key in ("method", "path", "route", "status", "duration_ms", "client"):
             if hasattr(record, key):
@@ -160,46 +161,108 @@ def _masked(line: str) -> str:
     return mask_passwords(line) if "@" in line or "password" in line.lower() else line
 
 
+class _Ids:
+    """This process's id and its request ids: a random prefix and a counter, made without a
+    system call per request (uuid4 reads the kernel's random source each time; on the
+    sandboxed hosts we run on a system call costs about 10 us)."""
+
+    def __init__(self) -> None:
+        self.reset()
+        os.register_at_fork(after_in_child=self.reset)
+
+    def reset(self) -> None:
+        self.pid = os.getpid()
+        self.prefix = uuid.uuid4().hex[:16]
+        self.count = 0
+
+    def next(self) -> str:
+        self.count += 1
+        return f"{self.prefix}{self.count:016x}"
+
+
+_ids = _Ids()
+
+
 class _Enqueue(logging.handlers.QueueHandler):
-    """Hands records to the writer thread as they are: formatting and writing happen there,
-    not on the event loop (a blocked stderr would otherwise stall every request)."""
+    """Hands records to the writer thread as they are, with the request id of the request
+    being served: formatting and writing happen there, not on the event loop."""
 
     def prepare(self, record: logging.LogRecord) -> logging.LogRecord:
+        if not hasattr(record, "request_id"):
+            record.request_id = request_id.get()
         return record
 
 
-class _Stderr(logging.StreamHandler):
-    """Writes to whatever sys.stderr is when the record is written (a test runner swaps it)."""
+class LogWriter:
+    """The thread that formats and writes the log: every `interval` seconds it takes what was
+    queued and writes it in one write to whatever sys.stderr is then (a test runner swaps it).
 
-    @property
-    def stream(self) -> Any:
-        return sys.stderr
+    A request costs a put on a queue that no thread waits on: it never wakes this thread, as
+    logging's QueueListener is woken for every record, and a slow terminal or pipe never
+    stalls a request. `stop` writes what is still queued."""
 
-    @stream.setter
-    def stream(self, _value: Any) -> None:
-        pass
+    def __init__(self, formatter: logging.Formatter, interval: float = 0.05):
+        self.queue: queue.SimpleQueue[logging.LogRecord] = queue.SimpleQueue()
+        self.formatter, self.interval = formatter, interval
+        self._stopping = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="xrl-log", daemon=True)
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def stop(self) -> None:
+        self._stopping.set()
+        if self._thread.is_alive():
+            self._thread.join(timeout=5)
+        self.flush()
+
+    def _run(self) -> None:
+        while not self._stopping.wait(self.interval):
+            self.flush()
+
+    def flush(self) -> None:
+        lines = []
+        while True:
+            try:
+                record = self.queue.get_nowait()
+            except queue.Empty:
+                break
+            try:
+                lines.append(self.formatter.format(record))
+            except Exception:  # noqa: BLE001 - a bad record must not end the log
+                lines.append(f"log record {record.msg!r} could not be formatted")
+        if lines:
+            try:
+                sys.stderr.write("\n".join(lines) + "\n")
+                sys.stderr.flush()
+            except (OSError, ValueError):  # stderr closed or gone: nothing left to tell
+                pass
 
 
-_listener: logging.handlers.QueueListener | None = None
+_writer: LogWriter | None = None
 
 
 def configure_logging(fmt: str = "json", level: str = "info", access_log: bool = True) -> None:
     """Send the service's, uvicorn's and SQLAlchemy's logs through one handler: JSON lines with
-    request ids, or text, written by a thread of their own. Every worker process calls it
-    (service.runtime.serving): a spawned process starts with no logging set up.
+    request ids, or text, written by a thread of their own (`LogWriter`). Every worker process
+    calls it (service.runtime.serving): a spawned process starts with no logging set up.
 
     The access log is ours (one line per request from `RequestContext`, with its request id),
-    in both formats; uvicorn's is off. `access_log=False` (XRL_ACCESS_LOG) leaves it out."""
-    global _listener
-    if _listener is not None:
-        _listener.stop()
-    handler = _Stderr()
-    handler.setFormatter(JsonFormatter() if fmt == "json" else TextFormatter())
-    _listener = logging.handlers.QueueListener(queue.SimpleQueue(), handler)
-    _listener.start()
-    atexit.register(_listener.stop)  # what is still queued is written before the process ends
+    in both formats; uvicorn's is off. `access_log=False` (XRL_ACCESS_LOG) leaves it out.
+    Records leave out what no line shows (the caller's frame, thread and process names), as
+    the logging HOWTO's "Optimization" section describes; the pid is this process's."""
+    global _writer
+    if _writer is not None:
+        _writer.stop()
+    logging._srcfile = None  # no frame walk per record
+    logging.logThreads = False
+    logging.logProcesses = False
+    logging.logMultiprocessing = False
+    _writer = LogWriter(JsonFormatter() if fmt == "json" else TextFormatter())
+    _writer.start()
+    atexit.register(_writer.stop)  # what is still queued is written before the process ends
     root = logging.getLogger()
-    enqueue = _Enqueue(_listener.queue)
+    enqueue = _Enqueue(_writer.queue)
     enqueue.addFilter(FloodGate())
     root.handlers = [enqueue]
     root.setLevel(level.upper())
@@ -234,7 +297,7 @@ class RequestContext:
                 if _VALID_ID.match(candidate):
                     rid = candidate
                 break
-        rid = rid or uuid.uuid4().hex
+        rid = rid or _ids.next()
         token = request_id.set(rid)
         start = time.perf_counter()
         status = 500

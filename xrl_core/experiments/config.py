@@ -28,3 +28,4 @@ class SortingSettings:
     r_t: float = DQNConfig.r_t
     """R^T of the introspection estimate, in the results and saved with each agent."""
     dqn: DQNConfig = field(default_factory=DQNConfig)
+    """The agents' hyperparameters (their flags are DQNConfig's)."""
