@@ -21,9 +21,28 @@ def test_generated_sdk_is_current():
     with tempfile.TemporaryDirectory() as tmp:
         spec = Path(tmp) / "openapi.json"
         spec.write_text(openapi_text())
-        generate.generate_client(spec, Path(tmp) / "client")
-        stale = generate.diff_trees(Path(tmp) / "client", ROOT / "openapi" / "client")
+        generate.generate_client(spec, Path(tmp) / "pkg")
+        stale = generate.stale_files(Path(tmp) / "pkg")
+        written = {p.name for p in (Path(tmp) / "pkg").iterdir()}
     assert stale == [], f"openapi/client is stale ({stale[:5]}): run openapi/generate.py"
+    # The generator never writes a hand-written file: each has one definition, in the package.
+    assert written & generate.HAND_WRITTEN == set()
+    assert all((generate.PACKAGE / name).is_file() for name in generate.HAND_WRITTEN)
+
+
+def test_a_regeneration_keeps_the_hand_written_files(tmp_path):
+    package = tmp_path / "xrl_explain_client"
+    (package / "models").mkdir(parents=True)
+    (package / "models" / "gone.py").write_text("# an endpoint's model no longer in the spec\n")
+    (package / "facade.py").write_text("# by hand\n")
+    fresh = tmp_path / "fresh"
+    (fresh / "models").mkdir(parents=True)
+    (fresh / "models" / "kept.py").write_text("# generated\n")
+    assert generate.stale_files(fresh, package) == ["models/gone.py", "models/kept.py"]
+    generate.replace_generated(fresh, package)
+    assert sorted(str(p.relative_to(package)) for p in package.rglob("*.py")) == [
+        "facade.py", "models/kept.py"]
+    assert generate.stale_files(fresh, package) == []
 
 
 def test_operation_ids_are_clean_and_unique():
