@@ -1,13 +1,14 @@
-"""What a robot does with the service, through the generated SDK (openapi/client).
+"""What a robot does with the service, with nothing but the SDK installed (openapi/client).
+
+    pip install './openapi/client[robot]'      # the SDK and gymnasium, nothing else
+    xrl serve --demo &                         # the service, on this machine or another
+    python examples/robot_client.py --episodes 3
 
 At every step the robot asks `/explain` about the room it is in and says the sentence as it
-acts; at the end of each episode it reports the episode, retrying with the same `episode_id`
-(the service records it once however often it arrives). The navigation environment stands in
-for the robot. Short timeouts keep the robot moving when the service is slow or down: it then
-acts on its own (a random action) and says a clear fallback sentence instead.
-
-    .venv/bin/xrl serve --demo &
-    .venv/bin/python examples/robot_client.py --episodes 3
+acts. The SDK's `ExplainedEnv` reports each finished episode from a background thread, in
+batches, retried with the same `episode_id` (the service records it once however often it
+arrives). Short timeouts keep the robot moving when the service is slow or down: it then acts
+on its own (a random action) and says a clear fallback sentence instead.
 
 With `--controller onboard` the robot's own controller (random exploration here) picks each
 action and the robot asks the service, after acting, why that action was (or was not) a good
@@ -18,104 +19,83 @@ from __future__ import annotations
 
 import argparse
 import random
-import sys
-import time
-import uuid
-from dataclasses import dataclass, field
-from pathlib import Path
+from typing import Any
 
-import httpx
+import gymnasium as gym
+from gymnasium import spaces
+from xrl_explain_client.facade import XrlExplain
+from xrl_explain_client.robot import ExplainedEnv
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "openapi" / "client"))
-
-from xrl_explain_client import AuthenticatedClient, Client  # noqa: E402
-from xrl_explain_client.api.episodes import report_episodes  # noqa: E402
-from xrl_explain_client.api.explain import explain  # noqa: E402
-from xrl_explain_client.models import EpisodeIn, EpisodesIn, ExplainRequest, StepIn  # noqa: E402
-
-from xrl_core.envs.navigation import ACTIONS, GOAL, STATE_LABELS, RoomNavigationEnv  # noqa: E402
-
+ACTIONS = ("left", "right", "stay")
+"""The robot's commands, in the order of the demo agents' actions."""
+GOAL, OUTSIDE = 5, 6
+DOORS = {0: (1, 2), 1: (OUTSIDE, 3), 2: (4, OUTSIDE), 3: (OUTSIDE, GOAL), 4: (GOAL, OUTSIDE)}
+"""Where the left and the right door of each room lead: the world the demo agents learnt."""
 FALLBACK = ("I cannot explain this action right now: the explanation service is unreachable, "
             "so I am acting on my own.")
 
 
-@dataclass
-class Robot:
-    client: Client | AuthenticatedClient
-    agent: str
-    controller: str = "service"
-    retries: int = 3
-    backoff_s: float = 0.2
-    rng: random.Random = field(default_factory=lambda: random.Random(0))
-    pending: list[EpisodeIn] = field(default_factory=list)
-    """Episodes not reported yet: re-sent, with the same ids, after the next episode."""
+class Rooms(gym.Env[Any, Any]):
+    """The robot's world: six rooms, the table in room 5, doors that lead out of the level (6).
 
-    def step(self, state: int) -> tuple[int, str]:
-        """The action to take in `state` and the sentence that explains it."""
-        own = self.rng.randrange(len(ACTIONS))
-        chosen = ACTIONS[own] if self.controller == "onboard" else None
-        body = ExplainRequest(agent=self.agent, state=state)
-        if chosen is not None:
-            body.chosen_action = chosen
-        try:
-            r = explain.sync_detailed(client=self.client, body=body)
-        except httpx.HTTPError:
-            return own, FALLBACK
-        if r.status_code != 200 or r.parsed is None or not hasattr(r.parsed, "explanation"):
-            return own, f"I cannot explain this action right now (the service answered " \
-                        f"{int(r.status_code)}), so I am acting on my own."
-        return ACTIONS.index(r.parsed.chosen_action), r.parsed.explanation
+    A move goes where another action would have led with probability `sigma`; reaching the
+    table gives +1, leaving the level -1, and either ends the episode.
+    """
 
-    def report(self, episode: EpisodeIn) -> list[str]:
-        """Send this episode and any earlier unsent ones; the statuses, or [] if unreachable."""
-        self.pending.append(episode)
-        for attempt in range(self.retries):
-            try:
-                r = report_episodes.sync_detailed(self.agent, client=self.client,
-                                                  body=EpisodesIn(episodes=list(self.pending)))
-            except httpx.HTTPError:
-                r = None
-            if r is not None and r.status_code == 200 and r.parsed is not None:
-                self.pending = []
-                return [f"{d.episode_id}: {d.status}" for d in r.parsed.data]
-            if r is not None and 400 <= r.status_code < 500:
-                self.pending.remove(episode)  # the service will never take it: don't retry
-                return [f"{episode.episode_id}: refused ({int(r.status_code)})"]
-            time.sleep(self.backoff_s * 2**attempt)
-        return []
+    metadata: dict[str, Any] = {"render_modes": []}
+
+    def __init__(self, sigma: float = 0.0):
+        self.sigma = sigma
+        self.observation_space = spaces.Discrete(7)
+        self.action_space = spaces.Discrete(len(ACTIONS))
+        self.room = 0
+
+    def reset(self, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[int, dict[str, Any]]:
+        super().reset(seed=seed)
+        self.room = 0
+        return self.room, {}
+
+    def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
+        if self.np_random.random() < self.sigma:
+            action = int(self.np_random.choice([a for a in range(3) if a != action]))
+        self.room = self.room if ACTIONS[action] == "stay" else DOORS[self.room][action]
+        reward = 1.0 if self.room == GOAL else -1.0 if self.room == OUTSIDE else 0.0
+        return self.room, reward, self.room in (GOAL, OUTSIDE), False, {}
+
+
+def label(room: int) -> str:
+    return "outside" if room == OUTSIDE else f"room {room}"
 
 
 def run(url: str, agent: str, episodes: int, sigma: float, seed: int, controller: str,
         timeout_s: float, retries: int, backoff_s: float, key: str | None) -> int:
-    timeout = httpx.Timeout(timeout_s, connect=min(timeout_s, 0.5))
-    client: Client | AuthenticatedClient = (
-        AuthenticatedClient(base_url=url, token=key, timeout=timeout) if key
-        else Client(base_url=url, timeout=timeout))
-    robot = Robot(client, agent, controller, retries, backoff_s, random.Random(seed))
-    env = RoomNavigationEnv(sigma=sigma, max_steps=20)
+    rng = random.Random(seed)
+    env = ExplainedEnv(gym.wrappers.TimeLimit(Rooms(sigma), max_episode_steps=20),
+                       XrlExplain(url, api_key=key, timeout=timeout_s), agent,
+                       timeout_s=timeout_s, retries=retries, backoff_s=backoff_s,
+                       action_ids=list(ACTIONS))
     reached = 0
     for e in range(episodes):
-        state, _ = env.reset(seed=seed + e)
-        episode_id = f"robot-{uuid.uuid4()}"
-        steps: list[StepIn] = []
-        done = False
+        room, _ = env.reset(seed=seed + e)
+        steps, done = 0, False
         while not done:
-            action, sentence = robot.step(state)
-            print(f"[{STATE_LABELS[state]}] {ACTIONS[action]}: {sentence}")
-            steps.append(StepIn(state=int(state), action=ACTIONS[action]))
-            state, _, terminated, truncated, _ = env.step(action)
+            own = rng.randrange(len(ACTIONS))
+            answer = env.explain(ACTIONS[own] if controller == "onboard" else None)
+            action = own if answer is None else ACTIONS.index(answer.chosen_action)
+            print(f"[{label(room)}] {ACTIONS[action]}: "
+                  f"{FALLBACK if answer is None else answer.explanation}")
+            room, reward, terminated, truncated, _ = env.step(action)
+            steps += 1
             done = terminated or truncated
-        success = state == GOAL
-        reached += success
-        print(f"episode {episode_id}: {'reached the goal' if success else 'failed'} "
-              f"in {len(steps)} steps")
-        statuses = robot.report(EpisodeIn(episode_id=episode_id, steps=steps, success=success))
-        if statuses:
-            print("reported " + "; ".join(statuses))
-        else:
-            print(f"could not report {len(robot.pending)} episode(s) after {retries} tries; "
-                  "they will be re-sent with the same ids")
+        reached += room == GOAL
+        print(f"episode {e + 1}: {'reached the goal' if room == GOAL else 'failed'} "
+              f"in {steps} steps")
+    env.close()  # waits (a few seconds at most) for the last reports
     print(f"{reached}/{episodes} episodes reached the goal")
+    print(f"reported {len(env.reported)} episode(s): {', '.join(env.reported) or '-'}")
+    if env.dropped:
+        print(f"could not report {len(env.dropped)} episode(s) after {retries} tries")
     return 0
 
 
@@ -124,7 +104,7 @@ def main() -> int:
     p.add_argument("--url", default="http://127.0.0.1:8000")
     p.add_argument("--agent", default="navigation-stochastic")
     p.add_argument("--episodes", type=int, default=3)
-    p.add_argument("--sigma", type=float, default=0.1, help="The stand-in robot's noise.")
+    p.add_argument("--sigma", type=float, default=0.1, help="The robot's noise.")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--controller", choices=["service", "onboard"], default="service")
     p.add_argument("--timeout", type=float, default=0.5, help="Seconds per request.")

@@ -7,27 +7,21 @@ then migrates it down to nothing and up to head again, so every test starts empt
 from __future__ import annotations
 
 import os
-import subprocess
-import sys
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-import httpx
 import numpy as np
 import pytest
 from dbkit import empty_database
 from fastapi.testclient import TestClient
-from service_helpers import free_port
+from serverkit import demo_server
 
 from service import db
 from service.app import create_app
 from service.demo import DEMO_AGENTS, register_navigation
 from service.settings import Settings
 from xrl_core.experiments.navigation import train_navigation
-
-ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture
@@ -74,33 +68,5 @@ def live_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
         db.downgrade(url, "base")
     else:
         url = f"sqlite:///{tmp_path_factory.mktemp('live') / 'xrl.db'}"
-    port = free_port()
-    env = {**os.environ, "XRL_DATABASE_URL": url, "XRL_API_KEYS": ""}
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "service.cli", "serve", "--demo", "--port", str(port)],
-        cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-    )
-    base = f"http://127.0.0.1:{port}"
-    try:
-        deadline = time.monotonic() + 60
-        while True:
-            if proc.poll() is not None:
-                raise RuntimeError(f"server exited: {proc.stdout.read() if proc.stdout else ''}")
-            try:
-                if httpx.get(f"{base}/readyz", timeout=1).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                pass
-            if time.monotonic() > deadline:
-                raise RuntimeError("server did not become ready in 60 s")
-            time.sleep(0.1)
+    with demo_server(url) as base:
         yield base
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-        if proc.stdout:
-            proc.stdout.close()

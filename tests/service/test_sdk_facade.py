@@ -119,12 +119,13 @@ def _episodes(xrl: XrlExplain, base: str) -> list[object]:
     return httpx.get(f"{base}/v1/agents/{NAV}/episodes", params={"limit": 1000}).json()["data"]
 
 
-def test_the_facade_and_the_robot_wrapper_pass_mypy_strict(tmp_path):
+def test_the_facade_the_robot_wrapper_and_the_robot_example_pass_mypy_strict(tmp_path):
     import subprocess
 
     client = Path(__file__).resolve().parents[2] / "openapi" / "client"
     out = subprocess.run(
         [sys.executable, "-m", "mypy", "--strict", "--follow-imports=silent", "--cache-dir",
-         str(tmp_path), "xrl_explain_client/facade.py", "xrl_explain_client/robot.py"],
+         str(tmp_path), "xrl_explain_client/facade.py", "xrl_explain_client/robot.py",
+         "../../examples/robot_client.py"],
         cwd=client, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stdout

@@ -1,12 +1,10 @@
 """The real server (`xrl serve --demo` on a free port), driven through the generated SDK."""
 
-import subprocess
 import sys
 from pathlib import Path
 
 import httpx
 import pytest
-from service_helpers import free_port
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "openapi" / "client"))
@@ -30,8 +28,6 @@ from xrl_explain_client.models import (  # noqa: E402
     StepIn,
     VersionCreate,
 )
-
-ROBOT = ROOT / "examples" / "robot_client.py"
 
 
 @pytest.fixture(scope="module")
@@ -84,56 +80,3 @@ def test_sdk_round_trip(sdk):
         assert res.data[0].status == expected
     assert list_episodes.sync(client=sdk, name="sdk-bot").count == 1
     assert get_agent.sync_detailed(client=sdk, name="ghost").status_code == 404
-
-
-def test_robot_client_against_the_live_server(live_server, sdk):
-    before = list_episodes.sync(client=sdk, name="navigation-stochastic").count
-    r = subprocess.run([sys.executable, str(ROBOT), "--url", live_server, "--episodes", "3"],
-                       capture_output=True, text=True, timeout=60, cwd=ROOT)
-    assert r.returncode == 0, r.stderr
-    assert "[room 0] " in r.stdout and ": I chose to " in r.stdout
-    assert "probability of reaching the table" in r.stdout
-    assert r.stdout.count(": recorded") == 3 and "could not report" not in r.stdout
-    assert list_episodes.sync(client=sdk, name="navigation-stochastic").count == before + 3
-    r = subprocess.run([sys.executable, str(ROBOT), "--url", live_server, "--episodes", "1",
-                        "--controller", "onboard", "--seed", "3"],
-                       capture_output=True, text=True, timeout=60, cwd=ROOT)
-    assert r.returncode == 0 and "I chose to " in r.stdout and ": recorded" in r.stdout
-
-
-def test_robot_client_when_the_service_is_down():
-    url = f"http://127.0.0.1:{free_port()}"  # nothing listens there
-    r = subprocess.run([sys.executable, str(ROBOT), "--url", url, "--episodes", "2",
-                        "--timeout", "0.2", "--retries", "2", "--backoff", "0.01"],
-                       capture_output=True, text=True, timeout=60, cwd=ROOT)
-    assert r.returncode == 0, r.stderr
-    assert "the explanation service is unreachable" in r.stdout
-    assert "could not report 2 episode(s) after 2 tries" in r.stdout
-
-
-def test_robot_retries_reuse_the_episode_id():
-    sys.path.insert(0, str(ROOT / "examples"))
-    import robot_client
-
-    seen: list[str] = []
-
-    def handler(request: httpx.Request) -> httpx.Response:
-        import json
-
-        body = json.loads(request.content)
-        seen.extend(e["episode_id"] for e in body["episodes"])
-        if len(seen) < 3:
-            raise httpx.ConnectError("down", request=request)
-        return httpx.Response(200, json={
-            "data": [{"episode_id": e["episode_id"], "status": "recorded", "version": 1}
-                     for e in body["episodes"]],
-            "recorded": len(body["episodes"]), "already_recorded": 0})
-
-    client = Client(base_url="http://robot.test")
-    client.set_httpx_client(httpx.Client(base_url="http://robot.test",
-                                         transport=httpx.MockTransport(handler)))
-    robot = robot_client.Robot(client, "nav", retries=5, backoff_s=0.0)
-    ep = robot_client.EpisodeIn(episode_id="ep-42", success=True,
-                                steps=[robot_client.StepIn(state=0, action="left")])
-    assert robot.report(ep) == ["ep-42: recorded"]
-    assert seen == ["ep-42", "ep-42", "ep-42"] and robot.pending == []
