@@ -172,12 +172,13 @@ def _print_registration(out: Path, probes: Path, shape: tuple[int, ...], dtype: 
 
 @convert_app.command("sb3")
 def convert_sb3(
-    model: Path = typer.Argument(..., help="An SB3 DQN saved with model.save (a .zip)."),  # noqa: B008
+    model: Path = typer.Argument(..., help="An SB3 DQN or QR-DQN saved by model.save."),  # noqa: B008
     out: Path = typer.Argument(..., help="Where to write the .onnx (probes beside it)."),  # noqa: B008
     channels_first: bool = typer.Option(False, help="The robot's images come (C, H, W) as "
                                         "SB3 stored them (default: (H, W, C))."),
 ) -> None:
-    """A Stable-Baselines3 DQN (MlpPolicy, CnnPolicy) into ONNX; nothing is unpickled."""
+    """A Stable-Baselines3 DQN or sb3-contrib QR-DQN (MlpPolicy, CnnPolicy) into ONNX; nothing
+    is unpickled."""
     from xrl_core.convert.sb3 import NotConvertible, convert
 
     try:
@@ -186,9 +187,7 @@ def convert_sb3(
         typer.echo(f"cannot convert {model}: {e}", err=True)
         raise typer.Exit(2) from e
     _print_registration(onnx_path, probe_path, m.obs_shape, m.obs_dtype, m.n_actions,
-                        extra=f" ({m.policy}, {m.activation}"
-                              f"{', images / 255' if m.divide_by != 1 else ''}"
-                              f"{', (H, W, C) in' if m.channels_first else ''})")
+                        extra=f" ({m.summary})")
 
 
 @convert_app.command("dqn")

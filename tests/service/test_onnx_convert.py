@@ -1,6 +1,7 @@
-"""The converters end to end: an SB3 DQN zip, an agent of `xrl train sorting`, and a torch
-network of an architecture the project has never seen, each converted to ONNX, uploaded with
-the probes the converter wrote, and explained with the Q-values of the source framework."""
+"""The converters end to end: an SB3 DQN zip, an sb3-contrib QR-DQN zip, an agent of
+`xrl train sorting`, and a torch network of an architecture the project has never seen, each
+converted to ONNX, uploaded with the probes the converter wrote, and explained with the
+Q-values of the source framework."""
 
 from __future__ import annotations
 
@@ -65,6 +66,32 @@ def test_an_sb3_mlp_dqn_with_tanh_is_converted_and_explained(client, tmp_path):
     with torch.no_grad():
         want = model.q_net(torch.from_numpy(obs[None])).numpy()[0]
     assert q_values(client, "cartpole", obs) == pytest.approx(want.tolist(), abs=1e-5)
+
+
+def test_an_sb3_contrib_qrdqn_is_served_with_the_mean_of_its_quantiles(client, tmp_path):
+    contrib = pytest.importorskip("sb3_contrib")
+    import gymnasium as gym
+
+    model = contrib.QRDQN("MlpPolicy", gym.make("CartPole-v1"), learning_starts=50,
+                          buffer_size=500, seed=0,
+                          policy_kwargs={"net_arch": [16], "n_quantiles": 7})
+    model.learn(300)
+    model.save(tmp_path / "qr.zip")
+    out = CliRunner().invoke(cli, ["convert", "sb3", str(tmp_path / "qr.zip"),
+                                   str(tmp_path / "qr.onnx")])
+    assert out.exit_code == 0, out.output
+    assert "QR-DQN, MlpPolicy, ReLU, mean of 7 quantiles" in out.output
+    register(client, "qr", [4], "float32", 2)
+    r = upload(client, "qr", tmp_path / "qr.onnx")
+    assert r.status_code == 201, r.text
+    obs = np.array([[0.01, -0.2, 0.03, 0.4], [-0.5, 1.0, 0.1, -0.7]], dtype=np.float32)
+    with torch.no_grad():
+        quantiles = model.policy.quantile_net(torch.from_numpy(obs))
+    assert quantiles.shape == (2, 7, 2)
+    want = quantiles.mean(dim=1).numpy()
+    assert not np.allclose(want, quantiles[:, 0].numpy())  # the mean, not one quantile
+    for x, q in zip(obs, want, strict=True):
+        assert q_values(client, "qr", x) == pytest.approx(q.tolist(), abs=1e-5)
 
 
 def test_an_sb3_cnn_dqn_takes_the_robots_hwc_images(client, tmp_path):

@@ -1,5 +1,6 @@
-"""docs/own-agents.md run as written: a tiny SB3 DQN to its first explanation over HTTP, and
-the PyTorch recipe on a network of an architecture the project has never seen."""
+"""docs/own-agents.md run as written: a tiny SB3 DQN to its first explanation over HTTP, the
+PyTorch recipe on a network of an architecture the project has never seen, and the recipe for
+an SB3 model whose features extractor `xrl convert sb3` refuses."""
 
 from __future__ import annotations
 
@@ -67,3 +68,51 @@ def test_the_pytorch_recipe_as_written(tmp_path):
         assert r.status_code == 201, r.text
         img = [[[0, 128, 255]] * 32] * 32
         assert client.post("/explain", json={"agent": "mynet", "state": img}).status_code == 200
+
+
+def test_an_sb3_model_with_its_own_extractor_is_refused_then_exported_as_documented(
+        client, tmp_path):
+    sb3 = pytest.importorskip("stable_baselines3")
+    import gymnasium as gym
+    import numpy as np
+    import torch
+    from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+    from test_onnx_convert import q_values, register, upload
+    from torch import nn
+    from typer.testing import CliRunner
+
+    from service.cli import app as cli
+
+    class Squash(BaseFeaturesExtractor):
+        """An extractor the converter has never seen: LayerNorm and tanh before the head."""
+
+        def __init__(self, observation_space: gym.Space, features_dim: int = 8):
+            super().__init__(observation_space, features_dim)
+            self.net = nn.Sequential(nn.Linear(4, features_dim), nn.LayerNorm(features_dim),
+                                     nn.Tanh())
+
+        def forward(self, obs: torch.Tensor) -> torch.Tensor:
+            return self.net(obs)
+
+    model = sb3.DQN("MlpPolicy", gym.make("CartPole-v1"), learning_starts=50, buffer_size=500,
+                    seed=0, policy_kwargs={"features_extractor_class": Squash,
+                                           "net_arch": [16]})
+    model.learn(200)
+    model.save(tmp_path / "model.zip")
+    out = CliRunner().invoke(cli, ["convert", "sb3", str(tmp_path / "model.zip"),
+                                   str(tmp_path / "model.onnx")])
+    assert out.exit_code == 2 and not (tmp_path / "model.onnx").exists()
+    (line,) = out.stderr.strip().splitlines()
+    assert "features extractor" in line and "Squash" in line, line
+    assert "`xrl convert torch`" in line and "docs/own-agents.md" in line
+    (recipe,) = [b for b in blocks("python") if "DQN.load" in b]
+    run = subprocess.run([sys.executable, "-c", recipe], cwd=tmp_path, env=env(),
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    register(client, "squash", [4], "float32", 2)
+    r = upload(client, "squash", tmp_path / "model.onnx")
+    assert r.status_code == 201, r.text
+    obs = np.array([0.01, -0.2, 0.03, 0.4], dtype=np.float32)
+    with torch.no_grad():
+        want = model.q_net(torch.from_numpy(obs[None])).numpy()[0]
+    assert q_values(client, "squash", obs) == pytest.approx(want.tolist(), abs=1e-5)

@@ -1,4 +1,5 @@
-"""A Stable-Baselines3 DQN zip (MlpPolicy, CnnPolicy) into ONNX, without unpickling anything.
+"""A Stable-Baselines3 DQN zip (MlpPolicy, CnnPolicy), or sb3-contrib's QR-DQN, into ONNX,
+without unpickling anything.
 
 SB3's `model.save` writes a zip: `data` (JSON; objects that JSON cannot hold are pickled, but
 each such entry also carries readable fields: a space's `dtype` and `_shape`, a class's
@@ -6,6 +7,9 @@ name), `policy.pth` (the policy's state dict, read with `torch.load(weights_only
 a few more. The Q-network is rebuilt here from the tensors' names and shapes and the readable
 fields (SB3's `create_mlp` and `NatureCNN`), then exported with the preprocessing SB3 applies
 (images divided by 255; images SB3 stored channels first taken as the robot's (H, W, C)).
+A QR-DQN's Q-values are the mean of its quantiles (Dabney et al., 2018, Eq. 1), computed in
+the exported graph. A features extractor of the user's own is code, which only unpickling
+could bring back: such a zip is refused, naming the class and the export that works instead.
 """
 
 from __future__ import annotations
@@ -28,6 +32,11 @@ ACTIVATIONS: dict[str, type[nn.Module]] = {
 }
 
 
+KNOWN_EXTRACTORS = {"stable_baselines3.common.torch_layers.NatureCNN",
+                    "stable_baselines3.common.torch_layers.FlattenExtractor"}
+"""The features extractors rebuilt here from their tensors; any other is refused."""
+
+
 class NotConvertible(ValueError):
     """The zip is not a DQN this converter can rebuild; the message says why."""
 
@@ -46,6 +55,21 @@ class SB3Model:
     """The graph transposes (H, W, C) observations into the (C, H, W) the network takes."""
     policy: str
     activation: str
+    algorithm: str = "DQN"
+    """DQN, or QR-DQN (whose graph averages `n_quantiles` quantiles into each Q-value)."""
+    n_quantiles: int = 1
+
+    @property
+    def summary(self) -> str:
+        """What was found, in a few words: 'QR-DQN, MlpPolicy, ReLU, mean of 5 quantiles'."""
+        parts = [self.algorithm, self.policy, self.activation]
+        if self.n_quantiles > 1:
+            parts.append(f"mean of {self.n_quantiles} quantiles")
+        if self.divide_by != 1:
+            parts.append(f"images / {self.divide_by:g}")
+        if self.channels_first:
+            parts.append("(H, W, C) in")
+        return ", ".join(parts)
 
 
 def _readable(entry: Any, key: str) -> Any:
@@ -54,9 +78,14 @@ def _readable(entry: Any, key: str) -> Any:
     return entry[key]
 
 
+def _class_path(text: Any) -> str | None:
+    m = re.search(r"<class '([^']+)'>", str(text or ""))
+    return m.group(1) if m else None
+
+
 def _class_name(text: Any) -> str | None:
-    m = re.search(r"<class '([\w.]+)'>", str(text or ""))
-    return m.group(1).rsplit(".", 1)[-1] if m else None
+    path = _class_path(text)
+    return path.rsplit(".", 1)[-1] if path else None
 
 
 def _mlp(weights: dict[str, torch.Tensor], prefix: str, act: type[nn.Module]) -> nn.Sequential:
@@ -83,6 +112,19 @@ class _MlpQ(nn.Module):
         return self.q_net(x.flatten(1))
 
 
+class _QuantileMean(nn.Module):
+    """A QR-DQN's quantile network, answering the mean over its quantiles: the Q-values."""
+
+    def __init__(self, net: nn.Module, n_quantiles: int, n_actions: int):
+        super().__init__()
+        self.net = net
+        self.n_quantiles = n_quantiles
+        self.n_actions = n_actions
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.net(x).view(-1, self.n_quantiles, self.n_actions).mean(dim=1)
+
+
 class _CnnQ(nn.Module):
     """NatureCNN (Mnih et al., 2015) then the q_net MLP, as SB3's CnnPolicy builds them."""
 
@@ -105,9 +147,9 @@ class _CnnQ(nn.Module):
 
 
 def read(path: Path | str, channels_first_input: bool | None = None) -> SB3Model:
-    """The DQN of an SB3 zip, with its weights. `channels_first_input`: whether the robot's
-    images come (C, H, W) as SB3 stored them; by default (None) they are taken as (H, W, C),
-    since SB3 transposes channels-last images before they reach the policy."""
+    """The DQN (or QR-DQN) of an SB3 zip, with its weights. `channels_first_input`: whether
+    the robot's images come (C, H, W) as SB3 stored them; by default (None) they are taken as
+    (H, W, C), since SB3 transposes channels-last images before they reach the policy."""
     with zipfile.ZipFile(path) as z:
         names = set(z.namelist())
         if "data" not in names or "policy.pth" not in names:
@@ -135,10 +177,10 @@ def read(path: Path | str, channels_first_input: bool | None = None) -> SB3Model
         normalize = False
     else:
         normalize = True
-    q = {k[len("q_net."):]: v for k, v in state.items() if k.startswith("q_net.")}
-    if not q:
-        raise NotConvertible("policy.pth has no 'q_net.' tensors: not a DQN policy (QR-DQN "
-                             "and others are not converted)")
+    extractor = _class_path(_readable(kwargs, "features_extractor_class"))
+    if extractor is not None and extractor not in KNOWN_EXTRACTORS:
+        raise _own_extractor(extractor)
+    algorithm, q = _q_tensors(state)
     act = ACTIVATIONS[act_name]
     q_net = _mlp(q, "q_net.", act)
     image = len(shape) == 3 and dtype == "uint8"
@@ -146,19 +188,48 @@ def read(path: Path | str, channels_first_input: bool | None = None) -> SB3Model
         net: nn.Module = _CnnQ({f"q_net.{k}": v for k, v in q.items()}, q_net, act)
         policy = "CnnPolicy"
     elif any(k.startswith("features_extractor.") for k in q):
-        raise NotConvertible("the policy has a custom features extractor; export it with "
-                             "`xrl convert torch` or the recipe in docs/own-agents.md")
+        raise _own_extractor("(its class not named in the zip)")
     else:
         net, policy = _MlpQ(q_net), "MlpPolicy"
     net.load_state_dict(q, strict=True)
+    last = q_net[-1]
+    assert isinstance(last, nn.Linear)  # as _mlp ends every network
+    outputs = last.out_features
+    n_quantiles = outputs // n_actions if algorithm == "QR-DQN" else 1
+    if outputs != n_actions * n_quantiles or n_quantiles < 1:
+        per = " and quantile" if algorithm == "QR-DQN" else ""
+        raise NotConvertible(f"the Q-network has {outputs} outputs but the action space "
+                             f"{n_actions} actions (one output per action{per})")
+    if algorithm == "QR-DQN":
+        net = _QuantileMean(net, n_quantiles, n_actions)
     divide = 255.0 if image and normalize else 1.0
     transpose = policy == "CnnPolicy" and image and not channels_first_input
     robot_shape = (shape[1], shape[2], shape[0]) if transpose else shape
-    if q_net[-1].out_features != n_actions:
-        raise NotConvertible(f"the Q-network has {q_net[-1].out_features} outputs but the "
-                             f"action space {n_actions} actions")
     return SB3Model(net.eval(), robot_shape, dtype, n_actions, divide, transpose, policy,
-                    act_name)
+                    act_name, algorithm, n_quantiles)
+
+
+def _q_tensors(state: dict[str, torch.Tensor]) -> tuple[str, dict[str, torch.Tensor]]:
+    """The algorithm and its online network's tensors, named as a DQN's `q_net` names them
+    (QR-DQN's `quantile_net.quantile_net.*` is DQN's `q_net.q_net.*`, one output per action
+    and quantile)."""
+    q = {k[len("q_net."):]: v for k, v in state.items() if k.startswith("q_net.")}
+    if q:
+        return "DQN", q
+    q = {k[len("quantile_net."):]: v for k, v in state.items()
+         if k.startswith("quantile_net.")}
+    if q:
+        return "QR-DQN", {("q_net." + k[len("quantile_net."):]
+                           if k.startswith("quantile_net.") else k): v for k, v in q.items()}
+    raise NotConvertible("policy.pth has neither 'q_net.' nor 'quantile_net.' tensors: not a "
+                         "DQN or QR-DQN policy")
+
+
+def _own_extractor(name: str) -> NotConvertible:
+    return NotConvertible(
+        f"the policy's features extractor {name} is code of your own, which only unpickling "
+        f"could rebuild: export the network with `xrl convert torch` or torch.onnx.export "
+        f"instead (docs/own-agents.md, 'SB3 with a features extractor of your own')")
 
 
 def convert(path: Path | str, out: Path | str, channels_first_input: bool | None = None,
