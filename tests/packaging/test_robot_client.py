@@ -7,28 +7,39 @@ import os
 import shutil
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 import httpx
 import pytest
-from serverkit import demo_server, free_port
+from serverkit import DemoServer, free_port
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "robot_client.py"
 
 
 @pytest.fixture(scope="module")
-def sdk_python(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The interpreter of a new venv that has only the SDK (and what it needs) installed."""
+def robot(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Path, str]]:
+    """The interpreter of a new venv that has only the SDK (and what it needs) installed, and
+    the URL of a demo server, started first so that it gets ready while pip works."""
     tmp = tmp_path_factory.mktemp("sdk")
-    client = shutil.copytree(ROOT / "openapi" / "client", tmp / "client",
-                             ignore=shutil.ignore_patterns("__pycache__", "build", "*.egg-info"))
-    subprocess.run([sys.executable, "-m", "venv", str(tmp / "venv")], check=True, timeout=120)
-    python = tmp / "venv" / "bin" / "python"
-    out = subprocess.run([str(python), "-m", "pip", "install", "-q", "--disable-pip-version-check",
-                          f"{client}[robot]"], capture_output=True, text=True, timeout=300)
-    assert out.returncode == 0, out.stdout + out.stderr
-    return python
+    server = DemoServer(f"sqlite:///{tmp / 'xrl.db'}", tmp / "server.log")
+    try:
+        client = shutil.copytree(ROOT / "openapi" / "client", tmp / "client",
+                                 ignore=shutil.ignore_patterns("__pycache__", "build",
+                                                               "*.egg-info"))
+        # No pip inside the venv: this interpreter's pip installs into it (--python).
+        subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(tmp / "venv")],
+                       check=True, timeout=120)
+        python = tmp / "venv" / "bin" / "python"
+        out = subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install",
+                              "-q", "--disable-pip-version-check", "--no-compile",
+                              f"{client}[robot]"],
+                             capture_output=True, text=True, timeout=300)
+        assert out.returncode == 0, out.stdout + out.stderr
+        yield python, server.ready()
+    finally:
+        server.stop()
 
 
 def run_example(python: Path, *args: str) -> subprocess.CompletedProcess[str]:
@@ -37,7 +48,8 @@ def run_example(python: Path, *args: str) -> subprocess.CompletedProcess[str]:
                           capture_output=True, text=True, timeout=60)
 
 
-def test_the_venv_has_the_sdk_and_not_the_service(sdk_python):
+def test_the_venv_has_the_sdk_and_not_the_service(robot):
+    sdk_python, _ = robot
     probe = ("import importlib.util as u; "
              "print([m for m in ('xrl_explain_client', 'gymnasium', 'service', 'xrl_core', "
              "'torch', 'fastapi') if u.find_spec(m)])")
@@ -47,22 +59,23 @@ def test_the_venv_has_the_sdk_and_not_the_service(sdk_python):
     assert out.stdout.strip() == "['xrl_explain_client', 'gymnasium']", out.stderr
 
 
-def test_the_robot_client_explains_and_reports_with_only_the_sdk(sdk_python, tmp_path):
-    with demo_server(f"sqlite:///{tmp_path / 'xrl.db'}") as url:
-        r = run_example(sdk_python, "--url", url, "--episodes", "3")
-        assert r.returncode == 0, r.stderr
-        assert "[room 0] " in r.stdout and ": I chose to " in r.stdout, r.stdout
-        assert "probability of reaching the table" in r.stdout
-        assert "reported 3 episode(s)" in r.stdout and "could not report" not in r.stdout
-        episodes = httpx.get(f"{url}/v1/agents/navigation-stochastic/episodes").json()
-        assert episodes["count"] == 3
-        r = run_example(sdk_python, "--url", url, "--episodes", "1", "--controller", "onboard",
-                        "--seed", "3")
-        assert r.returncode == 0, r.stderr
-        assert "I chose to " in r.stdout and "reported 1 episode(s)" in r.stdout
+def test_the_robot_client_explains_and_reports_with_only_the_sdk(robot):
+    sdk_python, url = robot
+    r = run_example(sdk_python, "--url", url, "--episodes", "3")
+    assert r.returncode == 0, r.stderr
+    assert "[room 0] " in r.stdout and ": I chose to " in r.stdout, r.stdout
+    assert "probability of reaching the table" in r.stdout
+    assert "reported 3 episode(s)" in r.stdout and "could not report" not in r.stdout
+    episodes = httpx.get(f"{url}/v1/agents/navigation-stochastic/episodes").json()
+    assert episodes["count"] == 3
+    r = run_example(sdk_python, "--url", url, "--episodes", "1", "--controller", "onboard",
+                    "--seed", "3")
+    assert r.returncode == 0, r.stderr
+    assert "I chose to " in r.stdout and "reported 1 episode(s)" in r.stdout
 
 
-def test_the_robot_client_acts_on_its_own_when_the_service_is_down(sdk_python):
+def test_the_robot_client_acts_on_its_own_when_the_service_is_down(robot):
+    sdk_python, _ = robot
     url = f"http://127.0.0.1:{free_port()}"  # nothing listens there
     r = run_example(sdk_python, "--url", url, "--episodes", "2", "--timeout", "0.2",
                     "--retries", "2", "--backoff", "0.01")

@@ -63,10 +63,11 @@ def demo(app: Any, client: TestClient, nav_tables: dict[str, Any]) -> dict[str, 
 @pytest.fixture(scope="module")
 def live_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     """`xrl serve --demo` in a subprocess on a free port: the real thing, over HTTP."""
+    folder = tmp_path_factory.mktemp("live")
     url = os.environ.get("XRL_TEST_DATABASE_URL")
     if url:
         db.downgrade(url, "base")
     else:
-        url = f"sqlite:///{tmp_path_factory.mktemp('live') / 'xrl.db'}"
-    with demo_server(url) as base:
+        url = f"sqlite:///{folder / 'xrl.db'}"
+    with demo_server(url, folder / "server.log") as base:
         yield base
