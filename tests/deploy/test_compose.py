@@ -7,6 +7,7 @@ database (PostgreSQL in CI's second pass, SQLite otherwise).
 
 from __future__ import annotations
 
+import ipaddress
 import os
 import socket
 import subprocess
@@ -38,7 +39,7 @@ def free_port() -> int:
 
 
 def test_services_start_in_order_with_health_checks():
-    assert set(SERVICES) == {"db", "migrate", "api"}
+    assert set(SERVICES) == {"db", "migrate", "api", "proxy"}
     assert SERVICES["db"]["image"].startswith("postgres:")
     assert SERVICES["migrate"]["command"] == ["alembic", "upgrade", "head"]
     assert SERVICES["migrate"]["depends_on"]["db"]["condition"] == "service_healthy"
@@ -47,12 +48,32 @@ def test_services_start_in_order_with_health_checks():
     assert api["depends_on"]["db"]["condition"] == "service_healthy"
     assert "pg_isready" in " ".join(SERVICES["db"]["healthcheck"]["test"])
     assert "/readyz" in " ".join(api["healthcheck"]["test"])
-    assert api["ports"] == ["8000:8000"]
+    assert SERVICES["proxy"]["depends_on"]["api"]["condition"] == "service_healthy"
     workers = api["command"][api["command"].index("--workers") + 1]
     assert int(workers) > 1
     # The database lives in a named volume, not in the container.
     assert "pgdata" in COMPOSE["volumes"]
     assert SERVICES["db"]["volumes"] == ["pgdata:/var/lib/postgresql/data"]
+
+
+def test_only_the_proxy_is_published_and_the_api_believes_only_it():
+    # tests/deploy/test_proxy.py runs the proxy's command and configuration for real.
+    api, proxy = SERVICES["api"], SERVICES["proxy"]
+    assert proxy["ports"] == ["8000:8000"] and "ports" not in api
+    assert api["expose"] == ["8000"]
+    assert proxy["image"].startswith("nginx:")
+    assert proxy["volumes"] == ["./deploy/nginx.conf:/etc/nginx/xrl.conf:ro"]
+    command = proxy["command"]
+    assert command[0] == "nginx" and command[-2:] == ["-g", "daemon off;"]
+    assert command[command.index("-c") + 1] == "/etc/nginx/xrl.conf"
+    conf = (ROOT / "deploy" / "nginx.conf").read_text()
+    proxy_ip = proxy["networks"]["default"]["ipv4_address"]
+    api_ip = api["networks"]["default"]["ipv4_address"]
+    assert api["environment"]["XRL_FORWARDED_ALLOW_IPS"] == proxy_ip
+    assert f"server {api_ip}:8000;" in conf and "listen 8000;" in conf
+    assert api["environment"]["XRL_MAX_CONNECTIONS_PER_ADDRESS"] == "0"  # the proxy caps them
+    subnet = ipaddress.ip_network(COMPOSE["networks"]["default"]["ipam"]["config"][0]["subnet"])
+    assert ipaddress.ip_address(proxy_ip) in subnet and ipaddress.ip_address(api_ip) in subnet
 
 
 def test_secrets_come_from_the_environment():
