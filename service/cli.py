@@ -82,7 +82,7 @@ def serve(
     from service.runtime import serving
 
     status = serving.serve("service.app:create_app", host, port, workers, settings.log_format,
-                           access_log=settings.access_log)
+                           access_log=settings.access_log, shared_dir=settings.rate_limit_dir)
     if status:
         raise typer.Exit(status)
 

@@ -69,6 +69,10 @@ class Settings(BaseSettings):
     """Upgrade the database to the newest schema at start-up (the demo does)."""
     rate_limit_per_minute: float = 0.0
     """Requests a minute per API key (or address without one); 0 turns the limit off."""
+    rate_limit_dir: str = ""
+    """Folder of the rate-limit table that the workers of `xrl serve --workers N` share (a
+    file `xrl-ratelimit-*`, made at start and removed at stop); empty: the system's temporary
+    folder (TMPDIR)."""
     live_dir: str = ""
     """Folder of the latest answer per agent, shared by the workers (service.live); empty:
     `live/` next to a SQLite database file, else `data/live`."""

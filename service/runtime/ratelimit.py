@@ -54,9 +54,12 @@ class Buckets:
                    contextlib.nullcontext())
 
     @staticmethod
-    def make_shared_file(slots: int = 1 << 16) -> str:
-        """A zeroed table for `attach`, in a new temporary file (the caller removes it)."""
-        fd, path = tempfile.mkstemp(prefix="xrl-ratelimit-")
+    def make_shared_file(slots: int = 1 << 16, folder: str = "") -> str:
+        """A zeroed table for `attach`, in a new file in `folder` (made if missing; empty: the
+        system's temporary folder), which the caller removes."""
+        if folder:
+            os.makedirs(folder, exist_ok=True)
+        fd, path = tempfile.mkstemp(prefix="xrl-ratelimit-", dir=folder or None)
         try:
             os.ftruncate(fd, 24 * slots)
         finally:

@@ -129,9 +129,10 @@ def can_reuse_port() -> bool:
 
 def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "text",
           log_level: str = "info", access_log: bool = True,
-          app_dir: str | Path | None = None) -> int:
+          app_dir: str | Path | None = None, shared_dir: str = "") -> int:
     """Serve the app factory `app` ("module:function") on host:port with `workers` processes
-    until SIGTERM or SIGINT; returns the exit status. One worker runs in this process."""
+    until SIGTERM or SIGINT; returns the exit status. One worker runs in this process.
+    `shared_dir`: where the workers' table of rate-limit buckets goes (XRL_RATE_LIMIT_DIR)."""
     import uvicorn
 
     configure_logging(log_format, log_level, access_log)
@@ -159,7 +160,7 @@ def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "t
     ctx = multiprocessing.get_context("spawn")
     options = {"log_format": log_format, "log_level": log_level, "access_log": access_log,
                "app_dir": str(app_dir) if app_dir else None}
-    buckets = Buckets.make_shared_file()
+    buckets = Buckets.make_shared_file(folder=shared_dir)
     args = (app, host, port, options, buckets)
     stopping = False
 

@@ -9,8 +9,8 @@ import os
 import signal
 import subprocess
 import sys
-import tempfile
 import time
+from pathlib import Path
 
 import httpx
 from loadkit import AUTH, fresh_database, start_server, stop_server
@@ -78,14 +78,17 @@ def test_workers_share_the_port_and_are_replaced_when_they_die(tmp_path):
         assert not os.path.exists(f"/proc/{pid}") or "zombie" in open(f"/proc/{pid}/status").read()
 
 
-def rate_limit_files() -> set[str]:
-    return {f for f in os.listdir(tempfile.gettempdir()) if f.startswith("xrl-ratelimit-")}
+def rate_limit_files(folder: Path) -> set[str]:
+    return {f for f in os.listdir(folder) if f.startswith("xrl-ratelimit-")}
 
 
 def test_the_workers_share_one_rate_limit(tmp_path):
-    before = rate_limit_files()
+    # The table in a folder of this test's own (XRL_RATE_LIMIT_DIR), made by the server:
+    # other servers' tables, in the system's temporary folder, are not counted.
+    shared = tmp_path / "run"
     server = start_server(fresh_database(tmp_path), tmp_path / "server.log", workers=2,
-                          extra_env={"XRL_LOG_FORMAT": "json", "XRL_RATE_LIMIT_PER_MINUTE": "60"})
+                          extra_env={"XRL_LOG_FORMAT": "json", "XRL_RATE_LIMIT_PER_MINUTE": "60",
+                                     "XRL_RATE_LIMIT_DIR": str(shared)})
     try:
         # One key, 40 requests on new connections, so both workers get some: a burst of 10
         # (a tenth of a minute's allowance) and about one a second after it, for the server as
@@ -98,11 +101,11 @@ def test_the_workers_share_one_rate_limit(tmp_path):
         assert 10 <= codes.count(200) <= 10 + int(elapsed) + 1, (codes, elapsed)
         wait_for(lambda: len(served_by(server.output(), "/v1/agents")) == 40)
         assert len(set(served_by(server.output(), "/v1/agents"))) == 2  # both workers answered
-        assert rate_limit_files() - before  # the supervisor's table of buckets ...
+        assert len(rate_limit_files(shared)) == 1  # the supervisor's table of buckets ...
     finally:
         stop_server(server)
     assert server.proc.returncode == 0
-    assert not rate_limit_files() - before  # ... is removed when it stops
+    assert not rate_limit_files(shared)  # ... is removed when it stops
 
 
 def test_a_worker_makes_the_app_then_freezes_the_collectors_view_of_it():
