@@ -37,6 +37,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import httpx
@@ -170,11 +171,16 @@ def wrk(url: str, connections: int, duration: int, tmp: Path, bodies: list[dict]
             "non_2xx": int(errors.group(1)) if errors else 0}
 
 
+@contextlib.contextmanager
 def serve(url: str, fixed: dict[str, Path], workers: int, cache_size: int,
-          network_batch: int) -> tuple[subprocess.Popen, str]:
+          network_batch: int) -> Iterator[str]:
+    """A server for the duration of the block; its base URL. Its log and its workers' shared
+    files go to a temporary folder, removed once it stopped; when it does not start, the
+    folder is kept and the log's path printed."""
     port = free_port()
+    folder = Path(tempfile.mkdtemp(prefix="xrl-bench-server-"))
     env = {**os.environ, "XRL_DATABASE_URL": url, "XRL_EXPLAIN_CACHE_SIZE": str(cache_size),
-           "XRL_NETWORK_BATCH_SIZE": str(network_batch),
+           "XRL_NETWORK_BATCH_SIZE": str(network_batch), "XRL_RATE_LIMIT_DIR": str(folder),
            "XRL_BENCH_FIXED_BODY": str(fixed["tabular"]),
            "XRL_BENCH_FIXED_SORTING_BODY": str(fixed["sorting"])}
     # As `xrl serve --workers N` runs the service (service.runtime.serving, with the settings'
@@ -183,17 +189,33 @@ def serve(url: str, fixed: dict[str, Path], workers: int, cache_size: int,
     launch = ("import sys; from service.runtime.serving import serve; "
               "from service.settings import get_settings; s = get_settings(); "
               f"sys.exit(serve('load_server:create', '127.0.0.1', {port}, {workers}, "
-              f"s.log_format, access_log=s.access_log, app_dir={str(ROOT / 'bench')!r}))")
-    log = (Path(tempfile.gettempdir()) / f"xrl-bench-server-{port}.log").open("w")
-    server = subprocess.Popen([sys.executable, "-c", launch], cwd=ROOT, env=env, stderr=log)
+              f"s.log_format, access_log=s.access_log, app_dir={str(ROOT / 'bench')!r}, "
+              "shared_dir=s.rate_limit_dir))")
+    log = folder / "server.log"
+    with log.open("w") as out:
+        server = subprocess.Popen([sys.executable, "-c", launch], cwd=ROOT, env=env,
+                                  stderr=out)
     base = f"http://127.0.0.1:{port}"
-    for _ in range(300):
-        try:
-            if httpx.get(f"{base}/readyz", timeout=1).status_code == 200:
-                break
-        except httpx.HTTPError:
-            time.sleep(0.2)
-    return server, base
+    deadline = time.monotonic() + 60
+    while not ready(base):
+        if server.poll() is not None or time.monotonic() > deadline:
+            server.kill()
+            server.wait()
+            sys.exit(f"the server did not start; its log: {log}")
+        time.sleep(0.2)
+    try:
+        yield base
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+    shutil.rmtree(folder, ignore_errors=True)
+
+
+def ready(base: str) -> bool:
+    try:
+        return httpx.get(f"{base}/readyz", timeout=1).status_code == 200
+    except httpx.HTTPError:
+        return False
 
 
 def pauses(seconds: float) -> tuple[int, float, float]:
@@ -238,8 +260,7 @@ def run(name: str, url: str, args: argparse.Namespace, camera: list[dict]) -> No
     ceilings = {}
     batched = None
     for cache_size, network_batch, runs in ((10_000, 32, served), (0, 1, uncached)):
-        server, base = serve(url, fixed, args.workers, cache_size, network_batch)
-        try:
+        with serve(url, fixed, args.workers, cache_size, network_batch) as base:
             for bodies in (BODIES, camera):  # warm every worker
                 wrk(f"{base}/explain", args.connections, 2, tmp, bodies)
             # Alternate the endpoints round by round and keep the median of each: this
@@ -253,9 +274,6 @@ def run(name: str, url: str, args: argparse.Namespace, camera: list[dict]) -> No
                 results[label] = {k: statistics.median(r[k] for r in rs) for k in rs[0]}
             if runs is served:  # the warm-up's images count too: the same load
                 batched = network_batches(base)
-        finally:
-            server.terminate()
-            server.wait(timeout=30)
         ceilings.update({label: ceiling for label, _path, _bodies, ceiling in runs})
     for label, r in results.items():
         ratio = r["rps"] / results[ceilings[label]]["rps"]
@@ -284,33 +302,28 @@ def peer(url: str, fixed: dict[str, Path], args: argparse.Namespace, tmp: Path) 
     tables = train_navigation(0.1)  # the table prepare() registered (same defaults, same seed)
     agent = navigation_agent(AGENT, 0.1)
     states = sorted({int(b["state"].split()[-1]) for b in BODIES})
-    ours, base = serve(url, fixed, 1, 0, 32)
-    try:
-        with contextlib.ExitStack() as stack:
-            peers = {f"MLServer, parallel_workers={n}": stack.enter_context(mlserver_peer.running(
-                tables["q_table"], agent.r_t, agent.sigma or 0.0, parallel_workers=n))
-                for n in (1, 0)}
-            answer = httpx.post(f"{base}/explain", json=BODIES[0], timeout=10).json()
-            mine = [a["probabilities"]["introspection"]["p"] for a in answer["actions"]]
-            for theirs in peers.values():
-                assert [round(p, 6) for p in mlserver_peer.probabilities(theirs, 0)] == mine
+    with serve(url, fixed, 1, 0, 32) as base, contextlib.ExitStack() as stack:
+        peers = {f"MLServer, parallel_workers={n}": stack.enter_context(mlserver_peer.running(
+            tables["q_table"], agent.r_t, agent.sigma or 0.0, parallel_workers=n))
+            for n in (1, 0)}
+        answer = httpx.post(f"{base}/explain", json=BODIES[0], timeout=10).json()
+        mine = [a["probabilities"]["introspection"]["p"] for a in answer["actions"]]
+        for theirs in peers.values():
+            assert [round(p, 6) for p in mlserver_peer.probabilities(theirs, 0)] == mine
 
-            def measure(label: str, duration: int) -> dict:
-                if label in peers:
-                    return mlserver_peer.load(peers[label], wrk, args.connections, duration,
-                                              tmp, states)
-                return wrk(f"{base}/explain", args.connections, duration, tmp, BODIES)
+        def measure(label: str, duration: int) -> dict:
+            if label in peers:
+                return mlserver_peer.load(peers[label], wrk, args.connections, duration,
+                                          tmp, states)
+            return wrk(f"{base}/explain", args.connections, duration, tmp, BODIES)
 
-            labels = ["explain, no answer cache", *peers]
-            for label in labels:  # warm-up
-                measure(label, 2)
-            rounds: dict[str, list[dict]] = {label: [] for label in labels}
-            for _ in range(args.rounds):
-                for label in labels:
-                    rounds[label].append(measure(label, args.duration))
-    finally:
-        ours.terminate()
-        ours.wait(timeout=30)
+        labels = ["explain, no answer cache", *peers]
+        for label in labels:  # warm-up
+            measure(label, 2)
+        rounds: dict[str, list[dict]] = {label: [] for label in labels}
+        for _ in range(args.rounds):
+            for label in labels:
+                rounds[label].append(measure(label, args.duration))
     print(f"peer: MLServer {mlserver_peer.MLSERVER_VERSION} ({mlserver_peer.SETTINGS}), and ours "
           "with every answer computed, one worker each:")
     results = {label: {k: statistics.median(r[k] for r in rs) for k in rs[0]}
@@ -349,7 +362,8 @@ def main() -> None:
     args = parser.parse_args()
     if shutil.which("wrk") is None:
         sys.exit("bench/http_load.py needs wrk: apt-get install wrk")
-    urls = {"sqlite": f"sqlite:///{Path(tempfile.mkdtemp()) / 'load.db'}"}
+    scratch = Path(tempfile.mkdtemp(prefix="xrl-bench-db-"))  # the SQLite database, removed
+    urls = {"sqlite": f"sqlite:///{scratch / 'load.db'}"}
     if os.environ.get("XRL_TEST_DATABASE_URL", "").startswith("postgresql"):
         urls["postgresql"] = os.environ["XRL_TEST_DATABASE_URL"]
     if args.probe > 0:
@@ -362,8 +376,11 @@ def main() -> None:
     print(f"{'database':>10} {'endpoint':>25} {'req/s':>9} {'p50 ms':>8} {'p99 ms':>8} "
           f"{'p99.9 ms':>8} {'wrk p99 ms':>11} {'ratio':>6} {'non-2xx':>7}")
     camera = camera_bodies(16)  # 16 camera images, each explained afresh (no answer cache)
-    for name, url in urls.items():
-        run(name, url, args, camera)
+    try:
+        for name, url in urls.items():
+            run(name, url, args, camera)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
 
 
 if __name__ == "__main__":
