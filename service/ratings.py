@@ -25,6 +25,7 @@ from service.explain.answers import explain
 from service.explain.cache import AgentCache
 from service.explain.questions import parse_states
 from service.models import Rating, Study, utcnow
+from service.registry import crud
 from service.schemas import (
     RatingCreate,
     RatingPublic,
@@ -143,6 +144,9 @@ def rate_trial(session: Session, study: Study, trial: int, participant: str,
 
 
 def add_rating(session: Session, body: RatingCreate) -> Rating:
+    """A rating of an explanation of an agent that exists (404 otherwise, nothing kept); it
+    outlives the agent, as the explanation the person read does."""
+    crud.get_agent(session, body.agent)
     now = utcnow()
     row = Rating(created_at=now, study_id=None, participant=body.participant, source=body.source,
                  agent=body.agent, version=body.version, state=str(body.state),

@@ -79,6 +79,18 @@ AgentName = Annotated[str, Field(pattern=NAME_PATTERN, max_length=64,
 """A name a request refers to: held to the names' own pattern before any query or cache."""
 ActionId = Annotated[str, Field(pattern=NAME_PATTERN, max_length=64)]
 StateLabel = Annotated[StoredText, Field(max_length=200)]
+StateId = Annotated[int, Field(ge=0, le=MAX_INT), BeforeValidator(_integral)]
+"""A discrete state's number, as a request names it."""
+
+
+def _state_kind(v: Any) -> str:
+    return "StateId" if isinstance(v, int | float) and not isinstance(v, bool) else "StateLabel"
+
+
+StateRef = Annotated[Annotated[StateId, Tag("StateId")] | Annotated[StateLabel, Tag("StateLabel")],
+                     Discriminator(_state_kind)]
+"""A discrete state as a study or a rating names it, its number or its label: told apart by
+type, so that a bad one is reported once, against what it was sent as."""
 State = Int | str | list[Any]
 """A state id or label (discrete agents), or an array / base64 PNG (box agents)."""
 
@@ -304,7 +316,7 @@ EpisodesBody = Annotated[Annotated[EpisodesIn, Tag("EpisodesIn")]
                          Discriminator(_episodes_shape)]
 """One episode, or {"episodes": [...]}: told apart by the `episodes` key, so that a bad body
 is reported against the shape it was sent in, not against both."""
-UNION_TAGS = frozenset({"EpisodesIn", "EpisodeIn"})
+UNION_TAGS = frozenset({"EpisodesIn", "EpisodeIn", "StateId", "StateLabel"})
 """Tags of the unions above, which a field's place in a 422 message leaves out."""
 
 
@@ -571,7 +583,7 @@ class RatingCreate(Input):
 
     agent: Name
     version: VersionNumber
-    state: StoredText | Int = Field(description="The state as asked: id or label.")
+    state: StateRef = Field(description="The state as asked: id or label.")
     chosen_action: Name
     style: Style
     method: Method
@@ -580,13 +592,6 @@ class RatingCreate(Input):
     rating: RatingValue
     participant: Participant = ""
     source: Literal["panel", "live"] = "panel"
-
-    @field_validator("state")
-    @classmethod
-    def _short_state(cls, v: str | int) -> str | int:
-        if isinstance(v, str) and len(v) > 200:
-            raise ValueError("at most 200 characters")
-        return v
 
 
 class RatingPublic(BaseModel):
@@ -618,22 +623,14 @@ class StudyCreate(Input):
         "design": "random", "description": "Probability of success against Q-values"}]})
 
     agent: Name
-    states: list[Int | str] = Field(min_length=1, max_length=10_000,
-                                    description="States shown, in order (ids or labels).")
+    states: list[StateRef] = Field(min_length=1, max_length=10_000,
+                                   description="States shown, in order (ids or labels).")
     design: Literal["random", "fixed"] = Field(
         default="random", description="`random`: each explanation's style drawn from "
         "`styles`; `fixed`: `styles` in order, one per explanation, cycled.")
     styles: list[Style] = Field(default_factory=lambda: list(STYLES),
                                 min_length=1, max_length=10_000)
     description: StoredText = Field(default="", max_length=10_000)
-
-    @field_validator("states")
-    @classmethod
-    def _storable_states(cls, v: list[int | str]) -> list[int | str]:
-        for s in v:
-            if isinstance(s, str):
-                _no_nul(s)
-        return v
 
 
 class StudyPublic(BaseModel):

@@ -6,7 +6,7 @@ import math
 from collections.abc import Callable, Coroutine
 from typing import Annotated, Any, Concatenate, ParamSpec, TypeVar
 
-from fastapi import Depends, Request, params
+from fastapi import Depends, Path, Request, params
 from fastapi.routing import APIRoute
 from sqlalchemy.orm import Session, sessionmaker
 from starlette.concurrency import run_in_threadpool
@@ -15,6 +15,7 @@ from starlette.responses import Response
 from service import errors
 from service.explain.cache import AgentCache
 from service.runtime.ratelimit import AuthFailures, client_address, verified_key
+from service.schemas import NAME_PATTERN
 from service.settings import Settings
 
 P = ParamSpec("P")
@@ -53,6 +54,13 @@ async def get_cache(request: Request) -> AgentCache:
     cache: AgentCache = request.app.state.cache
     return cache
 
+
+# Names in paths, held to the names' own pattern (which caps them at 64 characters and
+# leaves out NUL) before any query, cache or file: a name that cannot exist is a 422.
+AgentPath = Annotated[str, Path(max_length=64, pattern=NAME_PATTERN,
+                                description="The agent's name.")]
+StudyPath = Annotated[str, Path(max_length=64, pattern=NAME_PATTERN,
+                                description="The study's name: letters, digits, . _ -")]
 
 SettingsDep = Annotated[Settings, Depends(get_app_settings)]
 DbDep = Annotated[Db, Depends(get_db)]

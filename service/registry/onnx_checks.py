@@ -394,6 +394,9 @@ def parse_probes(text: str) -> list[dict[str, Any]]:
         probes = json.loads(text)
     except json.JSONDecodeError as e:
         raise errors.InvalidInput("probes", f"expected a JSON list: {e}") from e
+    except RecursionError as e:
+        raise errors.InvalidInput("probes", "expected a JSON list of objects; this one is "
+                                            "nested too deeply") from e
     if not isinstance(probes, list) or not all(isinstance(p, dict) for p in probes):
         raise errors.InvalidInput("probes", "expected a JSON list of objects "
                                             "{\"observation\": [...], \"q_values\": [...]}")

@@ -3,7 +3,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Query, status
 from sqlalchemy.orm import Session
 
-from service.api.deps import DbDep, KeyFirstRoute, ReadAuth, WriteAuth
+from service.api.deps import AgentPath, DbDep, KeyFirstRoute, ReadAuth, WriteAuth
 from service.registry import crud
 from service.schemas import (
     MAX_INT,
@@ -37,7 +37,7 @@ async def list_agents(db: DbDep, skip: int = Query(0, ge=0, le=MAX_INT),
 
 
 @router.get("/{name}", dependencies=[ReadAuth])
-async def get_agent(name: str, db: DbDep) -> AgentPublic:
+async def get_agent(name: AgentPath, db: DbDep) -> AgentPublic:
     """Get one agent, with its version count and aliases."""
     def work(s: Session) -> AgentPublic:
         return crud.agent_public(s, crud.get_agent(s, name))
@@ -45,7 +45,7 @@ async def get_agent(name: str, db: DbDep) -> AgentPublic:
 
 
 @router.patch("/{name}", dependencies=[WriteAuth])
-async def update_agent(name: str, body: AgentUpdate, db: DbDep) -> AgentPublic:
+async def update_agent(name: AgentPath, body: AgentUpdate, db: DbDep) -> AgentPublic:
     """Change an agent's words and parameters (only the fields sent); answers follow at once."""
     def work(s: Session) -> AgentPublic:
         return crud.agent_public(s, crud.update_agent(s, name, body))
@@ -53,6 +53,6 @@ async def update_agent(name: str, body: AgentUpdate, db: DbDep) -> AgentPublic:
 
 
 @router.delete("/{name}", status_code=status.HTTP_204_NO_CONTENT, dependencies=[WriteAuth])
-async def delete_agent(name: str, db: DbDep) -> None:
+async def delete_agent(name: AgentPath, db: DbDep) -> None:
     """Delete an agent with all its versions, aliases and episodes."""
     await db.run(crud.delete_agent, name)

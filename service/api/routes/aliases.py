@@ -5,7 +5,7 @@ from typing import Annotated
 from fastapi import APIRouter, Path, status
 from sqlalchemy.orm import Session
 
-from service.api.deps import DbDep, KeyFirstRoute, ReadAuth, WriteAuth
+from service.api.deps import AgentPath, DbDep, KeyFirstRoute, ReadAuth, WriteAuth
 from service.registry import crud
 from service.schemas import NAME_PATTERN, AliasesPublic, AliasPublic, AliasSet, error_responses
 
@@ -16,7 +16,7 @@ router = APIRouter(prefix="/v1/agents/{name}/aliases", tags=["aliases"], route_c
 
 
 @router.get("", dependencies=[ReadAuth])
-async def list_aliases(name: str, db: DbDep) -> AliasesPublic:
+async def list_aliases(name: AgentPath, db: DbDep) -> AliasesPublic:
     """List an agent's aliases, `latest` included."""
     def work(s: Session) -> dict[str, int]:
         return crud.aliases_of(s, crud.get_agent(s, name).id)
@@ -26,14 +26,14 @@ async def list_aliases(name: str, db: DbDep) -> AliasesPublic:
 
 
 @router.put("/{alias}", dependencies=[WriteAuth])
-async def set_alias(name: str, alias: AliasName, body: AliasSet, db: DbDep) -> AliasPublic:
+async def set_alias(name: AgentPath, alias: AliasName, body: AliasSet, db: DbDep) -> AliasPublic:
     """Point an alias (e.g. `production`) at a version."""
     await db.run(crud.set_alias, name, alias, body.version)
     return AliasPublic(agent=name, alias=alias, version=body.version)
 
 
 @router.get("/{alias}", dependencies=[ReadAuth])
-async def resolve_alias(name: str, alias: str, db: DbDep) -> AliasPublic:
+async def resolve_alias(name: AgentPath, alias: AliasName, db: DbDep) -> AliasPublic:
     """Resolve an alias to its version number."""
     def work(s: Session) -> int:
         return crud.resolve(s, crud.get_agent(s, name), alias)
@@ -41,6 +41,6 @@ async def resolve_alias(name: str, alias: str, db: DbDep) -> AliasPublic:
 
 
 @router.delete("/{alias}", status_code=status.HTTP_204_NO_CONTENT, dependencies=[WriteAuth])
-async def delete_alias(name: str, alias: str, db: DbDep) -> None:
+async def delete_alias(name: AgentPath, alias: AliasName, db: DbDep) -> None:
     """Remove an alias (the version stays)."""
     await db.run(crud.delete_alias, name, alias)

@@ -5,7 +5,7 @@ from typing import Annotated
 from fastapi import APIRouter, Query, Response
 from starlette.concurrency import run_in_threadpool
 
-from service.api.deps import DbDep, KeyFirstRoute, ReadAuth
+from service.api.deps import AgentPath, DbDep, KeyFirstRoute, ReadAuth
 from service.calibration.summary import SOURCES, calibration_of, reliability_png
 from service.registry.rules import METHOD_ORDER
 from service.schemas import (
@@ -35,7 +35,7 @@ def _order(key: tuple[str, str]) -> tuple[int, int]:
 
 
 @router.get("/calibration")
-async def get_calibration(name: str, db: DbDep, version: VersionQuery = None,
+async def get_calibration(name: AgentPath, db: DbDep, version: VersionQuery = None,
                           method: MethodQuery = None,
                           source: SourceQuery = None) -> CalibrationPublic:
     """How well each method's stated probabilities matched the outcomes robots reported."""
@@ -53,7 +53,7 @@ async def get_calibration(name: str, db: DbDep, version: VersionQuery = None,
 @router.get("/calibration.png", response_class=Response,
             responses={200: {"content": {"image/png": {}},
                              "description": "The reliability diagram."}})
-async def get_calibration_png(name: str, db: DbDep, version: VersionQuery = None,
+async def get_calibration_png(name: AgentPath, db: DbDep, version: VersionQuery = None,
                               method: MethodQuery = None,
                               source: CalibrationSource = "statements") -> Response:
     """The reliability diagram of each method (observed frequency against stated probability)."""

@@ -5,7 +5,7 @@ from typing import Any
 from fastapi import APIRouter, Query
 from sqlalchemy.orm import Session
 
-from service.api.deps import DbDep, KeyFirstRoute, ReadAuth, WriteAuth
+from service.api.deps import AgentPath, DbDep, KeyFirstRoute, ReadAuth, WriteAuth
 from service.registry import crud, episodes
 from service.runtime.observability import EPISODES, child
 from service.schemas import (
@@ -26,7 +26,7 @@ router = APIRouter(prefix="/v1/agents/{name}/episodes", tags=["episodes"],
 
 
 @router.post("", dependencies=[WriteAuth])
-async def report_episodes(name: str, body: EpisodesBody, db: DbDep) -> EpisodesResult:
+async def report_episodes(name: AgentPath, body: EpisodesBody, db: DbDep) -> EpisodesResult:
     """Report one or many finished episodes; they update memory counts (idempotent by id)."""
     reported = body.episodes if isinstance(body, EpisodesIn) else [body]
     results = await db.run(episodes.record_episodes, name, reported)
@@ -40,7 +40,7 @@ async def report_episodes(name: str, body: EpisodesBody, db: DbDep) -> EpisodesR
 
 
 @router.get("", dependencies=[ReadAuth])
-async def list_episodes(name: str, db: DbDep, skip: int = Query(0, ge=0, le=MAX_INT),
+async def list_episodes(name: AgentPath, db: DbDep, skip: int = Query(0, ge=0, le=MAX_INT),
                         limit: int = Query(100, ge=1, le=1000)) -> EpisodesPublic:
     """List the episodes reported for an agent, oldest first."""
     def work(s: Session) -> tuple[list[tuple[Any, int]], int]:
@@ -53,7 +53,7 @@ async def list_episodes(name: str, db: DbDep, skip: int = Query(0, ge=0, le=MAX_
 
 
 @router.get("/{episode_id}", dependencies=[ReadAuth])
-async def get_episode(name: str, episode_id: str, db: DbDep) -> EpisodeDetail:
+async def get_episode(name: AgentPath, episode_id: str, db: DbDep) -> EpisodeDetail:
     """Get one reported episode with its steps (states with their labels, action ids)."""
     def work(s: Session) -> EpisodeDetail:
         agent = crud.get_agent(s, name)

@@ -3,7 +3,7 @@ from __future__ import annotations
 from fastapi import APIRouter, Request, Response
 
 from service import errors
-from service.api.deps import KeyFirstRoute, ReadAuth
+from service.api.deps import AgentPath, KeyFirstRoute, ReadAuth
 from service.live import LiveBoard
 from service.schemas import LivePublic, error_responses
 
@@ -13,7 +13,7 @@ router = APIRouter(prefix="/v1/agents/{name}/live", tags=["explain"], route_clas
 
 @router.get("", dependencies=[ReadAuth], response_model=LivePublic,
             responses={304: {"description": "Unchanged since the ETag sent."}})
-async def latest_explanation(name: str, request: Request) -> Response:
+async def latest_explanation(name: AgentPath, request: Request) -> Response:
     """The latest explanation a robot asked for about this agent (any worker, any restart)."""
     board: LiveBoard = request.app.state.live
     latest = board.latest(name)

@@ -15,6 +15,8 @@ from pathlib import Path
 from fastapi import APIRouter
 from fastapi.responses import HTMLResponse
 
+from service.api.deps import AgentPath, StudyPath
+
 PAGES = Path(__file__).resolve().parents[2] / "static" / "pages"
 HEADERS = {
     "Content-Security-Policy": "default-src 'self'; script-src 'self'; style-src 'self'; "
@@ -43,18 +45,18 @@ async def home_page() -> HTMLResponse:
 
 
 @router.get("/agents/{name}")
-async def agent_page(name: str) -> HTMLResponse:
+async def agent_page(name: AgentPath) -> HTMLResponse:
     """An agent's explanation panel."""
     return page("agent.html")
 
 
 @router.get("/agents/{name}/live")
-async def live_page(name: str) -> HTMLResponse:
+async def live_page(name: AgentPath) -> HTMLResponse:
     """The latest explanation a robot asked for about the agent, as it changes."""
     return page("live.html")
 
 
 @router.get("/study/{study}")
-async def study_page(study: str) -> HTMLResponse:
+async def study_page(study: StudyPath) -> HTMLResponse:
     """A usefulness study: participants rate explanations; `?owner` shows the results."""
     return page("study.html")

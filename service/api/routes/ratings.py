@@ -7,7 +7,10 @@ from sqlalchemy.orm import Session
 
 from service import ratings
 from service.api.deps import DbDep, KeyFirstRoute, ReadAuth, WriteAuth
-from service.schemas import RatingCreate, RatingPublic, RatingsPublic, error_responses
+from service.schemas import NAME_PATTERN, RatingCreate, RatingPublic, RatingsPublic, error_responses
+
+AgentQuery = Annotated[str | None, Query(max_length=64, pattern=NAME_PATTERN,
+                                         description="Only this agent's ratings.")]
 
 router = APIRouter(prefix="/v1/ratings", tags=["ratings"], route_class=KeyFirstRoute,
                    responses=error_responses(401, 408, 413, 503))
@@ -23,7 +26,7 @@ async def add_rating(body: RatingCreate, db: DbDep) -> RatingPublic:
 
 @router.get("", dependencies=[WriteAuth], response_model=RatingsPublic,
             responses={200: {"content": {"text/csv": {}}}})
-async def export_ratings(db: DbDep, agent: str | None = None,
+async def export_ratings(db: DbDep, agent: AgentQuery = None,
                          format: Annotated[Literal["json", "csv"], Query()] = "json") -> Response:
     """Export the ratings given outside studies (JSON or CSV), optionally of one agent."""
     def work(s: Session) -> Response:

@@ -6,9 +6,9 @@ from fastapi import APIRouter, Path, Query, Response, status
 from sqlalchemy.orm import Session
 
 from service import ratings
-from service.api.deps import CacheDep, DbDep, KeyFirstRoute, ReadAuth, WriteAuth
+from service.api.deps import CacheDep, DbDep, KeyFirstRoute, ReadAuth, StudyPath, WriteAuth
 from service.schemas import (
-    NAME_PATTERN,
+    MAX_INT,
     RatingsPublic,
     StudyCreate,
     StudyPublic,
@@ -19,7 +19,7 @@ from service.schemas import (
     error_responses,
 )
 
-StudyName = Annotated[str, Path(pattern=NAME_PATTERN, description="URL-safe study name.")]
+TrialId = Annotated[int, Path(ge=1, le=MAX_INT, description="The trial's id, as /trials gave it.")]
 Format = Annotated[Literal["json", "csv"], Query(description="`csv` for a spreadsheet.")]
 
 router = APIRouter(prefix="/v1/studies/{study}", tags=["studies"], route_class=KeyFirstRoute,
@@ -27,7 +27,7 @@ router = APIRouter(prefix="/v1/studies/{study}", tags=["studies"], route_class=K
 
 
 @router.put("", status_code=status.HTTP_201_CREATED, dependencies=[WriteAuth])
-async def create_study(study: StudyName, body: StudyCreate, db: DbDep,
+async def create_study(study: StudyPath, body: StudyCreate, db: DbDep,
                        cache: CacheDep) -> StudyPublic:
     """Create a usefulness study: an agent's states, shown in styles chosen by its design."""
     def work(s: Session) -> StudyPublic:
@@ -36,7 +36,7 @@ async def create_study(study: StudyName, body: StudyCreate, db: DbDep,
 
 
 @router.get("", dependencies=[ReadAuth])
-async def get_study(study: str, db: DbDep) -> StudyPublic:
+async def get_study(study: StudyPath, db: DbDep) -> StudyPublic:
     """Get a study's agent, states and design."""
     def work(s: Session) -> StudyPublic:
         return ratings.study_public(ratings.get_study(s, study))
@@ -45,7 +45,7 @@ async def get_study(study: str, db: DbDep) -> StudyPublic:
 
 @router.post("/trials", dependencies=[ReadAuth], response_model=TrialPublic,
              responses={204: {"description": "The participant has rated every state."}})
-async def next_trial(study: str, body: TrialCreate, db: DbDep, cache: CacheDep) -> Response:
+async def next_trial(study: StudyPath, body: TrialCreate, db: DbDep, cache: CacheDep) -> Response:
     """The next explanation for a participant to rate; it never says which style it is in."""
     def work(s: Session) -> TrialPublic | None:
         return ratings.next_trial(s, cache, ratings.get_study(s, study), body.participant)
@@ -57,7 +57,7 @@ async def next_trial(study: str, body: TrialCreate, db: DbDep, cache: CacheDep) 
 
 @router.post("/trials/{trial}/rating", status_code=status.HTTP_204_NO_CONTENT,
              dependencies=[ReadAuth])
-async def rate_trial(study: str, trial: int, body: TrialRating, db: DbDep) -> None:
+async def rate_trial(study: StudyPath, trial: TrialId, body: TrialRating, db: DbDep) -> None:
     """A participant's rating of an explanation shown to them: 1 (not useful) to 5."""
     def work(s: Session) -> None:
         ratings.rate_trial(s, ratings.get_study(s, study), trial, body.participant,
@@ -67,7 +67,7 @@ async def rate_trial(study: str, trial: int, body: TrialRating, db: DbDep) -> No
 
 @router.get("/ratings", dependencies=[WriteAuth], response_model=RatingsPublic,
             responses={200: {"content": {"text/csv": {}}}})
-async def export_study_ratings(study: str, db: DbDep, format: Format = "json") -> Response:
+async def export_study_ratings(study: StudyPath, db: DbDep, format: Format = "json") -> Response:
     """Export a study's ratings (JSON or CSV): participant, style, agent, state, rating, time."""
     def work(s: Session) -> Response:
         st = ratings.get_study(s, study)
@@ -81,7 +81,7 @@ async def export_study_ratings(study: str, db: DbDep, format: Format = "json") -
 
 
 @router.get("/summary", dependencies=[WriteAuth])
-async def study_summary(study: str, db: DbDep) -> StudySummary:
+async def study_summary(study: StudyPath, db: DbDep) -> StudySummary:
     """For the study's owner: the mean rating per style, its 95% interval, and the count."""
     def work(s: Session) -> StudySummary:
         return ratings.summary(s, ratings.get_study(s, study))

@@ -10,7 +10,7 @@ from fastapi import APIRouter, Path, Query
 from fastapi.responses import Response
 from sqlalchemy.orm import Session
 
-from service.api.deps import DbDep, KeyFirstRoute, ReadAuth
+from service.api.deps import AgentPath, DbDep, KeyFirstRoute, ReadAuth
 from service.registry import crud
 from service.schemas import MAX_INT, ArtifactTable, error_responses
 
@@ -24,8 +24,9 @@ TableKind = Literal["q_table", "p_table", "t_total", "t_success"]
 @router.get("/{kind}", dependencies=[ReadAuth], response_model=ArtifactTable, responses={
     200: {"content": {"application/x-npy": {}},
           "description": "The table as JSON, or as a .npy file with format=npy."}})
-async def get_table(name: str, number: Annotated[int, Path(ge=1, le=MAX_INT)], kind: TableKind,
-                    db: DbDep, format: Literal["json", "npy"] = Query("json")) -> Response:
+async def get_table(name: AgentPath, number: Annotated[int, Path(ge=1, le=MAX_INT)],
+                    kind: TableKind, db: DbDep,
+                    format: Literal["json", "npy"] = Query("json")) -> Response:
     """Read a version's table: Q, P or memory counts (T_t, T_s, as episodes left them)."""
     def work(s: Session) -> tuple[str, np.ndarray]:
         agent = crud.get_agent(s, name)

@@ -8,7 +8,7 @@ from fastapi import APIRouter, File, Form, Path, Query, UploadFile, status
 from sqlalchemy.orm import Session
 
 from service import errors
-from service.api.deps import DbDep, KeyFirstRoute, ReadAuth, SettingsDep, WriteAuth
+from service.api.deps import AgentPath, DbDep, KeyFirstRoute, ReadAuth, SettingsDep, WriteAuth
 from service.registry import crud
 from service.registry.advice import q_warnings
 from service.schemas import (
@@ -27,7 +27,7 @@ router = APIRouter(prefix="/v1/agents/{name}/versions", tags=["versions"],
 
 
 @router.post("", status_code=status.HTTP_201_CREATED, dependencies=[WriteAuth])
-async def add_version(name: str, body: VersionCreate, db: DbDep) -> VersionPublic:
+async def add_version(name: AgentPath, body: VersionCreate, db: DbDep) -> VersionPublic:
     """Add a tabular version: Q-table, optional P-table and memory counts, as JSON arrays."""
     def work(s: Session) -> VersionPublic:
         agent = crud.get_agent(s, name)
@@ -39,7 +39,7 @@ async def add_version(name: str, body: VersionCreate, db: DbDep) -> VersionPubli
 
 @router.post("/network", status_code=status.HTTP_201_CREATED, dependencies=[WriteAuth])
 async def add_network_version(
-    name: str,
+    name: AgentPath,
     db: DbDep,
     settings: SettingsDep,
     architecture: Annotated[str, Form(min_length=1, max_length=64, description=(
@@ -63,7 +63,12 @@ async def add_network_version(
     """Add a Q-network version: an ONNX model, or a known architecture and its weights."""
     from service.registry.networks import ONNX, ModelLimits
     from service.registry.onnx_checks import parse_probes
+    from xrl_core.agents.networks import ARCHITECTURES
 
+    known = [ONNX, *ARCHITECTURES]
+    if architecture not in known:  # before the files are looked at for it
+        raise errors.InvalidInput("architecture", f"unknown architecture {architecture!r}; "
+                                                  f"expected one of {known}")
     try:
         spec_obj: Any = json.loads(spec)
     except json.JSONDecodeError as e:
@@ -105,7 +110,7 @@ async def add_network_version(
 
 
 @router.get("", dependencies=[ReadAuth])
-async def list_versions(name: str, db: DbDep, skip: int = Query(0, ge=0, le=MAX_INT),
+async def list_versions(name: AgentPath, db: DbDep, skip: int = Query(0, ge=0, le=MAX_INT),
                         limit: int = Query(100, ge=1, le=1000)) -> VersionsPublic:
     """List an agent's versions, oldest first."""
     def work(s: Session) -> VersionsPublic:
@@ -118,7 +123,7 @@ async def list_versions(name: str, db: DbDep, skip: int = Query(0, ge=0, le=MAX_
 
 
 @router.get("/{number:int}", dependencies=[ReadAuth])
-async def get_version(name: str, number: Annotated[int, Path(ge=1, le=MAX_INT)],
+async def get_version(name: AgentPath, number: Annotated[int, Path(ge=1, le=MAX_INT)],
                       db: DbDep) -> VersionPublic:
     """Get one version: its artifacts (with sha256), aliases and available methods."""
     def work(s: Session) -> VersionPublic:

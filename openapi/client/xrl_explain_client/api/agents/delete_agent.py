@@ -114,7 +114,7 @@ def sync_detailed(
      Delete an agent with all its versions, aliases and episodes.
 
     Args:
-        name (str):
+        name (str): The agent's name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -147,7 +147,7 @@ def sync(
      Delete an agent with all its versions, aliases and episodes.
 
     Args:
-        name (str):
+        name (str): The agent's name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -175,7 +175,7 @@ async def asyncio_detailed(
      Delete an agent with all its versions, aliases and episodes.
 
     Args:
-        name (str):
+        name (str): The agent's name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -208,7 +208,7 @@ async def asyncio(
      Delete an agent with all its versions, aliases and episodes.
 
     Args:
-        name (str):
+        name (str): The agent's name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

@@ -118,7 +118,7 @@ def sync_detailed(
      Get one agent, with its version count and aliases.
 
     Args:
-        name (str):
+        name (str): The agent's name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -151,7 +151,7 @@ def sync(
      Get one agent, with its version count and aliases.
 
     Args:
-        name (str):
+        name (str): The agent's name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -179,7 +179,7 @@ async def asyncio_detailed(
      Get one agent, with its version count and aliases.
 
     Args:
-        name (str):
+        name (str): The agent's name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -212,7 +212,7 @@ async def asyncio(
      Get one agent, with its version count and aliases.
 
     Args:
-        name (str):
+        name (str): The agent's name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

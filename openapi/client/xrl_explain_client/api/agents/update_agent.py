@@ -127,7 +127,7 @@ def sync_detailed(
      Change an agent's words and parameters (only the fields sent); answers follow at once.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         body (AgentUpdate): The fields of PATCH /v1/agents/{name}: only those sent change (null
             clears
             `temperature` and `r_min`). The name, observation, actions' ids and gamma stay.
@@ -165,7 +165,7 @@ def sync(
      Change an agent's words and parameters (only the fields sent); answers follow at once.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         body (AgentUpdate): The fields of PATCH /v1/agents/{name}: only those sent change (null
             clears
             `temperature` and `r_min`). The name, observation, actions' ids and gamma stay.
@@ -198,7 +198,7 @@ async def asyncio_detailed(
      Change an agent's words and parameters (only the fields sent); answers follow at once.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         body (AgentUpdate): The fields of PATCH /v1/agents/{name}: only those sent change (null
             clears
             `temperature` and `r_min`). The name, observation, actions' ids and gamma stay.
@@ -236,7 +236,7 @@ async def asyncio(
      Change an agent's words and parameters (only the fields sent); answers follow at once.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         body (AgentUpdate): The fields of PATCH /v1/agents/{name}: only those sent change (null
             clears
             `temperature` and `r_min`). The name, observation, actions' ids and gamma stay.

@@ -109,8 +109,8 @@ def sync_detailed(
      Remove an alias (the version stays).
 
     Args:
-        name (str):
-        alias (str):
+        name (str): The agent's name.
+        alias (str): URL-safe alias name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -145,8 +145,8 @@ def sync(
      Remove an alias (the version stays).
 
     Args:
-        name (str):
-        alias (str):
+        name (str): The agent's name.
+        alias (str): URL-safe alias name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -176,8 +176,8 @@ async def asyncio_detailed(
      Remove an alias (the version stays).
 
     Args:
-        name (str):
-        alias (str):
+        name (str): The agent's name.
+        alias (str): URL-safe alias name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -212,8 +212,8 @@ async def asyncio(
      Remove an alias (the version stays).
 
     Args:
-        name (str):
-        alias (str):
+        name (str): The agent's name.
+        alias (str): URL-safe alias name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

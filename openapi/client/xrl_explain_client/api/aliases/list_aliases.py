@@ -111,7 +111,7 @@ def sync_detailed(
      List an agent's aliases, `latest` included.
 
     Args:
-        name (str):
+        name (str): The agent's name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -144,7 +144,7 @@ def sync(
      List an agent's aliases, `latest` included.
 
     Args:
-        name (str):
+        name (str): The agent's name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -172,7 +172,7 @@ async def asyncio_detailed(
      List an agent's aliases, `latest` included.
 
     Args:
-        name (str):
+        name (str): The agent's name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -205,7 +205,7 @@ async def asyncio(
      List an agent's aliases, `latest` included.
 
     Args:
-        name (str):
+        name (str): The agent's name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

@@ -113,8 +113,8 @@ def sync_detailed(
      Resolve an alias to its version number.
 
     Args:
-        name (str):
-        alias (str):
+        name (str): The agent's name.
+        alias (str): URL-safe alias name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -149,8 +149,8 @@ def sync(
      Resolve an alias to its version number.
 
     Args:
-        name (str):
-        alias (str):
+        name (str): The agent's name.
+        alias (str): URL-safe alias name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -180,8 +180,8 @@ async def asyncio_detailed(
      Resolve an alias to its version number.
 
     Args:
-        name (str):
-        alias (str):
+        name (str): The agent's name.
+        alias (str): URL-safe alias name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -216,8 +216,8 @@ async def asyncio(
      Resolve an alias to its version number.
 
     Args:
-        name (str):
-        alias (str):
+        name (str): The agent's name.
+        alias (str): URL-safe alias name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

@@ -122,7 +122,7 @@ def sync_detailed(
      Point an alias (e.g. `production`) at a version.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         alias (str): URL-safe alias name.
         body (AliasSet):
 
@@ -161,7 +161,7 @@ def sync(
      Point an alias (e.g. `production`) at a version.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         alias (str): URL-safe alias name.
         body (AliasSet):
 
@@ -195,7 +195,7 @@ async def asyncio_detailed(
      Point an alias (e.g. `production`) at a version.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         alias (str): URL-safe alias name.
         body (AliasSet):
 
@@ -234,7 +234,7 @@ async def asyncio(
      Point an alias (e.g. `production`) at a version.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         alias (str): URL-safe alias name.
         body (AliasSet):
 

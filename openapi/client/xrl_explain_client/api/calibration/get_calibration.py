@@ -137,7 +137,7 @@ def sync_detailed(
      How well each method's stated probabilities matched the outcomes robots reported.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         version (int | None | Unset): Default `production`, else `latest`.
         method (GetCalibrationMethodType0 | None | Unset): One method (default all).
         source (GetCalibrationSourceType0 | None | Unset): `statements` (what /explain said for
@@ -181,7 +181,7 @@ def sync(
      How well each method's stated probabilities matched the outcomes robots reported.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         version (int | None | Unset): Default `production`, else `latest`.
         method (GetCalibrationMethodType0 | None | Unset): One method (default all).
         source (GetCalibrationSourceType0 | None | Unset): `statements` (what /explain said for
@@ -220,7 +220,7 @@ async def asyncio_detailed(
      How well each method's stated probabilities matched the outcomes robots reported.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         version (int | None | Unset): Default `production`, else `latest`.
         method (GetCalibrationMethodType0 | None | Unset): One method (default all).
         source (GetCalibrationSourceType0 | None | Unset): `statements` (what /explain said for
@@ -264,7 +264,7 @@ async def asyncio(
      How well each method's stated probabilities matched the outcomes robots reported.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         version (int | None | Unset): Default `production`, else `latest`.
         method (GetCalibrationMethodType0 | None | Unset): One method (default all).
         source (GetCalibrationSourceType0 | None | Unset): `statements` (what /explain said for

@@ -126,7 +126,7 @@ def sync_detailed(
      The reliability diagram of each method (observed frequency against stated probability).
 
     Args:
-        name (str):
+        name (str): The agent's name.
         version (int | None | Unset): Default `production`, else `latest`.
         method (GetCalibrationPngMethodType0 | None | Unset): One method (default all).
         source (GetCalibrationPngSource | Unset):  Default: GetCalibrationPngSource.STATEMENTS.
@@ -168,7 +168,7 @@ def sync(
      The reliability diagram of each method (observed frequency against stated probability).
 
     Args:
-        name (str):
+        name (str): The agent's name.
         version (int | None | Unset): Default `production`, else `latest`.
         method (GetCalibrationPngMethodType0 | None | Unset): One method (default all).
         source (GetCalibrationPngSource | Unset):  Default: GetCalibrationPngSource.STATEMENTS.
@@ -205,7 +205,7 @@ async def asyncio_detailed(
      The reliability diagram of each method (observed frequency against stated probability).
 
     Args:
-        name (str):
+        name (str): The agent's name.
         version (int | None | Unset): Default `production`, else `latest`.
         method (GetCalibrationPngMethodType0 | None | Unset): One method (default all).
         source (GetCalibrationPngSource | Unset):  Default: GetCalibrationPngSource.STATEMENTS.
@@ -247,7 +247,7 @@ async def asyncio(
      The reliability diagram of each method (observed frequency against stated probability).
 
     Args:
-        name (str):
+        name (str): The agent's name.
         version (int | None | Unset): Default `production`, else `latest`.
         method (GetCalibrationPngMethodType0 | None | Unset): One method (default all).
         source (GetCalibrationPngSource | Unset):  Default: GetCalibrationPngSource.STATEMENTS.

@@ -120,7 +120,7 @@ def sync_detailed(
      Get one reported episode with its steps (states with their labels, action ids).
 
     Args:
-        name (str):
+        name (str): The agent's name.
         episode_id (str):
 
     Raises:
@@ -156,7 +156,7 @@ def sync(
      Get one reported episode with its steps (states with their labels, action ids).
 
     Args:
-        name (str):
+        name (str): The agent's name.
         episode_id (str):
 
     Raises:
@@ -187,7 +187,7 @@ async def asyncio_detailed(
      Get one reported episode with its steps (states with their labels, action ids).
 
     Args:
-        name (str):
+        name (str): The agent's name.
         episode_id (str):
 
     Raises:
@@ -223,7 +223,7 @@ async def asyncio(
      Get one reported episode with its steps (states with their labels, action ids).
 
     Args:
-        name (str):
+        name (str): The agent's name.
         episode_id (str):
 
     Raises:

@@ -133,7 +133,7 @@ def sync_detailed(
      List the episodes reported for an agent, oldest first.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         skip (int | Unset):  Default: 0.
         limit (int | Unset):  Default: 100.
 
@@ -172,7 +172,7 @@ def sync(
      List the episodes reported for an agent, oldest first.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         skip (int | Unset):  Default: 0.
         limit (int | Unset):  Default: 100.
 
@@ -206,7 +206,7 @@ async def asyncio_detailed(
      List the episodes reported for an agent, oldest first.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         skip (int | Unset):  Default: 0.
         limit (int | Unset):  Default: 100.
 
@@ -245,7 +245,7 @@ async def asyncio(
      List the episodes reported for an agent, oldest first.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         skip (int | Unset):  Default: 0.
         limit (int | Unset):  Default: 100.
 

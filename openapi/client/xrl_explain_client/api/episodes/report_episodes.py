@@ -133,7 +133,7 @@ def sync_detailed(
      Report one or many finished episodes; they update memory counts (idempotent by id).
 
     Args:
-        name (str):
+        name (str): The agent's name.
         body (EpisodeIn | EpisodesIn):
 
     Raises:
@@ -169,7 +169,7 @@ def sync(
      Report one or many finished episodes; they update memory counts (idempotent by id).
 
     Args:
-        name (str):
+        name (str): The agent's name.
         body (EpisodeIn | EpisodesIn):
 
     Raises:
@@ -200,7 +200,7 @@ async def asyncio_detailed(
      Report one or many finished episodes; they update memory counts (idempotent by id).
 
     Args:
-        name (str):
+        name (str): The agent's name.
         body (EpisodeIn | EpisodesIn):
 
     Raises:
@@ -236,7 +236,7 @@ async def asyncio(
      Report one or many finished episodes; they update memory counts (idempotent by id).
 
     Args:
-        name (str):
+        name (str): The agent's name.
         body (EpisodeIn | EpisodesIn):
 
     Raises:

@@ -94,7 +94,7 @@ def sync_detailed(
      The latest explanation a robot asked for about this agent (any worker, any restart).
 
     Args:
-        name (str):
+        name (str): The agent's name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -127,7 +127,7 @@ def sync(
      The latest explanation a robot asked for about this agent (any worker, any restart).
 
     Args:
-        name (str):
+        name (str): The agent's name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -155,7 +155,7 @@ async def asyncio_detailed(
      The latest explanation a robot asked for about this agent (any worker, any restart).
 
     Args:
-        name (str):
+        name (str): The agent's name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -188,7 +188,7 @@ async def asyncio(
      The latest explanation a robot asked for about this agent (any worker, any restart).
 
     Args:
-        name (str):
+        name (str): The agent's name.
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

@@ -127,7 +127,7 @@ def sync_detailed(
      Export the ratings given outside studies (JSON or CSV), optionally of one agent.
 
     Args:
-        agent (None | str | Unset):
+        agent (None | str | Unset): Only this agent's ratings.
         format_ (ExportRatingsFormat | Unset):  Default: ExportRatingsFormat.JSON.
 
     Raises:
@@ -163,7 +163,7 @@ def sync(
      Export the ratings given outside studies (JSON or CSV), optionally of one agent.
 
     Args:
-        agent (None | str | Unset):
+        agent (None | str | Unset): Only this agent's ratings.
         format_ (ExportRatingsFormat | Unset):  Default: ExportRatingsFormat.JSON.
 
     Raises:
@@ -194,7 +194,7 @@ async def asyncio_detailed(
      Export the ratings given outside studies (JSON or CSV), optionally of one agent.
 
     Args:
-        agent (None | str | Unset):
+        agent (None | str | Unset): Only this agent's ratings.
         format_ (ExportRatingsFormat | Unset):  Default: ExportRatingsFormat.JSON.
 
     Raises:
@@ -230,7 +230,7 @@ async def asyncio(
      Export the ratings given outside studies (JSON or CSV), optionally of one agent.
 
     Args:
-        agent (None | str | Unset):
+        agent (None | str | Unset): Only this agent's ratings.
         format_ (ExportRatingsFormat | Unset):  Default: ExportRatingsFormat.JSON.
 
     Raises:

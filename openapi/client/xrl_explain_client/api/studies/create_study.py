@@ -127,7 +127,7 @@ def sync_detailed(
      Create a usefulness study: an agent's states, shown in styles chosen by its design.
 
     Args:
-        study (str): URL-safe study name.
+        study (str): The study's name: letters, digits, . _ -
         body (StudyCreate):
 
     Raises:
@@ -163,7 +163,7 @@ def sync(
      Create a usefulness study: an agent's states, shown in styles chosen by its design.
 
     Args:
-        study (str): URL-safe study name.
+        study (str): The study's name: letters, digits, . _ -
         body (StudyCreate):
 
     Raises:
@@ -194,7 +194,7 @@ async def asyncio_detailed(
      Create a usefulness study: an agent's states, shown in styles chosen by its design.
 
     Args:
-        study (str): URL-safe study name.
+        study (str): The study's name: letters, digits, . _ -
         body (StudyCreate):
 
     Raises:
@@ -230,7 +230,7 @@ async def asyncio(
      Create a usefulness study: an agent's states, shown in styles chosen by its design.
 
     Args:
-        study (str): URL-safe study name.
+        study (str): The study's name: letters, digits, . _ -
         body (StudyCreate):
 
     Raises:

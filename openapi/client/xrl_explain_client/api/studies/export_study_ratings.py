@@ -134,7 +134,7 @@ def sync_detailed(
      Export a study's ratings (JSON or CSV): participant, style, agent, state, rating, time.
 
     Args:
-        study (str):
+        study (str): The study's name: letters, digits, . _ -
         format_ (ExportStudyRatingsFormat | Unset): `csv` for a spreadsheet. Default:
             ExportStudyRatingsFormat.JSON.
 
@@ -171,7 +171,7 @@ def sync(
      Export a study's ratings (JSON or CSV): participant, style, agent, state, rating, time.
 
     Args:
-        study (str):
+        study (str): The study's name: letters, digits, . _ -
         format_ (ExportStudyRatingsFormat | Unset): `csv` for a spreadsheet. Default:
             ExportStudyRatingsFormat.JSON.
 
@@ -203,7 +203,7 @@ async def asyncio_detailed(
      Export a study's ratings (JSON or CSV): participant, style, agent, state, rating, time.
 
     Args:
-        study (str):
+        study (str): The study's name: letters, digits, . _ -
         format_ (ExportStudyRatingsFormat | Unset): `csv` for a spreadsheet. Default:
             ExportStudyRatingsFormat.JSON.
 
@@ -240,7 +240,7 @@ async def asyncio(
      Export a study's ratings (JSON or CSV): participant, style, agent, state, rating, time.
 
     Args:
-        study (str):
+        study (str): The study's name: letters, digits, . _ -
         format_ (ExportStudyRatingsFormat | Unset): `csv` for a spreadsheet. Default:
             ExportStudyRatingsFormat.JSON.
 

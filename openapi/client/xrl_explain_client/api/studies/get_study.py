@@ -118,7 +118,7 @@ def sync_detailed(
      Get a study's agent, states and design.
 
     Args:
-        study (str):
+        study (str): The study's name: letters, digits, . _ -
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -151,7 +151,7 @@ def sync(
      Get a study's agent, states and design.
 
     Args:
-        study (str):
+        study (str): The study's name: letters, digits, . _ -
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -179,7 +179,7 @@ async def asyncio_detailed(
      Get a study's agent, states and design.
 
     Args:
-        study (str):
+        study (str): The study's name: letters, digits, . _ -
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -212,7 +212,7 @@ async def asyncio(
      Get a study's agent, states and design.
 
     Args:
-        study (str):
+        study (str): The study's name: letters, digits, . _ -
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

@@ -131,7 +131,7 @@ def sync_detailed(
      The next explanation for a participant to rate; it never says which style it is in.
 
     Args:
-        study (str):
+        study (str): The study's name: letters, digits, . _ -
         body (TrialCreate):
 
     Raises:
@@ -167,7 +167,7 @@ def sync(
      The next explanation for a participant to rate; it never says which style it is in.
 
     Args:
-        study (str):
+        study (str): The study's name: letters, digits, . _ -
         body (TrialCreate):
 
     Raises:
@@ -198,7 +198,7 @@ async def asyncio_detailed(
      The next explanation for a participant to rate; it never says which style it is in.
 
     Args:
-        study (str):
+        study (str): The study's name: letters, digits, . _ -
         body (TrialCreate):
 
     Raises:
@@ -234,7 +234,7 @@ async def asyncio(
      The next explanation for a participant to rate; it never says which style it is in.
 
     Args:
-        study (str):
+        study (str): The study's name: letters, digits, . _ -
         body (TrialCreate):
 
     Raises:

@@ -125,8 +125,8 @@ def sync_detailed(
      A participant's rating of an explanation shown to them: 1 (not useful) to 5.
 
     Args:
-        study (str):
-        trial (int):
+        study (str): The study's name: letters, digits, . _ -
+        trial (int): The trial's id, as /trials gave it.
         body (TrialRating):
 
     Raises:
@@ -164,8 +164,8 @@ def sync(
      A participant's rating of an explanation shown to them: 1 (not useful) to 5.
 
     Args:
-        study (str):
-        trial (int):
+        study (str): The study's name: letters, digits, . _ -
+        trial (int): The trial's id, as /trials gave it.
         body (TrialRating):
 
     Raises:
@@ -198,8 +198,8 @@ async def asyncio_detailed(
      A participant's rating of an explanation shown to them: 1 (not useful) to 5.
 
     Args:
-        study (str):
-        trial (int):
+        study (str): The study's name: letters, digits, . _ -
+        trial (int): The trial's id, as /trials gave it.
         body (TrialRating):
 
     Raises:
@@ -237,8 +237,8 @@ async def asyncio(
      A participant's rating of an explanation shown to them: 1 (not useful) to 5.
 
     Args:
-        study (str):
-        trial (int):
+        study (str): The study's name: letters, digits, . _ -
+        trial (int): The trial's id, as /trials gave it.
         body (TrialRating):
 
     Raises:

@@ -120,7 +120,7 @@ def sync_detailed(
      Add a Q-network version: an ONNX model, or a known architecture and its weights.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         body (BodyAddNetworkVersion):
 
     Raises:
@@ -156,7 +156,7 @@ def sync(
      Add a Q-network version: an ONNX model, or a known architecture and its weights.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         body (BodyAddNetworkVersion):
 
     Raises:
@@ -187,7 +187,7 @@ async def asyncio_detailed(
      Add a Q-network version: an ONNX model, or a known architecture and its weights.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         body (BodyAddNetworkVersion):
 
     Raises:
@@ -223,7 +223,7 @@ async def asyncio(
      Add a Q-network version: an ONNX model, or a known architecture and its weights.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         body (BodyAddNetworkVersion):
 
     Raises:

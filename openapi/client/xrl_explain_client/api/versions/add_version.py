@@ -120,7 +120,7 @@ def sync_detailed(
      Add a tabular version: Q-table, optional P-table and memory counts, as JSON arrays.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         body (VersionCreate): A tabular version: tables as JSON arrays of shape (n_states,
             n_actions).
 
@@ -157,7 +157,7 @@ def sync(
      Add a tabular version: Q-table, optional P-table and memory counts, as JSON arrays.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         body (VersionCreate): A tabular version: tables as JSON arrays of shape (n_states,
             n_actions).
 
@@ -189,7 +189,7 @@ async def asyncio_detailed(
      Add a tabular version: Q-table, optional P-table and memory counts, as JSON arrays.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         body (VersionCreate): A tabular version: tables as JSON arrays of shape (n_states,
             n_actions).
 
@@ -226,7 +226,7 @@ async def asyncio(
      Add a tabular version: Q-table, optional P-table and memory counts, as JSON arrays.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         body (VersionCreate): A tabular version: tables as JSON arrays of shape (n_states,
             n_actions).
 

@@ -139,7 +139,7 @@ def sync_detailed(
      Read a version's table: Q, P or memory counts (T_t, T_s, as episodes left them).
 
     Args:
-        name (str):
+        name (str): The agent's name.
         number (int):
         kind (GetTableKind):
         format_ (GetTableFormat | Unset):  Default: GetTableFormat.JSON.
@@ -181,7 +181,7 @@ def sync(
      Read a version's table: Q, P or memory counts (T_t, T_s, as episodes left them).
 
     Args:
-        name (str):
+        name (str): The agent's name.
         number (int):
         kind (GetTableKind):
         format_ (GetTableFormat | Unset):  Default: GetTableFormat.JSON.
@@ -218,7 +218,7 @@ async def asyncio_detailed(
      Read a version's table: Q, P or memory counts (T_t, T_s, as episodes left them).
 
     Args:
-        name (str):
+        name (str): The agent's name.
         number (int):
         kind (GetTableKind):
         format_ (GetTableFormat | Unset):  Default: GetTableFormat.JSON.
@@ -260,7 +260,7 @@ async def asyncio(
      Read a version's table: Q, P or memory counts (T_t, T_s, as episodes left them).
 
     Args:
-        name (str):
+        name (str): The agent's name.
         number (int):
         kind (GetTableKind):
         format_ (GetTableFormat | Unset):  Default: GetTableFormat.JSON.

@@ -113,7 +113,7 @@ def sync_detailed(
      Get one version: its artifacts (with sha256), aliases and available methods.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         number (int):
 
     Raises:
@@ -149,7 +149,7 @@ def sync(
      Get one version: its artifacts (with sha256), aliases and available methods.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         number (int):
 
     Raises:
@@ -180,7 +180,7 @@ async def asyncio_detailed(
      Get one version: its artifacts (with sha256), aliases and available methods.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         number (int):
 
     Raises:
@@ -216,7 +216,7 @@ async def asyncio(
      Get one version: its artifacts (with sha256), aliases and available methods.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         number (int):
 
     Raises:

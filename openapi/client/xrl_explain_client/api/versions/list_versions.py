@@ -126,7 +126,7 @@ def sync_detailed(
      List an agent's versions, oldest first.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         skip (int | Unset):  Default: 0.
         limit (int | Unset):  Default: 100.
 
@@ -165,7 +165,7 @@ def sync(
      List an agent's versions, oldest first.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         skip (int | Unset):  Default: 0.
         limit (int | Unset):  Default: 100.
 
@@ -199,7 +199,7 @@ async def asyncio_detailed(
      List an agent's versions, oldest first.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         skip (int | Unset):  Default: 0.
         limit (int | Unset):  Default: 100.
 
@@ -238,7 +238,7 @@ async def asyncio(
      List an agent's versions, oldest first.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         skip (int | Unset):  Default: 0.
         limit (int | Unset):  Default: 100.
 
