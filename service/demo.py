@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import base64
 import json
 from pathlib import Path
 from typing import Any
@@ -10,13 +11,15 @@ from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 import xrl_core
-from service.models import Agent
-from service.registry import crud
+from service.models import Agent, Sample
+from service.registry import crud, samples
+from service.registry.samples import SampleLimits
 from service.schemas import (
     ActionSpec,
     AgentCreate,
     BoxObservation,
     DiscreteObservation,
+    SampleCreate,
     VersionCreate,
 )
 
@@ -65,8 +68,18 @@ SORTING_FILES = Path(xrl_core.__file__).parent / "demo" / "sorting" / "agent_00"
 """A small DQN agent of the sorting task made by our own `xrl train sorting` (docs/sorting.md)."""
 
 
+def sorting_samples(folder: Path = SORTING_FILES / "samples") -> list[SampleCreate]:
+    """Start states of the task as the camera sees them (made by scripts/sorting_samples.py)."""
+    if not (folder / "samples.json").exists():
+        return []
+    return [SampleCreate(name=s["name"], image=base64.b64encode(
+                (folder / s["file"]).read_bytes()).decode())
+            for s in json.loads((folder / "samples.json").read_text())]
+
+
 def sorting_agent(name: str = SORTING_DEMO) -> AgentCreate:
-    """The sorting task's words: the paper's four actions and its goal (section 5.3)."""
+    """The sorting task's words: the paper's four actions and its goal (section 5.3), and a
+    few of its start states as sample observations."""
     from xrl_core.envs.sorting import ACTIONS
 
     ids = {"grab": "grab", "drop": "drop", "move right": "right", "move left": "left"}
@@ -81,7 +94,7 @@ def sorting_agent(name: str = SORTING_DEMO) -> AgentCreate:
         actions=[ActionSpec(id=ids[a], phrase=phrases[a][0], gerund=phrases[a][1])
                  for a in ACTIONS],
         observation=BoxObservation(shape=[64, 64, 3], dtype="uint8"),
-        r_t=3.0, gamma=0.9,
+        r_t=3.0, gamma=0.9, samples=sorting_samples(),
     )
 
 
@@ -106,8 +119,15 @@ def ensure_demo_agents(session: Session) -> list[str]:
         if session.scalar(select(Agent.id).where(Agent.name == name)) is None:
             register_navigation(session, name, sigma)
             added.append(name)
-    if (SORTING_FILES / "weights.safetensors").exists() and session.scalar(
-            select(Agent.id).where(Agent.name == SORTING_DEMO)) is None:
+    if not (SORTING_FILES / "weights.safetensors").exists():
+        return added
+    sorting = session.scalar(select(Agent).where(Agent.name == SORTING_DEMO))
+    if sorting is None:
         register_sorting(session)
         added.append(SORTING_DEMO)
+    elif session.scalar(select(Sample.id).where(Sample.agent_id == sorting.id)) is None:
+        # Registered before agents carried samples: its page offers them from now on.
+        samples.add(session, sorting, samples.checked(
+            sorting.observation, sorting_samples(), SampleLimits()))
+        session.commit()
     return added

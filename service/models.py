@@ -85,6 +85,19 @@ class Agent(RecordModel):
     )
 
 
+class Sample(RecordModel):
+    """A named observation an image agent's registration carries (a PNG), for people to try."""
+
+    __tablename__ = "samples"
+    __table_args__ = (UniqueConstraint("agent_id", "name"),)
+
+    # No index of its own: the unique (agent_id, name) index serves lookups by agent.
+    agent_id: Mapped[int] = mapped_column(ForeignKey("agents.id", ondelete="CASCADE"))
+    name: Mapped[str] = mapped_column(String(64))
+    png: Mapped[bytes] = mapped_column(LargeBinary)
+    sha256: Mapped[str] = mapped_column(String(64))
+
+
 class Version(RecordModel):
     """A numbered version of an agent: its artifacts (tables or a Q-network)."""
 

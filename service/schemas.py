@@ -188,8 +188,49 @@ class AgentBase(Input):
                                 "is reported in answers, hedges them or ranks it.")
 
 
+MAX_SAMPLES = 64
+"""Most sample observations any registration may carry; XRL_MAX_SAMPLES may set fewer."""
+
+
+def _sample_name(v: str) -> str:
+    """A sample's name, shown on the agent's page and written in URLs (its PNG's path, the
+    page's `?sample=`): text, but no slash, control character or surrounding space."""
+    _no_nul(v)
+    if "/" in v or any(ord(c) < 32 or ord(c) == 127 for c in v):
+        raise ValueError("must not contain '/' or control characters: it names the sample "
+                         "in URLs")
+    if v != v.strip() or not v.strip("."):
+        raise ValueError("must not begin or end with spaces, nor be only dots")
+    return v
+
+
+SampleName = Annotated[str, Field(min_length=1, max_length=64,
+                                  description="Shown on the agent's page, e.g. `start 1`."),
+                       AfterValidator(_sample_name)]
+
+
+class SampleCreate(Input):
+    """A sample observation of an image agent, which its page offers people to try."""
+
+    name: SampleName
+    image: str = Field(description="The observation as a base64-encoded PNG (or a data: URL) "
+                                   "of the agent's observation shape, as /explain takes it.")
+
+
+class SamplePublic(BaseModel):
+    name: str
+    size: int = Field(description="Bytes of the PNG.")
+    sha256: str
+    href: str = Field(description="Where the PNG is: GET it, or send it to /explain.")
+
+
 class AgentCreate(AgentBase):
     name: Name
+    samples: list[SampleCreate] = Field(
+        default_factory=list, max_length=MAX_SAMPLES,
+        description="Image agents only: a few named observations (PNGs) for people to try on "
+                    "the agent's page; at most XRL_MAX_SAMPLES, each at most "
+                    "XRL_MAX_SAMPLE_BYTES.")
 
     @field_validator("description", "goal")
     @classmethod
@@ -214,6 +255,8 @@ class AgentPublic(AgentBase):
     updated_at: Timestamp
     versions: int = Field(description="Number of versions.")
     aliases: dict[str, int] = Field(description="Alias -> version number (`latest` included).")
+    samples: list[SamplePublic] = Field(default_factory=list,
+                                        description="The sample observations, in order.")
 
 
 class AgentsPublic(BaseModel):

@@ -62,6 +62,12 @@ class Settings(BaseSettings):
     """Largest ONNX file a network version may upload."""
     max_model_nodes: int = 10_000
     """Most operator nodes (subgraphs' included) an uploaded ONNX graph may have."""
+    max_samples: int = Field(default=8, ge=0, le=64)
+    """Most sample observations an image agent's registration may carry (at most the
+    schema's 64)."""
+    max_sample_bytes: int = Field(default=1024 * 1024, ge=1)
+    """Largest sample observation, as its PNG file's bytes (decoded it is the agent's
+    observation shape, already bounded)."""
     network_runtime: Literal["onnx", "torch"] = "onnx"
     """What Q-networks compute on: ONNX Runtime; "torch" serves the known architectures with
     torch, only as the benchmark's same-run baseline."""

@@ -19,10 +19,12 @@ from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from service import errors
-from service.models import Agent, Alias, Artifact, Episode, Version
+from service.models import Agent, Alias, Artifact, Episode, Sample, Version
+from service.registry import samples
 from service.registry.artifacts import MAX_COUNT, array_to_npy, sha256
 from service.registry.networks import ModelLimits
 from service.registry.rules import LATEST, check_settable, methods_of, version_number
+from service.registry.samples import SampleLimits
 from service.schemas import (
     AgentCreate,
     AgentPublic,
@@ -76,12 +78,16 @@ def agent_public(session: Session, agent: Agent) -> AgentPublic:
         "min_evidence": agent.min_evidence, "hedge_ece": agent.hedge_ece,
         "calibration_min_n": agent.calibration_min_n, "created_at": agent.created_at,
         "updated_at": agent.updated_at, "versions": n, "aliases": aliases_of(session, agent.id),
+        "samples": samples.of_agent(session, agent),
     })
 
 
-def create_agent(session: Session, body: AgentCreate) -> Agent:
+def create_agent(session: Session, body: AgentCreate,
+                 sample_limits: SampleLimits | None = None) -> Agent:
     if session.scalar(select(Agent.id).where(Agent.name == body.name)) is not None:
         raise errors.AgentExists(body.name)
+    pngs = samples.checked(body.observation.model_dump(), body.samples,
+                           sample_limits or SampleLimits())
     agent = Agent(
         name=body.name, description=body.description, goal=body.goal,
         actions=[a.model_dump() for a in body.actions], observation=body.observation.model_dump(),
@@ -92,6 +98,8 @@ def create_agent(session: Session, body: AgentCreate) -> Agent:
     )
     session.add(agent)
     try:
+        session.flush()
+        samples.add(session, agent, pngs)
         session.commit()
     except IntegrityError as e:  # a concurrent create of the same name
         session.rollback()
@@ -155,6 +163,7 @@ def delete_agent(session: Session, name: str) -> None:
     # Children first, so the delete needs no ON DELETE support from the database.
     session.execute(delete(Episode).where(Episode.agent_id == agent_id))
     session.execute(delete(Alias).where(Alias.agent_id == agent_id))
+    session.execute(delete(Sample).where(Sample.agent_id == agent_id))
     version_ids = select(Version.id).where(Version.agent_id == agent_id)
     session.execute(delete(Artifact).where(Artifact.version_id.in_(version_ids)))
     session.execute(delete(Version).where(Version.agent_id == agent_id))

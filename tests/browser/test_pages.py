@@ -119,6 +119,28 @@ def test_the_image_agents_panel_explains_an_uploaded_png(served, page, tmp_path)
     no_serious_violations(page)
 
 
+def test_a_sample_picked_on_the_image_agents_panel_is_explained_as_the_api_does(served, page):
+    agent = httpx.get(f"{served.url}/v1/agents/sorting", timeout=10).json()
+    names = [s["name"] for s in agent["samples"]]
+    assert len(names) == 3  # start states of the task, registered by `xrl serve --demo`
+    page.goto(f"{served.url}/agents/sorting")
+    page.wait_for_selector("#sample")
+    assert page.locator("#sample option").all_inner_texts()[1:] == names
+    page.select_option("#sample", names[1])
+    shown = panel(page, timeout=30_000)  # a worker's first image loads the Q-network
+    png = httpx.get(served.url + agent["samples"][1]["href"], timeout=10).content
+    data = "data:image/png;base64," + base64.b64encode(png).decode()
+    assert shown == api_view(explain(served, agent="sorting", alias="production", state=data))
+    assert page.locator("#sample-preview").is_visible()
+    no_serious_violations(page)
+    # The URL names the sample: the same link gives the same panel.
+    assert "sample=" in page.url
+    again = page.context.new_page()
+    again.goto(page.url)
+    assert panel(again, timeout=30_000) == shown
+    assert again.input_value("#sample") == names[1]
+
+
 def test_the_live_view_shows_a_new_explanation_within_a_second(served, page):
     agent = "navigation-stochastic"
     page.goto(f"{served.url}/agents/{agent}/live")

@@ -26,10 +26,10 @@ def test_the_pages_are_served_with_a_strict_policy(client, path):
 
 
 def test_the_pages_assets_are_served(client):
-    for name in ("site.css", "common.js", "index.js", "agent.js", "live.js", "study.js"):
+    scripts = ("common.js", "index.js", "agent.js", "samples.js", "live.js", "study.js")
+    for name in ("site.css", *scripts):
         assert client.get(f"/static/pages/{name}").status_code == 200, name
-    js = "".join(client.get(f"/static/pages/{n}").text
-                 for n in ("common.js", "index.js", "agent.js", "live.js", "study.js"))
+    js = "".join(client.get(f"/static/pages/{n}").text for n in scripts)
     assert "innerHTML" not in js and "insertAdjacentHTML" not in js and "eval(" not in js
 
 

@@ -75,3 +75,43 @@ def test_a_sorting_agent_explains_a_camera_image(client):
     assert same.status_code == 200 and same.json()["actions"] == out["actions"]
     bad = client.post("/explain", json={"agent": "sorting", "state": obs[:32].tolist()})
     assert bad.status_code == 422 and "state" in bad.text
+
+
+def test_the_demo_samples_are_start_states_explained_as_uploads(app, client, nav_tables):
+    from service.demo import ensure_demo_agents, register_navigation, sorting_samples
+    from service.registry import crud
+
+    meta = json.loads((SORTING_FILES / "samples" / "samples.json").read_text())
+    register(client)
+    agent = client.get("/v1/agents/sorting").json()
+    assert [s["name"] for s in agent["samples"]] == [m["name"] for m in meta]
+    assert len(meta) == 3
+    env = gym.make("xrl/ObjectSorting-v0")
+    shown = []
+    for sample, m in zip(agent["samples"], meta, strict=True):
+        shot = client.get(sample["href"]).content
+        pixels = np.asarray(Image.open(io.BytesIO(shot)))
+        obs, _ = env.reset(seed=m["seed"])
+        # The start state of that seed, as rendered here (the offscreen renderer may differ
+        # by a shade between machines).
+        assert pixels.shape == obs.shape and np.abs(pixels.astype(int) - obs).mean() < 1.0
+        shown.append(pixels.astype(int))
+        r = client.post("/explain", json={"agent": "sorting",
+                                          "state": base64.b64encode(shot).decode()})
+        assert r.status_code == 200, r.text
+        same = client.post("/explain", json={"agent": "sorting", "state": pixels.tolist()})
+        assert same.json() == r.json()
+    env.close()
+    assert min(np.abs(shown[i] - shown[j]).mean() for i in range(3) for j in range(i)) > 1.0
+
+    # A demo database made before agents carried samples gets them at the next start.
+    assert client.delete("/v1/agents/sorting").status_code == 204
+    with app.state.sessions() as session:
+        for name, sigma in (("navigation-deterministic", 0.0), ("navigation-stochastic", 0.1)):
+            register_navigation(session, name, sigma, tables=nav_tables[name])
+        crud.create_agent(session, sorting_agent().model_copy(update={"samples": []}))
+        assert client.get("/v1/agents/sorting").json()["samples"] == []
+        assert ensure_demo_agents(session) == []
+    again = client.get("/v1/agents/sorting").json()["samples"]
+    assert [s["name"] for s in again] == [s.name for s in sorting_samples()]
+    assert [s["sha256"] for s in again] == [s["sha256"] for s in agent["samples"]]

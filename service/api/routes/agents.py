@@ -1,10 +1,13 @@
 from __future__ import annotations
 
-from fastapi import APIRouter, Query, status
+from typing import Annotated
+
+from fastapi import APIRouter, Path, Query, Response, status
 from sqlalchemy.orm import Session
 
-from service.api.deps import DbDep, KeyFirstRoute, ReadAuth, WriteAuth
-from service.registry import crud
+from service.api.deps import DbDep, KeyFirstRoute, ReadAuth, SettingsDep, WriteAuth
+from service.registry import crud, samples
+from service.registry.samples import SampleLimits
 from service.schemas import (
     MAX_INT,
     AgentCreate,
@@ -19,10 +22,12 @@ router = APIRouter(prefix="/v1/agents", tags=["agents"], route_class=KeyFirstRou
 
 
 @router.post("", status_code=status.HTTP_201_CREATED, dependencies=[WriteAuth])
-async def create_agent(body: AgentCreate, db: DbDep) -> AgentPublic:
+async def create_agent(body: AgentCreate, db: DbDep, settings: SettingsDep) -> AgentPublic:
     """Register an agent: its name, the task's words for explanations, and its parameters."""
+    limits = SampleLimits(settings.max_samples, settings.max_sample_bytes)
+
     def work(s: Session) -> AgentPublic:
-        return crud.agent_public(s, crud.create_agent(s, body))
+        return crud.agent_public(s, crud.create_agent(s, body, limits))
     return await db.run(work)
 
 
@@ -56,3 +61,14 @@ async def update_agent(name: str, body: AgentUpdate, db: DbDep) -> AgentPublic:
 async def delete_agent(name: str, db: DbDep) -> None:
     """Delete an agent with all its versions, aliases and episodes."""
     await db.run(crud.delete_agent, name)
+
+
+@router.get("/{name}/samples/{sample}", dependencies=[ReadAuth], response_class=Response,
+            responses={200: {"content": {"image/png": {}},
+                             "description": "The sample observation, as registered."}})
+async def get_sample(name: str, sample: Annotated[str, Path(max_length=64)],
+                     db: DbDep) -> Response:
+    """One of an image agent's sample observations: a PNG to look at or send to /explain."""
+    def work(s: Session) -> bytes:
+        return samples.png_of(s, crud.get_agent(s, name), sample)
+    return Response(await db.run(work), media_type="image/png")

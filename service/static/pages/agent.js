@@ -1,7 +1,7 @@
 // "/agents/{name}": choose a state (and optionally the chosen action, the actions compared,
 // the method and the style); the page shows POST /explain's answer. The URL holds the
-// question (?state=...&chosen=...&actions=a,b&method=...&style=...&version=...), so a link
-// gives the same panel.
+// question (?state=...&chosen=...&actions=a,b&method=...&style=...&version=...; for image
+// agents ?sample=... names a sample observation), so a link gives the same panel.
 "use strict";
 
 (async () => {
@@ -25,7 +25,9 @@
   document.getElementById("goal").textContent = "Goal: " + agent.goal
     + (agent.description ? ". " + agent.description : "");
   const discrete = agent.observation.type === "discrete";
-  let image = null;  // a data: URL of the uploaded PNG
+  let image = null;  // a data: URL of the uploaded PNG, or of the sample picked
+  let sample = null;  // the sample's name
+  let samples = null;  // the choice of the agent's sample observations (samples.js)
 
   // The form, built from the agent's own words.
   let stateInput;
@@ -43,12 +45,26 @@
       const file = stateInput.files[0];
       if (!file) return;
       const reader = new FileReader();
-      reader.onload = () => { image = reader.result; ask(); };
+      reader.onload = () => {
+        image = reader.result;
+        sample = null;
+        if (samples) samples.clear();
+        ask();
+      };
       reader.readAsDataURL(file);
     });
     form.append(el("div", { class: "wide" },
       el("label", { for: "state" }, "What does the robot see? (a PNG image)"), stateInput,
       el("p", { class: "muted", id: "state-help" }, "An image of " + shape + " pixels from the robot's camera.")));
+    if (agent.samples && agent.samples.length) {
+      samples = XRLSamples.picker(agent, (url, name) => {
+        image = url;
+        sample = name;
+        stateInput.value = "";
+        if (url) ask();
+      }, (err) => status(msg, "Could not load the sample: " + err.message, "error"));
+      form.append(samples.node);
+    }
   }
   const chosenInput = el("select", { id: "chosen", name: "chosen" },
     el("option", { value: "" }, "the robot's own choice"));
@@ -123,6 +139,7 @@
   function remember(body) {
     const p = new URLSearchParams();
     if (discrete) p.set("state", String(body.state));
+    if (sample) p.set("sample", sample);
     if (body.chosen_action) p.set("chosen", body.chosen_action);
     if (body.actions) p.set("actions", body.actions.join(","));
     if (method) p.set("method", method);
@@ -173,4 +190,5 @@
   form.querySelectorAll("input[name=style], #ask fieldset input[type=checkbox]")
     .forEach((i) => i.addEventListener("change", ask));
   if (discrete) ask();
+  else if (samples && params.get("sample")) samples.choose(params.get("sample"));
 })();

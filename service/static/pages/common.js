@@ -40,7 +40,8 @@ const XRL = (() => {
     if (res.status === 204 || res.status === 304) return { status: res.status, body: null, res };
     let body = null;
     const type = res.headers.get("content-type") || "";
-    body = type.includes("json") ? await res.json() : await res.text();
+    body = type.includes("json") ? await res.json()
+      : type.startsWith("image/") ? await res.blob() : await res.text();
     if (!res.ok) throw new ApiError(res.status, detailOf(body) || res.statusText);
     return { status: res.status, body, res };
   }

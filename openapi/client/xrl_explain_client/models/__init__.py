@@ -74,6 +74,8 @@ from .rating_public_style import RatingPublicStyle
 from .ratings_public import RatingsPublic
 from .ready import Ready
 from .reliability_bin_public import ReliabilityBinPublic
+from .sample_create import SampleCreate
+from .sample_public import SamplePublic
 from .statement_counts import StatementCounts
 from .step_in import StepIn
 from .step_public import StepPublic
@@ -172,6 +174,8 @@ __all__ = (
     "RatingsPublic",
     "Ready",
     "ReliabilityBinPublic",
+    "SampleCreate",
+    "SamplePublic",
     "StatementCounts",
     "StepIn",
     "StepPublic",

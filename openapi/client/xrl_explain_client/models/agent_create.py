@@ -16,6 +16,7 @@ if TYPE_CHECKING:
   from ..models.action_spec import ActionSpec
   from ..models.box_observation import BoxObservation
   from ..models.discrete_observation import DiscreteObservation
+  from ..models.sample_create import SampleCreate
 
 
 
@@ -48,6 +49,8 @@ class AgentCreate:
                 its sentence warns that the estimates have been off (null: never). Default: 0.15.
             calibration_min_n (int | Unset): Resolved statements a method needs before its calibration is reported in
                 answers, hedges them or ranks it. Default: 30.
+            samples (list[SampleCreate] | Unset): Image agents only: a few named observations (PNGs) for people to try on
+                the agent's page; at most XRL_MAX_SAMPLES, each at most XRL_MAX_SAMPLE_BYTES.
      """
 
     goal: str
@@ -64,6 +67,7 @@ class AgentCreate:
     min_evidence: int | Unset = 10
     hedge_ece: float | None | Unset = 0.15
     calibration_min_n: int | Unset = 30
+    samples: list[SampleCreate] | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
@@ -74,6 +78,7 @@ class AgentCreate:
         from ..models.action_spec import ActionSpec # noqa: PLC0415
         from ..models.box_observation import BoxObservation # noqa: PLC0415
         from ..models.discrete_observation import DiscreteObservation # noqa: PLC0415
+        from ..models.sample_create import SampleCreate # noqa: PLC0415
         goal = self.goal
 
         actions = []
@@ -127,6 +132,15 @@ class AgentCreate:
 
         calibration_min_n = self.calibration_min_n
 
+        samples: list[dict[str, Any]] | Unset = UNSET
+        if not isinstance(self.samples, Unset):
+            samples = []
+            for samples_item_data in self.samples:
+                samples_item = samples_item_data.to_dict()
+                samples.append(samples_item)
+
+
+
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
@@ -154,6 +168,8 @@ class AgentCreate:
             field_dict["hedge_ece"] = hedge_ece
         if calibration_min_n is not UNSET:
             field_dict["calibration_min_n"] = calibration_min_n
+        if samples is not UNSET:
+            field_dict["samples"] = samples
 
         return field_dict
 
@@ -164,6 +180,7 @@ class AgentCreate:
         from ..models.action_spec import ActionSpec # noqa: PLC0415
         from ..models.box_observation import BoxObservation # noqa: PLC0415
         from ..models.discrete_observation import DiscreteObservation # noqa: PLC0415
+        from ..models.sample_create import SampleCreate # noqa: PLC0415
         d = dict(src_dict)
         goal = d.pop("goal")
 
@@ -253,6 +270,18 @@ class AgentCreate:
 
         calibration_min_n = d.pop("calibration_min_n", UNSET)
 
+        _samples = d.pop("samples", UNSET)
+        samples: list[SampleCreate] | Unset = UNSET
+        if _samples is not UNSET:
+            samples = []
+            for samples_item_data in _samples:
+                samples_item = SampleCreate.from_dict(samples_item_data)
+
+
+
+                samples.append(samples_item)
+
+
         agent_create = cls(
             goal=goal,
             actions=actions,
@@ -268,6 +297,7 @@ class AgentCreate:
             min_evidence=min_evidence,
             hedge_ece=hedge_ece,
             calibration_min_n=calibration_min_n,
+            samples=samples,
         )
 
 

@@ -18,6 +18,7 @@ if TYPE_CHECKING:
   from ..models.agent_public_aliases import AgentPublicAliases
   from ..models.box_observation import BoxObservation
   from ..models.discrete_observation import DiscreteObservation
+  from ..models.sample_public import SamplePublic
 
 
 
@@ -54,6 +55,7 @@ class AgentPublic:
                 its sentence warns that the estimates have been off (null: never). Default: 0.15.
             calibration_min_n (int | Unset): Resolved statements a method needs before its calibration is reported in
                 answers, hedges them or ranks it. Default: 30.
+            samples (list[SamplePublic] | Unset): The sample observations, in order.
      """
 
     goal: str
@@ -74,6 +76,7 @@ class AgentPublic:
     min_evidence: int | Unset = 10
     hedge_ece: float | None | Unset = 0.15
     calibration_min_n: int | Unset = 30
+    samples: list[SamplePublic] | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
@@ -85,6 +88,7 @@ class AgentPublic:
         from ..models.agent_public_aliases import AgentPublicAliases # noqa: PLC0415
         from ..models.box_observation import BoxObservation # noqa: PLC0415
         from ..models.discrete_observation import DiscreteObservation # noqa: PLC0415
+        from ..models.sample_public import SamplePublic # noqa: PLC0415
         goal = self.goal
 
         actions = []
@@ -146,6 +150,15 @@ class AgentPublic:
 
         calibration_min_n = self.calibration_min_n
 
+        samples: list[dict[str, Any]] | Unset = UNSET
+        if not isinstance(self.samples, Unset):
+            samples = []
+            for samples_item_data in self.samples:
+                samples_item = samples_item_data.to_dict()
+                samples.append(samples_item)
+
+
+
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
@@ -177,6 +190,8 @@ class AgentPublic:
             field_dict["hedge_ece"] = hedge_ece
         if calibration_min_n is not UNSET:
             field_dict["calibration_min_n"] = calibration_min_n
+        if samples is not UNSET:
+            field_dict["samples"] = samples
 
         return field_dict
 
@@ -188,6 +203,7 @@ class AgentPublic:
         from ..models.agent_public_aliases import AgentPublicAliases # noqa: PLC0415
         from ..models.box_observation import BoxObservation # noqa: PLC0415
         from ..models.discrete_observation import DiscreteObservation # noqa: PLC0415
+        from ..models.sample_public import SamplePublic # noqa: PLC0415
         d = dict(src_dict)
         goal = d.pop("goal")
 
@@ -294,6 +310,18 @@ class AgentPublic:
 
         calibration_min_n = d.pop("calibration_min_n", UNSET)
 
+        _samples = d.pop("samples", UNSET)
+        samples: list[SamplePublic] | Unset = UNSET
+        if _samples is not UNSET:
+            samples = []
+            for samples_item_data in _samples:
+                samples_item = SamplePublic.from_dict(samples_item_data)
+
+
+
+                samples.append(samples_item)
+
+
         agent_public = cls(
             goal=goal,
             actions=actions,
@@ -313,6 +341,7 @@ class AgentPublic:
             min_evidence=min_evidence,
             hedge_ece=hedge_ece,
             calibration_min_n=calibration_min_n,
+            samples=samples,
         )
 
 
