@@ -185,6 +185,7 @@ class Rating(RecordModel):
     """How useful one explanation was to the person who read it (1-5); null until rated."""
 
     __tablename__ = "ratings"
+    __table_args__ = (UniqueConstraint("study_id", "participant", "number"),)
 
     study_id: Mapped[int | None] = mapped_column(
         ForeignKey("studies.id", ondelete="CASCADE"), nullable=True, index=True)
@@ -201,6 +202,11 @@ class Rating(RecordModel):
     explanation: Mapped[str] = mapped_column(Text)
     rating: Mapped[int | None] = mapped_column(Integer, nullable=True)
     rated_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True)
+    number: Mapped[int | None] = mapped_column(Integer, nullable=True)
+    """In a study, the trial's place in its participant's sequence (1, 2, ...): unique, so
+    that two requests for the next trial at once make one (null outside studies)."""
+
+
 # --- Calibration: what /explain stated, and the sums its outcomes are scored by ---
 
 

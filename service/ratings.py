@@ -97,11 +97,21 @@ def answer_of(cache: AgentCache, agent: str, state: Any,
 
 def next_trial(session: Session, cache: AgentCache, study: Study,
                participant: str) -> TrialPublic | None:
-    """The participant's unrated explanation, else the next one; None when all are rated."""
-    shown = session.scalars(select(Rating).where(
-        Rating.study_id == study.id, Rating.participant == participant).order_by(Rating.id)).all()
-    pending = next((r for r in shown if r.rating is None), None)
-    if pending is None:
+    """The participant's unrated explanation, else the next one; None when all are rated.
+
+    Asked twice at once (a double click, a retried request), it makes one trial: a trial's
+    number in its participant's sequence is unique, so the later insert fails, and that
+    request answers with the trial the other one made.
+    """
+    for _ in range(2):
+        shown = session.scalars(select(Rating).where(
+            Rating.study_id == study.id, Rating.participant == participant)
+            .order_by(Rating.id)).all()
+        pending = next((r for r in shown if r.rating is None), None)
+        if pending is not None:  # shown again after a reload: the same question, asked again
+            answer = answer_of(cache, study.agent, _state(pending.state), pending.style,
+                               pending.chosen_action)
+            return _trial(study, pending, answer, len(shown))
         number = len(shown)
         if number >= len(study.states):
             return None
@@ -112,18 +122,24 @@ def next_trial(session: Session, cache: AgentCache, study: Study,
         pending = Rating(study_id=study.id, participant=participant, source="study",
                          agent=study.agent, version=answer["version"], state=str(state),
                          chosen_action=answer["chosen_action"], style=style,
-                         method=answer["method"], explanation=answer["explanation"])
+                         method=answer["method"], explanation=answer["explanation"],
+                         number=number + 1)
         session.add(pending)
-        session.commit()
-        shown = [*shown, pending]
-    else:  # shown again after a reload: the same question, asked again
-        answer = answer_of(cache, study.agent, _state(pending.state), pending.style,
-                           pending.chosen_action)
-    return TrialPublic(trial=pending.id, study=study.name, number=len(shown),
+        try:
+            session.commit()
+        except IntegrityError:  # made meanwhile by the same participant's other request
+            session.rollback()
+            continue
+        return _trial(study, pending, answer, number + 1)
+    raise errors.Conflict("this participant's next explanation was asked for several times "
+                          "at once; ask again")
+
+
+def _trial(study: Study, row: Rating, answer: dict[str, Any], number: int) -> TrialPublic:
+    return TrialPublic(trial=row.id, study=study.name, number=number,
                        total=len(study.states), agent=study.agent,
-                       state_label=answer["state_label"], chosen_action=pending.chosen_action,
-                       explanation=pending.explanation,
-                       counterfactuals=answer["counterfactuals"])
+                       state_label=answer["state_label"], chosen_action=row.chosen_action,
+                       explanation=row.explanation, counterfactuals=answer["counterfactuals"])
 
 
 def _state(text: str) -> int | str:

@@ -197,6 +197,30 @@ def test_a_study_participants_ratings_appear_in_the_export(served, page):
     no_serious_violations(page)
 
 
+def test_double_clicks_on_the_study_page_send_each_request_once(served, page):
+    r = httpx.put(f"{served.url}/v1/studies/double-click", timeout=10,
+                  json={"agent": NAV, "states": ["room 0", "room 1"]})
+    assert r.status_code == 201, r.text
+    sent: list[str] = []
+    page.on("request", lambda q: sent.append(q.url.rsplit("/double-click", 1)[1])
+            if q.method == "POST" else None)
+    page.goto(f"{served.url}/study/double-click")
+    page.fill("#participant", "p-double")
+    page.dblclick("#join button")
+    for rating in (4, 2):
+        page.wait_for_selector("#trial #sentence")
+        heading = page.inner_text("#trial h2")
+        page.check(f"#rate-r{rating}")
+        page.dblclick("#rate button[type=submit]")
+        page.wait_for_function("s => document.querySelector('#trial h2').textContent !== s",
+                               arg=heading)
+    page.wait_for_selector("text=You have rated every explanation")
+    assert [x for x in sent if x == "/trials"] == ["/trials"] * 3  # two shown, then "done"
+    assert len([x for x in sent if x.endswith("/rating")]) == 2
+    export = httpx.get(f"{served.url}/v1/studies/double-click/ratings", timeout=10).json()
+    assert [(x["state"], x["rating"]) for x in export["data"]] == [("room 0", 4), ("room 1", 2)]
+
+
 def test_markup_sent_to_the_service_stays_text(served, page):
     evil = '<img src=x onerror="window.__xss=1">'
     script = "<script>window.__xss=2</script>"

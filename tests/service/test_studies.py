@@ -4,14 +4,23 @@ from __future__ import annotations
 
 import csv
 import io
+import threading
+from concurrent.futures import ThreadPoolExecutor
+from datetime import UTC, datetime
 
+import httpx
 import pytest
+import sqlalchemy as sa
+import uvicorn
 from fastapi.testclient import TestClient
 from scipy import stats
-from sqlalchemy import inspect
+from service_helpers import free_port
+from sqlalchemy import func, inspect, select
+from sqlalchemy.exc import IntegrityError
 
 from service import db, ratings
 from service.app import create_app
+from service.models import Rating
 
 NAV = "navigation-deterministic"
 ROOMS = ["room 0", "room 1", "room 2", "room 3", "room 4"]
@@ -159,3 +168,80 @@ def test_exports_and_summaries_need_the_write_key(settings, demo, nav_tables):
                      "/v1/studies/s1/summary", "/v1/ratings"):
             assert c.get(path).status_code == 401, path
             assert c.get(path, headers=auth).status_code == 200, path
+
+
+def test_two_next_requests_at_once_make_one_trial(settings, demo, monkeypatch):
+    """A double click or a retried request: two "next" for one participant at once, over
+    HTTP to a real server, both read "nothing pending" before either writes (the gate holds
+    the first two until both are there); they get the same one trial."""
+    gate = threading.Barrier(2, timeout=10)
+    lock, calls = threading.Lock(), [0]
+    real = ratings.answer_of
+
+    def answer_of(*args, **kwargs):
+        with lock:
+            calls[0] += 1
+            first_two = calls[0] <= 2
+        if first_two:
+            gate.wait()
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(ratings, "answer_of", answer_of)
+    port = free_port()
+    server = uvicorn.Server(uvicorn.Config(create_app(settings), host="127.0.0.1", port=port,
+                                           log_level="warning"))
+    thread = threading.Thread(target=server.run, daemon=True)
+    thread.start()
+    base = f"http://127.0.0.1:{port}"
+    try:
+        for _ in range(200):
+            if server.started:
+                break
+            threading.Event().wait(0.05)
+        assert httpx.put(f"{base}/v1/studies/s1", json={"agent": NAV, "states": ROOMS},
+                         timeout=10).status_code == 201
+        with ThreadPoolExecutor(2) as pool:
+            answers = list(pool.map(lambda _: httpx.post(
+                f"{base}/v1/studies/s1/trials", json={"participant": "p1"}, timeout=30),
+                range(2)))
+    finally:
+        server.should_exit = True
+        thread.join(10)
+    assert [r.status_code for r in answers] == [200, 200], [r.text for r in answers]
+    assert answers[0].json() == answers[1].json() and answers[0].json()["number"] == 1
+    assert calls[0] == 3  # the request that lost re-read the trial the other one made
+    engine = db.make_engine(settings.database_url)
+    with db.session_factory(engine)() as s:
+        assert s.scalar(select(func.count()).select_from(Rating)
+                        .where(Rating.participant == "p1")) == 1
+    engine.dispose()
+
+
+def test_the_migration_numbers_the_trials_already_shown(database_url):
+    db.downgrade(database_url, "9d4d7a578547")  # before trials had numbers
+    engine = db.make_engine(database_url)
+    now = datetime.now(UTC)
+    studies = sa.table("studies", *(sa.column(c) for c in (
+        "id", "name", "description", "agent", "design", "created_at", "updated_at")),
+        sa.column("states", sa.JSON), sa.column("styles", sa.JSON))
+    rows = sa.table("ratings", *(sa.column(c) for c in (
+        "id", "study_id", "participant", "source", "agent", "version", "state",
+        "chosen_action", "style", "method", "explanation", "created_at", "updated_at")))
+    common = {"source": "study", "agent": NAV, "version": 1, "state": "room 0",
+              "chosen_action": "right", "style": "q_value", "method": "introspection",
+              "explanation": "e", "created_at": now, "updated_at": now}
+    with engine.begin() as conn:
+        conn.execute(sa.insert(studies).values(
+            id=1, name="s", description="", agent=NAV, design="random", created_at=now,
+            updated_at=now, states=["room 0", "room 1"], styles=["q_value"]))
+        for id_, study_id, participant in ((1, 1, "p1"), (2, 1, "p2"), (3, 1, "p1"),
+                                           (4, None, "p1")):
+            conn.execute(sa.insert(rows).values(id=id_, study_id=study_id,
+                                                participant=participant, **common))
+    db.upgrade(database_url)
+    with engine.connect() as conn:
+        numbers = conn.execute(sa.text("SELECT id, number FROM ratings ORDER BY id")).all()
+    assert [tuple(r) for r in numbers] == [(1, 1), (2, 1), (3, 2), (4, None)]
+    with pytest.raises(IntegrityError), engine.begin() as conn:  # the number is unique
+        conn.execute(sa.text("UPDATE ratings SET number = 1 WHERE id = 3"))
+    engine.dispose()

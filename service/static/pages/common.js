@@ -215,17 +215,24 @@ const XRL = (() => {
     }
     fs.append(scale);
     const msg = el("p", { class: "status", id: id + "-status", role: "status" });
-    const form = el("form", { class: "rate", id }, fs,
-      el("button", { type: "submit" }, "Send my rating"), msg);
+    const button = el("button", { type: "submit" }, "Send my rating");
+    const form = el("form", { class: "rate", id }, fs, button, msg);
+    let sending = false;  // a double click (or Enter twice) sends one rating
     form.addEventListener("submit", async (e) => {
       e.preventDefault();
+      if (sending) return;
       const picked = form.querySelector("input[type=radio]:checked");
       if (!picked) return status(msg, "Choose a number from 1 to 5 first.", "error");
+      sending = true;
+      button.disabled = true;
       try {
         await send(Number(picked.value));
         status(msg, "Thank you: your rating was saved.", "ok");
       } catch (err) {
         status(msg, "The rating was not saved: " + err.message, "error");
+      } finally {
+        sending = false;
+        button.disabled = false;
       }
     });
     return form;

@@ -35,7 +35,14 @@
   const again = sessionStorage.getItem(remembered);
   if (again) next(again);
 
-  async function next(participant) {
+  // One request at a time: a double click on Start, or on the rating's button, asks once.
+  let loading = null;
+  function next(participant) {
+    if (!loading) loading = load(participant).finally(() => { loading = null; });
+    return loading;
+  }
+
+  async function load(participant) {
     let res;
     try {
       res = await api(base + "/trials", { json: { participant } });
@@ -63,7 +70,7 @@
     }
     const form = ratingForm("rate", async (r) => {
       await api(base + "/trials/" + t.trial + "/rating", { json: { participant, rating: r } });
-      next(participant);
+      await next(participant);
     });
     trialBox.append(form);
     trialBox.querySelector("input[type=radio]").focus();
