@@ -7,24 +7,59 @@ folder (`Settings.live_dir`), atomically (a temporary file, then `os.replace`), 
 `per_second` times a second per agent: a burst of asks costs one write now and one of the
 burst's last answer once the interval has passed, so the board always ends on the latest.
 Readers tag what they read by its checksum, so a browser asks "changed?" cheaply.
+
+A robot asking through /explain/batch asks its states in order, so the latest question is the
+batch's last: the board notes that one answer (`batch_last`), made as /explain would give it
+only when the writer writes it, so a batch costs its request two small slices of the body.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import re
 import threading
 import time
 import zlib
+from collections.abc import Callable
 from datetime import UTC, datetime
 from pathlib import Path
+
+import orjson
 
 from service.schemas import NAME_PATTERN
 
 _NAME = re.compile(NAME_PATTERN)
 IDLE_S = 2.0
 """A writer thread with nothing to write for this long ends."""
+Content = bytes | Callable[[], bytes]
+"""An answer's body, or what makes it when it is written."""
+RESULTS = b', "results": ['
+ROW_STARTS = (b'{"state_label": ', b'{"state":')
+"""How each result of an /explain/batch body begins: with the fast encoder's first key
+(service.explain.batch_body), or the plain encoder's."""
+ANSWER_HEAD = ("agent", "version", "method", "style")
+
+
+def batch_last(content: bytes) -> Callable[[], bytes] | None:
+    """What makes the /explain answer of an /explain/batch body's last state: the batch's
+    head and that result, cut out now (the result is found from the end, the head from the
+    start: nothing else of the body is read), joined when the live board writes them."""
+    at = content.find(RESULTS, 0, 4096)
+    if at < 0:
+        return None
+    first = content[at + len(RESULTS):at + len(RESULTS) + 16]
+    start = next((content.rfind(r) for r in ROW_STARTS if first.startswith(r)), -1)
+    if start < at:
+        return None
+    head, tail = content[:at] + b"}", content[start:]
+
+    def make() -> bytes:
+        meta = orjson.loads(head)
+        row, _ = json.JSONDecoder().raw_decode(tail.decode())
+        return orjson.dumps({**{k: meta[k] for k in ANSWER_HEAD}, **row})
+    return make
 
 
 def live_folder(database_url: str, live_dir: str = "") -> Path:
@@ -53,15 +88,16 @@ class LiveBoard:
         self.parents = parents
         self.interval = 1.0 / per_second if per_second > 0 else 0.0
         self._lock = threading.Condition()
-        self._latest: dict[str, tuple[bytes, float]] = {}
+        self._latest: dict[str, tuple[Content, float]] = {}
         self._due: dict[str, float] = {}
         self._last: dict[str, float] = {}
         self._writer: threading.Thread | None = None
         self._made = False
         self.writes = 0
 
-    def record(self, agent: str, content: bytes) -> None:
-        """Note an answer just given; the writer writes it, or a later one, soon."""
+    def record(self, agent: str, content: Content) -> None:
+        """Note an answer just given (or what makes it); the writer writes it, or a later
+        one, soon."""
         with self._lock:
             self._latest[agent] = (content, time.time())
             if agent not in self._due:
@@ -111,10 +147,12 @@ class LiveBoard:
                     self._busy = False
                     self._lock.notify_all()
 
-    def _write(self, agent: str, content: bytes, asked: float) -> None:
+    def _write(self, agent: str, content: Content, asked: float) -> None:
         if not _NAME.match(agent):
             return
         try:
+            if callable(content):
+                content = content()
             if not self._made:
                 self.folder.mkdir(parents=self.parents, exist_ok=True)
                 self._made = True
@@ -125,7 +163,7 @@ class LiveBoard:
                             + b'", "answer": ' + content + b"}")
             os.replace(tmp, path)
             self.writes += 1
-        except OSError:
+        except (OSError, ValueError, KeyError):
             pass  # the live view is a convenience: never fail an explanation because of it
 
     def latest(self, agent: str) -> tuple[str, bytes] | None:

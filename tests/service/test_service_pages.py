@@ -117,6 +117,23 @@ def test_the_live_view_reads_what_explain_answered(client, demo):
     assert client.get("/v1/agents/..%2Fetc/live").status_code == 404
 
 
+@pytest.mark.parametrize("fast", [True, False])
+@pytest.mark.parametrize("states", [["room 0", "room 3", "room 1"], ["room 2", "room 0", "room 2"]])
+def test_a_batchs_last_answer_is_the_latest_on_the_live_view(client, demo, monkeypatch, fast,
+                                                             states):
+    monkeypatch.setattr(inference, "FAST_BATCH", fast)  # either encoder's body
+    methods = ["memory", "learning", "introspection"]
+    r = client.post("/explain/batch", json={"agent": NAV, "states": states, "methods": methods,
+                                            "chosen_actions": ["right", "left", "stay"]})
+    assert r.status_code == 200, r.text
+    assert client.app.state.live.flush()
+    live = client.get(f"/v1/agents/{NAV}/live").json()
+    one = client.post("/explain", json={"agent": NAV, "state": states[-1], "methods": methods,
+                                        "chosen_action": "stay"}).json()
+    assert live["answer"] == one
+    assert live["answer"]["explanation"] == r.json()["results"][-1]["explanation"]
+
+
 def test_the_live_board_is_shared_by_workers_and_outlives_them(tmp_path):
     one, two = LiveBoard(tmp_path, per_second=5), LiveBoard(tmp_path, per_second=5)
     one.record("bot", b'{"n": 1}')  # written at once

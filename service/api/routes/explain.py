@@ -20,6 +20,7 @@ from service.explain.questions import (
     ask,
     check_batch_size,
 )
+from service.live import batch_last
 from service.registry.rules import lead_method
 from service.runtime.inflight import InFlight
 from service.runtime.observability import ANSWERS, EXPLAIN_SECONDS, child
@@ -69,6 +70,9 @@ async def explain_batch(body: ExplainBatchRequest, cache: CacheDep, settings: Se
         in_flight.release(reserved)
         raise
     in_flight.release(reserved)
+    last = batch_last(content)  # the batch's last answer is the latest thing asked
+    if last is not None:
+        request.app.state.live.record(body.agent, last)
     return in_flight.response(content, in_flight.reserve(len(content), force=True))
 
 
