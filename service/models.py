@@ -85,6 +85,19 @@ class Agent(RecordModel):
     )
 
 
+class Sample(RecordModel):
+    """A named observation an image agent's registration carries (a PNG), for people to try."""
+
+    __tablename__ = "samples"
+    __table_args__ = (UniqueConstraint("agent_id", "name"),)
+
+    # No index of its own: the unique (agent_id, name) index serves lookups by agent.
+    agent_id: Mapped[int] = mapped_column(ForeignKey("agents.id", ondelete="CASCADE"))
+    name: Mapped[str] = mapped_column(String(64))
+    png: Mapped[bytes] = mapped_column(LargeBinary)
+    sha256: Mapped[str] = mapped_column(String(64))
+
+
 class Version(RecordModel):
     """A numbered version of an agent: its artifacts (tables or a Q-network)."""
 
@@ -172,6 +185,7 @@ class Rating(RecordModel):
     """How useful one explanation was to the person who read it (1-5); null until rated."""
 
     __tablename__ = "ratings"
+    __table_args__ = (UniqueConstraint("study_id", "participant", "number"),)
 
     study_id: Mapped[int | None] = mapped_column(
         ForeignKey("studies.id", ondelete="CASCADE"), nullable=True, index=True)
@@ -188,6 +202,11 @@ class Rating(RecordModel):
     explanation: Mapped[str] = mapped_column(Text)
     rating: Mapped[int | None] = mapped_column(Integer, nullable=True)
     rated_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True)
+    number: Mapped[int | None] = mapped_column(Integer, nullable=True)
+    """In a study, the trial's place in its participant's sequence (1, 2, ...): unique, so
+    that two requests for the next trial at once make one (null outside studies)."""
+
+
 # --- Calibration: what /explain stated, and the sums its outcomes are scored by ---
 
 

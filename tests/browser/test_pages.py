@@ -119,6 +119,28 @@ def test_the_image_agents_panel_explains_an_uploaded_png(served, page, tmp_path)
     no_serious_violations(page)
 
 
+def test_a_sample_picked_on_the_image_agents_panel_is_explained_as_the_api_does(served, page):
+    agent = httpx.get(f"{served.url}/v1/agents/sorting", timeout=10).json()
+    names = [s["name"] for s in agent["samples"]]
+    assert len(names) == 3  # start states of the task, registered by `xrl serve --demo`
+    page.goto(f"{served.url}/agents/sorting")
+    page.wait_for_selector("#sample")
+    assert page.locator("#sample option").all_inner_texts()[1:] == names
+    page.select_option("#sample", names[1])
+    shown = panel(page, timeout=30_000)  # a worker's first image loads the Q-network
+    png = httpx.get(served.url + agent["samples"][1]["href"], timeout=10).content
+    data = "data:image/png;base64," + base64.b64encode(png).decode()
+    assert shown == api_view(explain(served, agent="sorting", alias="production", state=data))
+    assert page.locator("#sample-preview").is_visible()
+    no_serious_violations(page)
+    # The URL names the sample: the same link gives the same panel.
+    assert "sample=" in page.url
+    again = page.context.new_page()
+    again.goto(page.url)
+    assert panel(again, timeout=30_000) == shown
+    assert again.input_value("#sample") == names[1]
+
+
 def test_the_live_view_shows_a_new_explanation_within_a_second(served, page):
     agent = "navigation-stochastic"
     page.goto(f"{served.url}/agents/{agent}/live")
@@ -173,6 +195,30 @@ def test_a_study_participants_ratings_appear_in_the_export(served, page):
     rows = page.locator("#summary-table tbody tr").all_inner_texts()
     assert rows[0].split("\t")[1:] == ["2.00", "-", "1"]
     no_serious_violations(page)
+
+
+def test_double_clicks_on_the_study_page_send_each_request_once(served, page):
+    r = httpx.put(f"{served.url}/v1/studies/double-click", timeout=10,
+                  json={"agent": NAV, "states": ["room 0", "room 1"]})
+    assert r.status_code == 201, r.text
+    sent: list[str] = []
+    page.on("request", lambda q: sent.append(q.url.rsplit("/double-click", 1)[1])
+            if q.method == "POST" else None)
+    page.goto(f"{served.url}/study/double-click")
+    page.fill("#participant", "p-double")
+    page.dblclick("#join button")
+    for rating in (4, 2):
+        page.wait_for_selector("#trial #sentence")
+        heading = page.inner_text("#trial h2")
+        page.check(f"#rate-r{rating}")
+        page.dblclick("#rate button[type=submit]")
+        page.wait_for_function("s => document.querySelector('#trial h2').textContent !== s",
+                               arg=heading)
+    page.wait_for_selector("text=You have rated every explanation")
+    assert [x for x in sent if x == "/trials"] == ["/trials"] * 3  # two shown, then "done"
+    assert len([x for x in sent if x.endswith("/rating")]) == 2
+    export = httpx.get(f"{served.url}/v1/studies/double-click/ratings", timeout=10).json()
+    assert [(x["state"], x["rating"]) for x in export["data"]] == [("room 0", 4), ("room 1", 2)]
 
 
 def test_markup_sent_to_the_service_stays_text(served, page):
