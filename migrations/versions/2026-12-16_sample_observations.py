@@ -2,7 +2,7 @@
 
 Revision ID: 9d4d7a578547
 Revises: 5d8b1e3f0a27
-Create Date: 2026-12-17 09:00:00.000000
+Create Date: 2026-12-16 13:00:00.000000
 """
 
 from collections.abc import Sequence

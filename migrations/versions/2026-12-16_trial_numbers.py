@@ -5,7 +5,7 @@ Trials already shown are numbered in the order they were made.
 
 Revision ID: ac6a6c9d8a32
 Revises: 9d4d7a578547
-Create Date: 2026-12-17 09:30:00.000000
+Create Date: 2026-12-16 13:30:00.000000
 """
 
 from collections.abc import Sequence

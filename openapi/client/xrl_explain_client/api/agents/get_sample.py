@@ -112,7 +112,7 @@ def sync_detailed(
      One of an image agent's sample observations: a PNG to look at or send to /explain.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         sample (str):
 
     Raises:
@@ -148,7 +148,7 @@ def sync(
      One of an image agent's sample observations: a PNG to look at or send to /explain.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         sample (str):
 
     Raises:
@@ -179,7 +179,7 @@ async def asyncio_detailed(
      One of an image agent's sample observations: a PNG to look at or send to /explain.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         sample (str):
 
     Raises:
@@ -215,7 +215,7 @@ async def asyncio(
      One of an image agent's sample observations: a PNG to look at or send to /explain.
 
     Args:
-        name (str):
+        name (str): The agent's name.
         sample (str):
 
     Raises:
