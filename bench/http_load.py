@@ -315,9 +315,12 @@ def peer(url: str, fixed: dict[str, Path], args: argparse.Namespace, tmp: Path) 
             if label in peers:
                 return mlserver_peer.load(peers[label], wrk, args.connections, duration,
                                           tmp, states)
-            return wrk(f"{base}/explain", args.connections, duration, tmp, BODIES)
+            path = "/bench/fixed" if label == "ceiling" else "/explain"
+            return wrk(f"{base}{path}", args.connections, duration, tmp, BODIES)
 
-        labels = ["explain, no answer cache", *peers]
+        # The ceiling (a fixed body through the same route, middleware and access log) bounds
+        # what any /explain of this server could reach next to MLServer.
+        labels = ["explain, no answer cache", "ceiling", *peers]
         for label in labels:  # warm-up
             measure(label, 2)
         rounds: dict[str, list[dict]] = {label: [] for label in labels}
@@ -334,7 +337,8 @@ def peer(url: str, fixed: dict[str, Path], args: argparse.Namespace, tmp: Path) 
     mine_rps = results["explain, no answer cache"]["rps"]
     for label in peers:
         print(f"ours (every answer computed) / {label}: {mine_rps / results[label]['rps']:.2f}x "
-              "(target: at least 2x)", flush=True)
+              f"(target: at least 2x); our ceiling / it: "
+              f"{results['ceiling']['rps'] / results[label]['rps']:.2f}x", flush=True)
 
 def network_batches(base: str) -> float | None:
     """The mean number of camera images the workers put through one forward pass so far (the
