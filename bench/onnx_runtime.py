@@ -53,11 +53,12 @@ def rss_mb(pid: int) -> float:
     return max(r for p, _, r in rows if p in tree) / 1024
 
 
-def serve(url: str, runtime: str) -> tuple[subprocess.Popen[bytes], str]:
+def serve(url: str, runtime: str, tmp: Path) -> tuple[subprocess.Popen[bytes], str]:
+    """`xrl serve` as users run it (its access log on), with the runtime chosen."""
     port = free_port()
     env = {**os.environ, "XRL_DATABASE_URL": url, "XRL_NETWORK_RUNTIME": runtime,
-           "XRL_ACCESS_LOG": "false", "PYTHONPATH": str(ROOT)}
-    log = (Path(tempfile.gettempdir()) / f"xrl-bench-onnx-{port}.log").open("w")
+           "PYTHONPATH": str(ROOT)}
+    log = (tmp / f"server-{port}.log").open("w")
     server = subprocess.Popen([sys.executable, "-m", "service.cli", "serve", "--port",
                                str(port)], cwd=ROOT, env=env, stdout=log, stderr=log)
     base = f"http://127.0.0.1:{port}"
@@ -109,7 +110,7 @@ def main() -> None:
         runs: dict[str, list[dict[str, float]]] = {"torch": [], "onnx": []}
         for _ in range(args.rounds):
             for runtime in ("torch", "onnx"):
-                server, base = serve(url, runtime)
+                server, base = serve(url, runtime, Path(tmp))
                 try:
                     for body in bodies:  # loads the version (and torch) before the clock runs
                         assert httpx.post(f"{base}/explain", json=body,
@@ -139,6 +140,14 @@ def main() -> None:
     ratio = med["onnx"]["rps"] / med["torch"]["rps"]
     print(f"ONNX Runtime / torch throughput: {ratio:.2f}x "
           f"(target 1.5x: {'met' if ratio >= 1.5 else 'NOT met'})")
+    # What a request costs besides the forward pass (the server runs ~14 images a pass, so
+    # the batch-16 figure): with a forward pass that cost nothing, the most either could reach.
+    rest_ms = 1000 / med["torch"]["rps"] - forward[("torch", 16)]
+    if rest_ms > 0:
+        bound = 1000 / rest_ms
+        print(f"the rest of a request (PNG, question, answer, HTTP): {rest_ms:.2f} ms an image; "
+              f"with a free forward pass at most {bound:.0f} images/s, "
+              f"{bound / med['torch']['rps']:.2f}x torch's")
     print(f"worker RSS on ONNX Runtime: {med['onnx']['rss']:.0f} MB "
           f"(target < 200 MB: {'met' if med['onnx']['rss'] < 200 else 'NOT met'})")
 
