@@ -6,6 +6,8 @@ Where a request goes: service.runtime (workers, middleware, observability) -> se
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
 import logging
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
@@ -20,6 +22,7 @@ from service import db, errors
 from service.api.deps import Db
 from service.api.main import ROUTERS, ROUTES
 from service.calibration.answers import Calibration
+from service.calibration.expiry import expire_periodically
 from service.explain.batching import NetworkBatcher
 from service.explain.cache import AgentCache, AnswerCache
 from service.live import LiveBoard, live_folder
@@ -64,7 +67,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         if settings.local_mode:
             log.warning("xrl-explain: local mode, no API keys configured (XRL_API_KEYS): "
                         "write endpoints are open, so serve on 127.0.0.1 only")
+        interval = settings.statement_expiry_interval_s
+        expiry = (asyncio.get_running_loop().create_task(expire_periodically(engine, interval))
+                  if interval > 0 else None)
         yield
+        if expiry is not None:
+            expiry.cancel()
+            with contextlib.suppress(asyncio.CancelledError):
+                await expiry
         engine.dispose()
 
     app = FastAPI(

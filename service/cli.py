@@ -18,7 +18,8 @@ app = typer.Typer(help="Explanations of RL agents as probabilities of success.",
 app.registered_groups += core_app.registered_groups
 app.registered_commands += core_app.registered_commands
 
-db_app = typer.Typer(help="The service's database: migrations.", no_args_is_help=True)
+db_app = typer.Typer(help="The service's database: migrations, statement expiry.",
+                      no_args_is_help=True)
 register_app = typer.Typer(help="Register trained agents in the service's registry.",
                            no_args_is_help=True)
 convert_app = typer.Typer(help="Trained Q-networks into ONNX, with probes (client side).",
@@ -107,6 +108,22 @@ def db_current() -> None:
     url = get_settings().database_url
     typer.echo(f"current: {db.current_revision(db.make_engine(url))}, "
                f"head: {db.head_revision(url)}")
+
+
+@db_app.command("expire-statements")
+def db_expire_statements() -> None:
+    """Count the statements past XRL_STATEMENT_TTL_S as unresolved and delete their rows (the
+    service does it every XRL_STATEMENT_EXPIRY_INTERVAL_S too)."""
+    from service import db
+    from service.calibration.expiry import expire
+    from service.settings import get_settings
+
+    url = get_settings().database_url
+    engine = db.make_engine(url)
+    db.check_migrated(engine, db.head_revision(url))
+    n = expire(engine)
+    engine.dispose()
+    typer.echo(f"expired {n} statement{'' if n == 1 else 's'} whose episodes never came")
 
 
 @app.command("export-openapi")

@@ -14,12 +14,14 @@ from sqlalchemy import (
     DateTime,
     Float,
     ForeignKey,
+    Index,
     Integer,
     LargeBinary,
     MetaData,
     String,
     Text,
     UniqueConstraint,
+    text,
 )
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 
@@ -195,7 +197,13 @@ class Statement(Base):
     """What /explain told a robot that named its episode: resolved when the episode arrives."""
 
     __tablename__ = "statements"
-    __table_args__ = (UniqueConstraint("agent_id", "episode_id", "step"),)
+    __table_args__ = (
+        UniqueConstraint("agent_id", "episode_id", "step"),
+        # Expiry finds the unresolved statements past their time without reading the rest.
+        Index("ix_statements_unresolved_expires_at", "expires_at",
+              postgresql_where=text("resolved_at IS NULL"),
+              sqlite_where=text("resolved_at IS NULL")),
+    )
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True, autoincrement=True)
     # The unique (agent_id, episode_id, step) index serves resolution's lookups by episode.
@@ -219,6 +227,17 @@ class Statement(Base):
     expires_at: Mapped[datetime] = mapped_column(DateTime(timezone=True))
     resolved_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True)
     success: Mapped[bool | None] = mapped_column(Boolean, nullable=True)
+
+
+class ExpiredStatements(Base):
+    """Per version: the statements that expired before their episode came, counted as
+    unresolved; their rows are deleted (service.calibration.expiry)."""
+
+    __tablename__ = "expired_statements"
+
+    version_id: Mapped[int] = mapped_column(
+        ForeignKey("versions.id", ondelete="CASCADE"), primary_key=True)
+    count: Mapped[int] = mapped_column(Integer)
 
 
 class CalibrationBin(Base):

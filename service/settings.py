@@ -100,6 +100,9 @@ class Settings(BaseSettings):
     statement_ttl_s: float = Field(default=7 * 24 * 3600, gt=0)
     """How long a statement /explain made for an `episode_id` waits for that episode; after
     that it counts as unresolved (never as a failure)."""
+    statement_expiry_interval_s: float = Field(default=600.0, ge=0)
+    """How often each worker folds the expired statements into their versions' unresolved
+    counts and deletes their rows (0: never; `xrl db expire-statements` does it on demand)."""
 
     @property
     def keys(self) -> tuple[str, ...]:

@@ -16,7 +16,7 @@ from sqlalchemy import Engine, case, func, select
 from sqlalchemy.engine import Connection
 
 from service.calibration.scoring import EPISODES_SOURCE, STATEMENTS_SOURCE
-from service.models import CalibrationBin, Statement, utcnow
+from service.models import CalibrationBin, ExpiredStatements, Statement, utcnow
 from service.runtime.observability import CALIBRATION_BRIER, CALIBRATION_ECE
 from xrl_core.calibration import BINS, BinSums, hedge
 
@@ -39,16 +39,22 @@ def read(conn: Connection | Any, version_id: int) -> dict[tuple[str, str], BinSu
 
 
 def statement_counts(conn: Connection | Any, version_id: int) -> dict[str, int]:
-    """recorded, resolved, pending (waiting for their episode) and unresolved (expired)."""
+    """recorded, resolved, pending (waiting for their episode) and unresolved (expired: the
+    rows not yet deleted, and the count of those that were), in one query: one snapshot,
+    whatever an expiry does meanwhile."""
     now = utcnow()
     s = Statement
-    recorded, resolved, pending = conn.execute(select(
+    expired = (select(ExpiredStatements.count)
+               .where(ExpiredStatements.version_id == version_id).scalar_subquery())
+    rows, resolved, pending, gone = conn.execute(select(
         func.count(), func.count(s.resolved_at),
         func.coalesce(func.sum(case((s.resolved_at.is_(None) & (s.expires_at >= now), 1),
-                                    else_=0)), 0))
+                                    else_=0)), 0),
+        func.coalesce(expired, 0))
         .where(s.version_id == version_id)).one()
-    return {"recorded": recorded, "resolved": resolved, "pending": int(pending),
-            "unresolved": recorded - resolved - int(pending)}
+    pending, gone = int(pending), int(gone)
+    return {"recorded": rows + gone, "resolved": resolved, "pending": pending,
+            "unresolved": rows - resolved - pending + gone}
 
 
 def publish(agent: str, number: int, sums: dict[tuple[str, str], BinSums]) -> None:
@@ -83,6 +89,23 @@ class Summary:
                   if m in methods and s.brier is not None]
         return min(scored)[1] if scored else None
 
+    def brief(self, reported: Sequence[str]) -> dict[str, dict[str, Any]] | None:
+        """The `calibration` of an answer that reports the methods `reported` (None: none of
+        them has enough resolved)."""
+        cal = {m: {"ece": round(s.ece or 0.0, 6), "brier": round(s.brier or 0.0, 6),
+                   "n": s.n, "source": source}
+               for m, (source, s) in self.per_method.items() if m in reported}
+        return cal or None
+
+    def hedge_bias(self, lead: str, style: str, hedge_ece: float | None) -> float | None:
+        """The bias (mean stated - observed) the sentences led by `lead` are hedged with, or
+        None when they need no hedge: its ECE is not above `hedge_ece`, or they quote Q-values."""
+        known = self.per_method.get(lead)
+        if (known is None or hedge_ece is None or style != "probability"
+                or (known[1].ece or 0.0) <= hedge_ece):
+            return None
+        return known[1].bias or 0.0
+
     def annotate(self, content: bytes, hedge_ece: float | None) -> bytes:
         """An /explain body with `calibration` per reported method, and the hedge when the
         leading method's ECE is above `hedge_ece`."""
@@ -90,16 +113,13 @@ class Summary:
             return content
         doc = orjson.loads(content)
         reported = doc["actions"][0]["probabilities"] if doc["actions"] else {}
-        cal = {m: {"ece": round(s.ece or 0.0, 6), "brier": round(s.brier or 0.0, 6),
-                   "n": s.n, "source": source}
-               for m, (source, s) in self.per_method.items() if reported.get(m) is not None}
-        if not cal:
+        cal = self.brief([m for m, v in reported.items() if v is not None])
+        if cal is None:
             return content
         doc["calibration"] = cal
-        lead = self.per_method.get(doc["method"])
-        if (lead is not None and hedge_ece is not None and doc["style"] == "probability"
-                and (lead[1].ece or 0.0) > hedge_ece):
-            doc["explanation"] = hedge(doc["explanation"], lead[1].bias or 0.0)
+        bias = self.hedge_bias(doc["method"], doc["style"], hedge_ece)
+        if bias is not None:
+            doc["explanation"] = hedge(doc["explanation"], bias)
         return orjson.dumps(doc)
 
 
