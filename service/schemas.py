@@ -467,6 +467,9 @@ class ExplainBatchResponse(BaseModel):
     method: Method
     style: Style
     count: int
+    calibration: dict[Method, CalibrationBrief] | None = Field(
+        default=None, description="As in /explain's answers (the same for every result); "
+        "the results' explanations carry the same hedge.")
     results: list[ExplainResult]
 
 

@@ -12,11 +12,13 @@ import orjson
 from numpy.typing import NDArray
 
 from service import errors
+from service.calibration.summary import Summary
 from service.explain import fastjson
 from service.explain.batch_body import fast_batch_body
 from service.explain.loaded import AgentDef, LoadedVersion
 from service.explain.questions import Asked, ask
 from xrl_core.agents.policy import softmax_policy
+from xrl_core.calibration import hedge
 from xrl_core.explain import Style, explain_rows
 from xrl_core.success import estimated_distance
 
@@ -37,11 +39,16 @@ class _StateNames:
 
 def explain(d: AgentDef, lv: LoadedVersion, states: list[Any], actions: list[str] | None,
             chosen_actions: list[str] | None, methods: Sequence[str] | None, style: Style,
-            batch: bool) -> bytes:
-    """The JSON body of /explain (batch=False, one state) or /explain/batch."""
+            batch: bool, summary: Summary | None = None) -> bytes:
+    """The JSON body of /explain (batch=False, one state) or /explain/batch; a batch carries
+    the version's calibration (`summary`) and hedge as /explain's answers do
+    (`Summary.annotate`), once for all its results."""
     asked = ask(d, lv, states, actions, chosen_actions, methods, batch)
     if not batch:
         return answers(d, lv, asked, style)[0]
+    calibration = summary.brief(asked.methods) if summary is not None else None
+    bias = (summary.hedge_bias(asked.lead, style, d.hedge_ece)
+            if summary is not None and calibration is not None else None)
     # Rows that are the same question (same state, same chosen action) are answered once.
     x, chosen_given = asked.x, asked.chosen
     if d.discrete and len(x) > 1:
@@ -56,11 +63,16 @@ def explain(d: AgentDef, lv: LoadedVersion, states: list[Any], actions: list[str
     numbers, chosen, values, evidence = _answer(
         d, lv, asked, ux, None if chosen_given is None else chosen_given[first], style)
     head = json.dumps({"agent": d.name, "version": lv.number, "method": asked.lead,
-                       "style": style, "count": len(states)})[:-1] + ', "results": ['
+                       "style": style, "count": len(states),
+                       **({"calibration": calibration} if calibration else {})}
+                      )[:-1] + ', "results": ['
     if FAST_BATCH and fastjson.fits(*[numbers[k] for k in ("q", "distance")]):
         return fast_batch_body(d, ux, chosen, asked.compared, numbers, asked.methods, values,
-                           evidence, style, inverse, head)
+                               evidence, style, inverse, head, bias)
     rows = _sentenced_rows(d, asked, ux, numbers, chosen, values, evidence, style)
+    if bias is not None:
+        for r in rows:
+            r["explanation"] = hedge(r["explanation"], bias)
     encoded = [orjson.dumps(r) for r in rows]
     parts = [encoded[i] for i in inverse.tolist()]
     parts[0] = head.encode() + parts[0]  # one join, so the (large) body is copied once

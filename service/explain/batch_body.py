@@ -15,14 +15,17 @@ from numpy.typing import NDArray
 
 from service.explain import fastjson
 from service.explain.loaded import AgentDef, objects
+from xrl_core.calibration import hedge
 from xrl_core.explain import Style, sentence_pieces
 
 
-def fast_batch_body(d: AgentDef, ux: NDArray[Any], chosen: NDArray[np.int64], compared: list[int],
-                numbers: dict[str, Any], methods: list[str], values: NDArray[np.float64],
-                evidence: NDArray[np.int64] | None, style: Style, inverse: NDArray[np.int64],
-                head: str) -> bytes:
-    """The batch body from byte matrices and sentence pieces: the same JSON, far faster."""
+def fast_batch_body(d: AgentDef, ux: NDArray[Any], chosen: NDArray[np.int64],
+                    compared: list[int], numbers: dict[str, Any], methods: list[str],
+                    values: NDArray[np.float64], evidence: NDArray[np.int64] | None,
+                    style: Style, inverse: NDArray[np.int64], head: str,
+                    hedge_bias: float | None = None) -> bytes:
+    """The batch body from byte matrices and sentence pieces: the same JSON, far faster;
+    `hedge_bias` (not None) hedges every explanation as `xrl_core.calibration.hedge` does."""
     fj = fastjson
     n, k = len(ux), len(compared)
     # The numbers of each row: ', "state": S, "actions": [...], "explanation": "', as byte
@@ -78,6 +81,8 @@ def fast_batch_body(d: AgentDef, ux: NDArray[Any], chosen: NDArray[np.int64], co
     expl, cf = sentence_pieces(d.json_templates, chosen, compared, values, style,
                                evidence, d.min_evidence, places, as_bytes=True,
                                ends=d.ends[ux] if (d.ends is not None and d.discrete) else None)
+    if hedge_bias is not None:
+        expl = _hedged(expl, hedge_bias)
     ids = objects([fj.js(a).encode() for a in d.action_ids])
     n_pieces = 5 + 5 + 1 + (k - 1) * 8 + (1 if k == 1 else 0) + 1
     parts = np.empty((n, n_pieces), dtype=object)
@@ -111,3 +116,15 @@ def fast_batch_body(d: AgentDef, ux: NDArray[Any], chosen: NDArray[np.int64], co
     return b", ".join(seq)
 
 
+def _hedged(expl: NDArray[np.object_], bias: float) -> NDArray[np.object_]:
+    """The (N, 5) explanation pieces, each row's sentence hedged, in the first piece.
+
+    The pieces are JSON-escaped, and `hedge` gives the escaped form of the hedged sentence
+    from the escaped one: it looks for ", though " and strips trailing dots, which escaping
+    neither makes nor hides, and adds only plain words. Each distinct sentence is hedged once.
+    """
+    joined = [b"".join(r) for r in expl.tolist()]
+    words = {s: hedge(s.decode(), bias).encode() for s in set(joined)}
+    out = np.full(expl.shape, b"", dtype=object)
+    out[:, 0] = objects([words[s] for s in joined])
+    return out

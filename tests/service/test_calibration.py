@@ -95,21 +95,31 @@ def test_a_batch_records_one_statement_per_state(client, demo):
     assert calibration(client, NAV)["statements"]["recorded"] == 3
 
 
-def test_a_deliberately_wrong_agent_gets_an_ece_near_one_half_and_the_hedge(client):
-    """A Q-table that promises 80% (introspection) where the episodes succeed 30% of the time;
-    its P-table says 30%, so best_calibrated picks the learning-based estimate."""
+def register_wrong(client: TestClient) -> None:
+    """A Q-table that promises 80% (introspection) everywhere; its P-table says 30%."""
     body = tabular_agent("wrong", n=2, default_method="best_calibrated", hedge_ece=0.2,
                          calibration_min_n=20)
     assert client.post("/v1/agents", json=body).status_code == 201
     q = 10 ** ((0.8 - 1) / 0.5)  # introspection P_s = 0.5 log10(Q / R_T) + 1 = 0.8
     version = {"q_table": [[q, q, q]] * 2, "p_table": [[0.3, 0.3, 0.3]] * 2}
     assert client.post("/v1/agents/wrong/versions", json=version).status_code == 201
-    first = explain(client, agent="wrong", state=0, chosen_action="right")
-    assert first["method"] == "introspection" and "calibration" not in first
+
+
+def feed_wrong(client: TestClient) -> None:
+    """40 statements about moving right from state 0; 30% of their episodes succeed."""
     for k in range(40):
         explain(client, agent="wrong", state=0, chosen_action="right", episode_id=f"w{k}")
     report(client, "wrong", [{"episode_id": f"w{k}", "success": k % 10 < 3,
                               "steps": [{"state": 0, "action": "right"}]} for k in range(40)])
+
+
+def test_a_deliberately_wrong_agent_gets_an_ece_near_one_half_and_the_hedge(client):
+    """Episodes succeed 30% of the time where introspection promises 80%; the P-table says
+    30%, so best_calibrated picks the learning-based estimate."""
+    register_wrong(client)
+    first = explain(client, agent="wrong", state=0, chosen_action="right")
+    assert first["method"] == "introspection" and "calibration" not in first
+    feed_wrong(client)
     stated = by_method(calibration(client, "wrong"), "statements")
     assert stated["introspection"]["ece"] == pytest.approx(0.5, abs=1e-6)
     assert stated["introspection"]["bias"] == pytest.approx(0.5, abs=1e-6)
@@ -137,6 +147,43 @@ def test_a_deliberately_wrong_agent_gets_an_ece_near_one_half_and_the_hedge(clie
     assert "xrl_calibration_statements_total" in metrics
     png = client.get("/v1/agents/wrong/calibration.png")
     assert png.status_code == 200 and png.content.startswith(b"\x89PNG")
+
+
+@pytest.mark.parametrize("fast", [True, False], ids=["fast-encoder", "plain-encoder"])
+def test_a_batch_carries_the_calibration_and_hedge_of_explain(client, monkeypatch, fast):
+    """Per state, a batch result's sentence is the single /explain's for the same question,
+    hedged alike (state 1 was never tried: the calibration hedge is a second sentence), and
+    the batch's calibration is the single answers'."""
+    from service.explain import answers as made
+
+    monkeypatch.setattr(made, "FAST_BATCH", fast)
+    register_wrong(client)
+    feed_wrong(client)
+    states = [0, 1, 0, "room 1"]
+    for methods in (["introspection"], ["learning", "introspection"], None):
+        for style in ("probability", "q_value"):
+            asked: dict[str, Any] = {"agent": "wrong", "style": style}
+            if methods:
+                asked["methods"] = methods
+            r = client.post("/explain/batch", json={**asked, "states": states})
+            assert r.status_code == 200, r.text
+            batch = r.json()
+            singles = [explain(client, **asked, state=s) for s in states]
+            assert batch["method"] == singles[0]["method"]
+            assert batch["calibration"] == singles[0]["calibration"]
+            assert [x["explanation"] for x in batch["results"]] == [
+                x["explanation"] for x in singles]
+    hedged = client.post("/explain/batch", json={
+        "agent": "wrong", "states": [0, 1], "chosen_actions": ["right", "right"],
+        "methods": ["introspection"]}).json()
+    assert set(hedged["calibration"]) == {"introspection"}
+    assert hedged["results"][0]["explanation"].endswith(
+        "table, though my estimates for this task have been too optimistic so far.")
+    assert hedged["results"][1]["explanation"].endswith(
+        "so this is only a guess. My estimates for this task have also been too optimistic "
+        "so far.")
+    plain = client.post("/explain/batch", json={"agent": "wrong", "states": [0]}).json()
+    assert plain["method"] == "learning" and "too optimistic" not in str(plain)
 
 
 def test_the_service_measures_what_the_exact_truth_says(client, demo):

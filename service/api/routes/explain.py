@@ -129,12 +129,12 @@ def answer_batch(cache: AgentCache, body: ExplainBatchRequest, settings: Setting
                      settings.max_batch_answer_bytes)
     start = time.perf_counter()
     methods: Sequence[str] | None = body.methods
-    if calibration is not None and methods is None:  # best_calibrated leads, all reported
-        best = Calibration.lead(d, calibration.summary(d, lv, lv.memory_stamp), None,
-                                lv.methods)
+    summary = calibration.summary(d, lv, lv.memory_stamp) if calibration is not None else None
+    if summary is not None and methods is None:  # best_calibrated leads, all reported
+        best = Calibration.lead(d, summary, None, lv.methods)
         methods = [best, *(m for m in lv.methods if m != best)] if best else None
     content = answers.explain(d, lv, body.states, body.actions, body.chosen_actions,
-                              methods, body.style, batch=True)
+                              methods, body.style, batch=True, summary=summary)
     _observe(d, lv, body.methods, start)
     if steps is not None and calibration is not None and body.episode_id is not None:
         calibration.record_now(d, lv, content, body.episode_id, steps)

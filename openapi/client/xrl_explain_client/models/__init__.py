@@ -37,6 +37,7 @@ from .explain_batch_request import ExplainBatchRequest
 from .explain_batch_request_methods_type_0_item import ExplainBatchRequestMethodsType0Item
 from .explain_batch_request_style import ExplainBatchRequestStyle
 from .explain_batch_response import ExplainBatchResponse
+from .explain_batch_response_calibration_type_0 import ExplainBatchResponseCalibrationType0
 from .explain_batch_response_method import ExplainBatchResponseMethod
 from .explain_batch_response_style import ExplainBatchResponseStyle
 from .explain_request import ExplainRequest
@@ -135,6 +136,7 @@ __all__ = (
     "ExplainBatchRequestMethodsType0Item",
     "ExplainBatchRequestStyle",
     "ExplainBatchResponse",
+    "ExplainBatchResponseCalibrationType0",
     "ExplainBatchResponseMethod",
     "ExplainBatchResponseStyle",
     "ExplainRequest",

@@ -10,9 +10,11 @@ from ..types import UNSET, Unset
 
 from ..models.explain_batch_response_method import ExplainBatchResponseMethod
 from ..models.explain_batch_response_style import ExplainBatchResponseStyle
+from ..types import UNSET, Unset
 from typing import cast
 
 if TYPE_CHECKING:
+  from ..models.explain_batch_response_calibration_type_0 import ExplainBatchResponseCalibrationType0
   from ..models.explain_result import ExplainResult
 
 
@@ -33,6 +35,8 @@ class ExplainBatchResponse:
             style (ExplainBatchResponseStyle):
             count (int):
             results (list[ExplainResult]):
+            calibration (ExplainBatchResponseCalibrationType0 | None | Unset): As in /explain's answers (the same for every
+                result); the results' explanations carry the same hedge.
      """
 
     agent: str
@@ -41,6 +45,7 @@ class ExplainBatchResponse:
     style: ExplainBatchResponseStyle
     count: int
     results: list[ExplainResult]
+    calibration: ExplainBatchResponseCalibrationType0 | None | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
@@ -48,6 +53,7 @@ class ExplainBatchResponse:
 
 
     def to_dict(self) -> dict[str, Any]:
+        from ..models.explain_batch_response_calibration_type_0 import ExplainBatchResponseCalibrationType0 # noqa: PLC0415
         from ..models.explain_result import ExplainResult # noqa: PLC0415
         agent = self.agent
 
@@ -66,6 +72,14 @@ class ExplainBatchResponse:
 
 
 
+        calibration: dict[str, Any] | None | Unset
+        if isinstance(self.calibration, Unset):
+            calibration = UNSET
+        elif isinstance(self.calibration, ExplainBatchResponseCalibrationType0):
+            calibration = self.calibration.to_dict()
+        else:
+            calibration = self.calibration
+
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
@@ -77,6 +91,8 @@ class ExplainBatchResponse:
             "count": count,
             "results": results,
         })
+        if calibration is not UNSET:
+            field_dict["calibration"] = calibration
 
         return field_dict
 
@@ -84,6 +100,7 @@ class ExplainBatchResponse:
 
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
+        from ..models.explain_batch_response_calibration_type_0 import ExplainBatchResponseCalibrationType0 # noqa: PLC0415
         from ..models.explain_result import ExplainResult # noqa: PLC0415
         d = dict(src_dict)
         agent = d.pop("agent")
@@ -112,6 +129,26 @@ class ExplainBatchResponse:
             results.append(results_item)
 
 
+        def _parse_calibration(data: object) -> ExplainBatchResponseCalibrationType0 | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, dict):
+                    raise TypeError()
+                calibration_type_0 = ExplainBatchResponseCalibrationType0.from_dict(data)
+
+
+
+                return calibration_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(ExplainBatchResponseCalibrationType0 | None | Unset, data)
+
+        calibration = _parse_calibration(d.pop("calibration", UNSET))
+
+
         explain_batch_response = cls(
             agent=agent,
             version=version,
@@ -119,6 +156,7 @@ class ExplainBatchResponse:
             style=style,
             count=count,
             results=results,
+            calibration=calibration,
         )
 
 
