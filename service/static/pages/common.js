@@ -12,6 +12,7 @@ const XRL = (() => {
     }
   }
 
+  // The request headers of this service's API: the key a person typed, if any.
   function headers(extra) {
     const h = Object.assign({}, extra || {});
     const key = sessionStorage.getItem(KEY);
@@ -231,5 +232,5 @@ const XRL = (() => {
   }
 
   return { api, el, percent, qText, status, renderAnswer, ratingForm, methodsOf, METHOD_WORDS,
-           ApiError, cap };
+           ApiError, cap, headers };
 })();
