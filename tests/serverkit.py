@@ -36,7 +36,7 @@ class DemoServer:
                 [sys.executable, "-m", "service.cli", "serve", "--demo", "--port", str(port)],
                 cwd=ROOT, env=env, stdout=out, stderr=subprocess.STDOUT, text=True)
 
-    def ready(self, timeout_s: float = 120) -> str:
+    def ready(self, timeout_s: float = 240) -> str:
         """The base URL, once /readyz answers 200."""
         deadline = time.monotonic() + timeout_s
         while True:
@@ -62,7 +62,7 @@ class DemoServer:
 
 
 @contextmanager
-def demo_server(database_url: str, log: Path, ready_s: float = 120) -> Iterator[str]:
+def demo_server(database_url: str, log: Path, ready_s: float = 240) -> Iterator[str]:
     """The base URL of a ready DemoServer, stopped afterwards."""
     server = DemoServer(database_url, log)
     try:

@@ -42,7 +42,7 @@ def start(folder: Path, port: int, workers: int = 2) -> subprocess.Popen[str]:
         cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT, text=True)
     log.close()
     base = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 90
+    deadline = time.monotonic() + 240  # the demo registers and exports its agents first
     while True:
         if proc.poll() is not None:
             raise RuntimeError((folder / "server.log").read_text())
@@ -52,7 +52,7 @@ def start(folder: Path, port: int, workers: int = 2) -> subprocess.Popen[str]:
         except httpx.HTTPError:
             pass
         if time.monotonic() > deadline:
-            raise RuntimeError("server did not become ready in 90 s")
+            raise RuntimeError("server did not become ready in 240 s")
         time.sleep(0.1)
 
 
