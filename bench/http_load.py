@@ -173,7 +173,7 @@ def wrk(url: str, connections: int, duration: int, tmp: Path, bodies: list[dict]
 
 @contextlib.contextmanager
 def serve(url: str, fixed: dict[str, Path], workers: int, cache_size: int,
-          network_batch: int) -> Iterator[str]:
+          network_batch: int, access_log: bool = True) -> Iterator[str]:
     """A server for the duration of the block; its base URL. Its log and its workers' shared
     files go to a temporary folder, removed once it stopped; when it does not start, the
     folder is kept and the log's path printed."""
@@ -182,7 +182,8 @@ def serve(url: str, fixed: dict[str, Path], workers: int, cache_size: int,
     env = {**os.environ, "XRL_DATABASE_URL": url, "XRL_EXPLAIN_CACHE_SIZE": str(cache_size),
            "XRL_NETWORK_BATCH_SIZE": str(network_batch), "XRL_RATE_LIMIT_DIR": str(folder),
            "XRL_BENCH_FIXED_BODY": str(fixed["tabular"]),
-           "XRL_BENCH_FIXED_SORTING_BODY": str(fixed["sorting"])}
+           "XRL_BENCH_FIXED_SORTING_BODY": str(fixed["sorting"]),
+           "XRL_ACCESS_LOG": str(access_log).lower()}
     # As `xrl serve --workers N` runs the service (service.runtime.serving, with the settings'
     # log format and access log: a line per request), with an app factory that adds the
     # ceilings. The logs go to a file, as a service's logs go to a file or a journal.
@@ -302,7 +303,8 @@ def peer(url: str, fixed: dict[str, Path], args: argparse.Namespace, tmp: Path) 
     tables = train_navigation(0.1)  # the table prepare() registered (same defaults, same seed)
     agent = navigation_agent(AGENT, 0.1)
     states = sorted({int(b["state"].split()[-1]) for b in BODIES})
-    with serve(url, fixed, 1, 0, 32) as base, contextlib.ExitStack() as stack:
+    with serve(url, fixed, 1, 0, 32) as base, serve(url, fixed, 1, 0, 32, access_log=False
+                                                     ) as unlogged, contextlib.ExitStack() as stack:
         peers = {f"MLServer, parallel_workers={n}": stack.enter_context(mlserver_peer.running(
             tables["q_table"], agent.r_t, agent.sigma or 0.0, parallel_workers=n))
             for n in (1, 0)}
@@ -316,11 +318,12 @@ def peer(url: str, fixed: dict[str, Path], args: argparse.Namespace, tmp: Path) 
                 return mlserver_peer.load(peers[label], wrk, args.connections, duration,
                                           tmp, states)
             path = "/bench/fixed" if label == "ceiling" else "/explain"
-            return wrk(f"{base}{path}", args.connections, duration, tmp, BODIES)
+            server = unlogged if label.endswith("access log off") else base
+            return wrk(f"{server}{path}", args.connections, duration, tmp, BODIES)
 
         # The ceiling (a fixed body through the same route, middleware and access log) bounds
         # what any /explain of this server could reach next to MLServer.
-        labels = ["explain, no answer cache", "ceiling", *peers]
+        labels = ["explain, no answer cache", "explain, access log off", "ceiling", *peers]
         for label in labels:  # warm-up
             measure(label, 2)
         rounds: dict[str, list[dict]] = {label: [] for label in labels}
@@ -335,6 +338,8 @@ def peer(url: str, fixed: dict[str, Path], args: argparse.Namespace, tmp: Path) 
         print(f"{'':>10} {label:>25} {r['rps']:>9.0f} {r['p50']:>8.2f} {r['p99']:>8.2f} "
               f"{r['p999']:>8.2f} {r['wrk_p99']:>11.2f} {'':>6} {r['non_2xx']:>7}", flush=True)
     mine_rps = results["explain, no answer cache"]["rps"]
+    print(f"the access log's cost: /explain with it / without it: "
+          f"{mine_rps / results['explain, access log off']['rps']:.2f}x", flush=True)
     for label in peers:
         print(f"ours (every answer computed) / {label}: {mine_rps / results[label]['rps']:.2f}x "
               f"(target: at least 2x); our ceiling / it: "
