@@ -16,9 +16,11 @@ router = APIRouter(prefix="/v1/ratings", tags=["ratings"], route_class=KeyFirstR
                    responses=error_responses(401, 408, 413, 503))
 
 
-@router.post("", status_code=status.HTTP_201_CREATED, dependencies=[ReadAuth])
+@router.post("", status_code=status.HTTP_201_CREATED, dependencies=[ReadAuth],
+             responses=error_responses(404))
 async def add_rating(body: RatingCreate, db: DbDep) -> RatingPublic:
-    """Rate how useful an explanation read on an agent's page or live view was (1-5)."""
+    """Rate how useful an explanation read on an agent's page or live view was (1-5); the
+    agent must exist (404)."""
     def work(s: Session) -> RatingPublic:
         return ratings.rating_public(ratings.add_rating(s, body), None)
     return await db.run(work)

@@ -57,6 +57,13 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 
         return response_401
 
+    if response.status_code == 404:
+        response_404 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_404
+
     if response.status_code == 408:
         response_408 = ErrorPublic.from_dict(response.json())
 
@@ -108,7 +115,8 @@ def sync_detailed(
 ) -> Response[ErrorPublic | HTTPValidationError | RatingPublic]:
     """ Add Rating
 
-     Rate how useful an explanation read on an agent's page or live view was (1-5).
+     Rate how useful an explanation read on an agent's page or live view was (1-5); the
+    agent must exist (404).
 
     Args:
         body (RatingCreate): A rating of an explanation read on an agent's page or its live view.
@@ -141,7 +149,8 @@ def sync(
 ) -> ErrorPublic | HTTPValidationError | RatingPublic | None:
     """ Add Rating
 
-     Rate how useful an explanation read on an agent's page or live view was (1-5).
+     Rate how useful an explanation read on an agent's page or live view was (1-5); the
+    agent must exist (404).
 
     Args:
         body (RatingCreate): A rating of an explanation read on an agent's page or its live view.
@@ -169,7 +178,8 @@ async def asyncio_detailed(
 ) -> Response[ErrorPublic | HTTPValidationError | RatingPublic]:
     """ Add Rating
 
-     Rate how useful an explanation read on an agent's page or live view was (1-5).
+     Rate how useful an explanation read on an agent's page or live view was (1-5); the
+    agent must exist (404).
 
     Args:
         body (RatingCreate): A rating of an explanation read on an agent's page or its live view.
@@ -202,7 +212,8 @@ async def asyncio(
 ) -> ErrorPublic | HTTPValidationError | RatingPublic | None:
     """ Add Rating
 
-     Rate how useful an explanation read on an agent's page or live view was (1-5).
+     Rate how useful an explanation read on an agent's page or live view was (1-5); the
+    agent must exist (404).
 
     Args:
         body (RatingCreate): A rating of an explanation read on an agent's page or its live view.
