@@ -26,6 +26,8 @@ epsilon floor and a batch of 32 every 2 steps."""
 RUNS = {
     "variant-seed1": (VARIANT, 1),
     "no-floor": (replace(VARIANT, epsilon_min=0.0), 0),
+    "no-floor-seed2": (replace(VARIANT, epsilon_min=0.0), 2),
+    "no-floor-seed3": (replace(VARIANT, epsilon_min=0.0), 3),
     "no-memory": (replace(VARIANT, memory_size=128), 0),
     "no-target": (replace(VARIANT, target_sync=0), 0),
     "no-linear": (replace(VARIANT, head="softmax"), 0),
