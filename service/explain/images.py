@@ -16,8 +16,26 @@ from service import errors
 NOT_A_PNG = "not a readable PNG image"
 
 
+def base64_text(text: str) -> str:
+    """The base64 of a base64 PNG or of a data: URL."""
+    return text.partition(",")[2] if text.startswith("data:") else text
+
+
+def png_bytes(text: str, field: Any) -> bytes:
+    """The file of a base64 PNG (optionally a data: URL), or a BadShape naming `field`."""
+    try:
+        return base64.b64decode(base64_text(text), validate=True)
+    except (binascii.Error, ValueError) as e:
+        raise errors.BadShape(field, "expected an array or a base64-encoded PNG image") from e
+
+
 def decode_png(text: str, shape: list[int], field: Any) -> NDArray[np.uint8]:
-    """A base64 PNG (optionally a data: URL) as an (H, W[, C]) uint8 array of `shape`.
+    """A base64 PNG (optionally a data: URL) as an (H, W[, C]) uint8 array of `shape`."""
+    return png_array(png_bytes(text, field), shape, field)
+
+
+def png_array(raw: bytes, shape: list[int], field: Any) -> NDArray[np.uint8]:
+    """A PNG file as an (H, W[, C]) uint8 array of `shape`.
 
     Whatever the bytes are, the answer is the array or a BadShape naming `field`, in our
     words: PIL's messages name its internals (and heap addresses), and a malformed chunk
@@ -25,12 +43,6 @@ def decode_png(text: str, shape: list[int], field: Any) -> NDArray[np.uint8]:
     """
     from PIL import Image
 
-    if text.startswith("data:"):
-        text = text.partition(",")[2]
-    try:
-        raw = base64.b64decode(text, validate=True)
-    except (binascii.Error, ValueError) as e:
-        raise errors.BadShape(field, "expected an array or a base64-encoded PNG image") from e
     h, w = shape[0], shape[1] if len(shape) > 1 else 1
     channels = shape[2] if len(shape) == 3 else 1
     mode = {1: "L", 3: "RGB", 4: "RGBA"}.get(channels)

@@ -3,8 +3,6 @@ agent's page offers people to try, each checked as /explain would read it."""
 
 from __future__ import annotations
 
-import base64
-import binascii
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -14,7 +12,7 @@ from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
 from service import errors
-from service.explain.images import decode_png
+from service.explain.images import base64_text, png_array, png_bytes
 from service.models import Agent, Sample
 from service.registry.artifacts import sha256
 from service.schemas import SampleCreate, SamplePublic
@@ -50,16 +48,12 @@ def checked(observation: dict[str, Any], samples: Sequence[SampleCreate],
                                       "given twice; each sample needs its own name")
         names.add(s.name)
         field: list[str | int] = ["samples", i, "image"]
-        text = s.image.partition(",")[2] if s.image.startswith("data:") else s.image
-        if len(text) > (limits.max_sample_bytes + 2) // 3 * 4 + 4:  # before decoding it
-            raise _too_big(field, limits)
-        try:
-            png = base64.b64decode(text, validate=True)
-        except (binascii.Error, ValueError) as e:
-            raise errors.BadShape(field, "expected a base64-encoded PNG image") from e
+        if len(base64_text(s.image)) > (limits.max_sample_bytes + 2) // 3 * 4 + 4:
+            raise _too_big(field, limits)  # before decoding it
+        png = png_bytes(s.image, field)
         if len(png) > limits.max_sample_bytes:
             raise _too_big(field, limits)
-        decode_png(s.image, list(observation["shape"]), field)  # shape, channels, a real PNG
+        png_array(png, list(observation["shape"]), field)  # shape, channels, a real PNG
         out.append((s.name, png))
     return out
 
