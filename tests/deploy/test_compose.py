@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import ipaddress
 import os
-import socket
 import subprocess
 import sys
 import time
@@ -19,6 +18,7 @@ import httpx
 import pytest
 import yaml
 from dbkit import empty_database
+from serverkit import free_port
 
 from service import db
 
@@ -31,11 +31,6 @@ SERVICES = COMPOSE["services"]
 def database_url(tmp_path: Path) -> str:
     return empty_database(tmp_path, migrate=False)  # the compose file's `migrate` does it
 
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def test_services_start_in_order_with_health_checks():

@@ -29,6 +29,7 @@ import httpx
 import pytest
 import yaml
 from dbkit import empty_database
+from serverkit import free_port
 
 from service.settings import Settings
 
@@ -44,11 +45,6 @@ pytestmark = pytest.mark.skipif(not os.access(NGINX, os.X_OK),
                                 reason=f"no nginx at {NGINX}: apt-get install nginx-light "
                                        "(see .ci/run)")
 
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def directive(name: str, text: str | None = None) -> str:

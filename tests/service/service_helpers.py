@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import socket
 from typing import Any
 
 import numpy as np
@@ -38,8 +37,3 @@ def messages(response: Any) -> str:
 def locs(response: Any) -> list[list[Any]]:
     return [d["loc"] for d in response.json()["detail"]]
 
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])

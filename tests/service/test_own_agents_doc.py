@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from service_helpers import free_port
+from serverkit import free_port
 
 ROOT = Path(__file__).resolve().parents[2]
 DOC = (ROOT / "docs" / "own-agents.md").read_text()

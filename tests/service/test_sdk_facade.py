@@ -11,7 +11,7 @@ import gymnasium as gym
 import numpy as np
 import onnx_models as om
 import pytest
-from service_helpers import free_port
+from serverkit import free_port
 
 import xrl_core.envs  # noqa: F401 - registers the environments
 

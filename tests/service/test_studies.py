@@ -14,7 +14,7 @@ import sqlalchemy as sa
 import uvicorn
 from fastapi.testclient import TestClient
 from scipy import stats
-from service_helpers import free_port
+from serverkit import free_port
 from sqlalchemy import func, inspect, select
 from sqlalchemy.exc import IntegrityError
 
