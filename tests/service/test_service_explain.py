@@ -248,7 +248,10 @@ def box_agent(client, name, shape, dtype, actions=2):
 
 
 def test_mlp_agent_explains_vectors(client):
+    import torch
+
     box_agent(client, "mlp", [4], "float32")
+    torch.manual_seed(2)  # Q-values above R_T / 100 for both states: "because", not "although"
     net = MLP(4, 2, hidden=[8], success_head=True)
     r = client.post("/v1/agents/mlp/versions/network",
                     data={"architecture": "mlp", "spec": '{"n_inputs": 4, "n_actions": 2, '
@@ -257,8 +260,6 @@ def test_mlp_agent_explains_vectors(client):
     assert r.status_code == 201, r.text
     x = [[0.1, -0.2, 0.3, 0.4], [1.0, 0.0, 0.0, 2.0]]
     out = client.post("/explain/batch", json={"agent": "mlp", "states": x}).json()
-    import torch
-
     with torch.no_grad():
         q, p = net.forward_both(torch.tensor(x, dtype=torch.float32))
     for i, res in enumerate(out["results"]):
