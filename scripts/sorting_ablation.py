@@ -33,6 +33,10 @@ RUNS = {
     "no-linear": (replace(VARIANT, head="softmax"), 0),
     "memory-and-replay": (replace(PAPER, memory_size=20000, batch_size=32, train_every=2), 0),
 }
+SLOW_DECAY = replace(VARIANT, epsilon_min=0.0, epsilon_decay=0.9997)
+"""The smallest departure with epsilon decaying more slowly (0.1 after about 7,700 steps
+rather than 4,600): more random sorts before the greedy policy takes over."""
+RUNS.update({f"slow-decay-seed{seed}": (SLOW_DECAY, seed) for seed in range(5)})
 
 
 def main() -> None:

@@ -29,7 +29,7 @@ from service.live import LiveBoard, live_folder
 from service.runtime.inflight import InFlight
 from service.runtime.middleware import LimitsAndTiming
 from service.runtime.observability import RequestContext
-from service.runtime.ratelimit import AuthFailures, RateLimit
+from service.runtime.ratelimit import AuthFailures, Limiter, RateLimit, make_storage
 from service.schemas import UNION_TAGS
 from service.settings import Settings, get_settings
 
@@ -96,7 +96,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.db = Db(sessions)
     app.state.cache = AgentCache(engine, sessions, settings.network_runtime)
     app.state.answers = AnswerCache(settings.explain_cache_size, settings.explain_cache_bytes)
-    app.state.auth_failures = AuthFailures(settings.auth_failures_per_minute)
+    limiter = Limiter(make_storage(settings.rate_limit_storage))
+    app.state.auth_failures = AuthFailures(settings.auth_failures_per_minute, limiter)
     app.state.in_flight = InFlight(settings.max_answer_bytes_in_flight)
     app.state.batcher = NetworkBatcher(settings.network_batch_size)
     app.state.live = LiveBoard(live_folder(settings.database_url, settings.live_dir),
@@ -109,7 +110,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     # Outermost last: Server-Timing covers request ids, metrics and the rate limit too.
     if settings.rate_limit_per_minute > 0:
         app.add_middleware(RateLimit, per_minute=settings.rate_limit_per_minute,
-                           keys=settings.keys)
+                           limiter=limiter, keys=settings.keys)
     app.add_middleware(RequestContext)
     app.add_middleware(LimitsAndTiming, max_body_bytes=settings.max_body_bytes,
                        body_idle_timeout_s=settings.body_idle_timeout_s,

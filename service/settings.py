@@ -6,7 +6,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, field_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
@@ -75,6 +75,11 @@ class Settings(BaseSettings):
     """Upgrade the database to the newest schema at start-up (the demo does)."""
     rate_limit_per_minute: float = 0.0
     """Requests a minute per API key (or address without one); 0 turns the limit off."""
+    rate_limit_storage: str = ""
+    """Where the rate limits' counters (and failed authentications') are kept: a `limits`
+    storage URI that a fleet of servers shares, e.g. `redis://redis:6379` (memcached://,
+    mongodb://, memory:// and the others `limits` knows work too, with their client installed);
+    empty: a table that the workers of one `xrl serve` share (XRL_RATE_LIMIT_DIR)."""
     rate_limit_dir: str = ""
     """Folder of the rate-limit table that the workers of `xrl serve --workers N` share (a
     file `xrl-ratelimit-*`, made at start and removed at stop); empty: the system's temporary
@@ -113,6 +118,17 @@ class Settings(BaseSettings):
     statement_expiry_interval_s: float = Field(default=600.0, ge=0)
     """How often each worker folds the expired statements into their versions' unresolved
     counts and deletes their rows (0: never; `xrl db expire-statements` does it on demand)."""
+
+    @field_validator("rate_limit_storage")
+    @classmethod
+    def _known_storage(cls, uri: str) -> str:
+        from limits.storage import SCHEMES
+
+        scheme = uri.partition("://")[0]
+        if uri and f"async+{scheme}" not in SCHEMES and scheme not in SCHEMES:
+            known = sorted(s.removeprefix("async+") for s in SCHEMES if s.startswith("async+"))
+            raise ValueError(f"unknown rate limit storage {scheme!r}; one of {', '.join(known)}")
+        return uri
 
     @property
     def keys(self) -> tuple[str, ...]:

@@ -67,18 +67,18 @@ DbDep = Annotated[Db, Depends(get_db)]
 CacheDep = Annotated[AgentCache, Depends(get_cache)]
 
 
-def check_key(request: Request, settings: Settings) -> None:
+async def check_key(request: Request, settings: Settings) -> None:
     keys = settings.keys
     if not keys:
         return  # local mode: the server only listens on 127.0.0.1
     failures: AuthFailures | None = getattr(request.app.state, "auth_failures", None)
     address = client_address(request.scope)
-    if failures is not None and (wait := failures.blocked(address)):
+    if failures is not None and (wait := await failures.blocked(address)):
         raise errors.TooManyAuthFailures(max(1, math.ceil(wait)))
     if verified_key(request.headers, keys) is not None:
         return
     if failures is not None:
-        failures.failed(address)
+        await failures.failed(address)
     scheme, _, token = request.headers.get("authorization", "").partition(" ")
     if scheme.lower() != "bearer" or not token:
         raise errors.Unauthorized("this endpoint needs an API key: send the header "
@@ -87,7 +87,7 @@ def check_key(request: Request, settings: Settings) -> None:
 
 
 async def require_write_key(request: Request) -> None:
-    check_key(request, request.app.state.settings)
+    await check_key(request, request.app.state.settings)
 
 
 async def require_read_key(request: Request) -> None:
@@ -95,7 +95,7 @@ async def require_read_key(request: Request) -> None:
     # solve on every read, /explain's included.
     settings: Settings = request.app.state.settings
     if settings.read_requires_key:
-        check_key(request, settings)
+        await check_key(request, settings)
 
 
 WriteAuth = Depends(require_write_key)
@@ -128,7 +128,7 @@ class KeyFirstRoute(APIRoute):
         async def key_first(request: Request) -> Response:
             settings: Settings = request.app.state.settings
             if write or (read and settings.read_requires_key):
-                check_key(request, settings)
+                await check_key(request, settings)
             content_type = request.headers.get("content-type")
             if json_body and content_type is not None and not _is_json(content_type):
                 raise errors.UnsupportedMediaType(

@@ -1,148 +1,263 @@
-"""Rate limiting per API key (and per client address for requests without one)."""
+"""Rate limiting per API key (and per client address for requests without one), and the
+throttle on failed authentication: the `limits` library's sliding-window counter, on the
+storage that XRL_RATE_LIMIT_STORAGE names.
+
+`limits` keeps the counts in memory, Redis, Memcached, MongoDB or etcd; a fleet of servers
+shares one limit through one of those (`redis://host:6379`). What it lacks is a storage that
+the worker processes of one machine share without a server, which `xrl serve --workers N`
+needs so that N workers enforce one limit rather than N: `SharedFileStorage`, a fixed table
+of counters in a file that every worker maps into memory, is that storage and the only part
+written here.
+"""
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import hmac
 import json
+import logging
 import math
 import mmap
 import os
 import tempfile
 import time
-from array import array
 from typing import Any
+from urllib.parse import urlparse
 
+from limits import RateLimitItem, RateLimitItemPerSecond
+from limits.aio.storage import SlidingWindowCounterSupport, Storage
+from limits.aio.strategies import SlidingWindowCounterRateLimiter
+from limits.errors import ConfigurationError
+from limits.storage import storage_from_string
+from limits.storage.base import TimestampedSlidingWindow
 from starlette.types import ASGIApp, Receive, Scope, Send
 
+from service.db import mask_passwords
 
-def refill_and_take(tokens: float, stamp: float, rate: float, burst: float,
-                    now: float) -> tuple[float, float]:
-    """A token bucket of `rate` requests a second on average and bursts of up to `burst`,
-    holding `tokens` at time `stamp`: its tokens after a request at `now`, and 0 when that
-    request took a token, else the seconds until one is available."""
-    tokens = min(burst, tokens + (now - stamp) * rate)
-    if tokens >= 1.0:
-        return tokens - 1.0, 0.0
-    return tokens, (1.0 - tokens) / rate
+log = logging.getLogger("xrl.ratelimit")
+
+ROW = 24  # bytes per slot: the key's 64-bit hash, its count, its expiry (a float each)
 
 
-class Buckets:
-    """The token buckets of a server's callers, in a fixed table: in this process, or in
-    memory shared by all of its workers (`attach`), so that N workers enforce one limit
-    rather than N.
+class SharedFileStorage(Storage, SlidingWindowCounterSupport, TimestampedSlidingWindow):
+    """`limits` counters in a table in the file `xrl-file:///PATH`, shared by every process
+    that opens it (`make_file` makes one); an flock on the file, which the kernel releases when
+    its process dies, makes each operation atomic across them.
 
-    A caller's bucket sits at the slot a 64-bit hash of its name picks, or one of the
-    PROBES slots after it. When all of those hold other callers, the one that has waited
-    longest since its last request is replaced (it starts again with a full bucket): the
-    table never grows, whatever a flood of new callers sends.
+    A key sits at the slot a 64-bit hash of it picks, or one of the PROBES slots after it. When
+    all of those hold other live keys, the one that expires first is replaced: the table never
+    grows, whatever a flood of new callers sends.
     """
 
+    STORAGE_SCHEME = ["xrl-file"]
     PROBES = 8
 
-    def __init__(self, keys: Any, values: Any, lock: Any):
-        self.keys = keys  # per slot: the caller's hash, 0 when free
-        self.values = values  # per slot: tokens, then the time they were counted
-        self.lock = lock
-        self.slots = len(keys)
+    def __init__(self, uri: str, wrap_exceptions: bool = False, **options: Any):
+        super().__init__(uri, wrap_exceptions=wrap_exceptions)
+        import fcntl
 
-    @classmethod
-    def local(cls, slots: int = 1 << 16) -> Buckets:
-        """For one process: the middleware runs on its event loop, so no lock is needed."""
-        return cls(array("Q", bytes(8 * slots)), array("d", bytes(16 * slots)),
-                   contextlib.nullcontext())
+        self.path = urlparse(uri).path
+        self.fd = os.open(self.path, os.O_RDWR)
+        self.mm = mmap.mmap(self.fd, 0)
+        table = memoryview(self.mm)
+        self.slots = len(table) // ROW
+        self.keys = table[:8 * self.slots].cast("Q")  # per slot: the key's hash, 0 when free
+        self.values = table[8 * self.slots:ROW * self.slots].cast("d")  # count, expiry
+        self._flock = fcntl.flock
+        self._ex, self._un = fcntl.LOCK_EX, fcntl.LOCK_UN
 
     @staticmethod
-    def make_shared_file(slots: int = 1 << 16, folder: str = "") -> str:
-        """A zeroed table for `attach`, in a new file in `folder` (made if missing; empty: the
-        system's temporary folder), which the caller removes."""
+    def make_file(slots: int = 1 << 16, folder: str = "") -> str:
+        """A zeroed table in a new file in `folder` (made if missing; empty: the system's
+        temporary folder), which the caller removes."""
         if folder:
             os.makedirs(folder, exist_ok=True)
         fd, path = tempfile.mkstemp(prefix="xrl-ratelimit-", dir=folder or None)
         try:
-            os.ftruncate(fd, 24 * slots)
+            os.ftruncate(fd, ROW * slots)
         finally:
             os.close(fd)
         return path
 
-    @classmethod
-    def attach(cls, path: str) -> Buckets:
-        """The table in the file `path`, mapped into this process and shared with every other
-        process that attached it. The lock is an flock on the file, which the kernel releases
-        when its process dies, so a worker killed mid-request cannot block the others."""
-        fd = os.open(path, os.O_RDWR)
-        table = memoryview(mmap.mmap(fd, 0))
-        slots = len(table) // 24
-        return cls(table[:8 * slots].cast("Q"), table[8 * slots:].cast("d"), _FileLock(fd))
+    @property
+    def base_exceptions(self) -> type[Exception]:
+        return OSError
+
+    def locked(self) -> _Locked:
+        return _Locked(self)
 
     @staticmethod
-    def _key(caller: str) -> int:
-        return int.from_bytes(hashlib.blake2b(caller.encode(), digest_size=8).digest(),
+    def _hash(key: str) -> int:
+        return int.from_bytes(hashlib.blake2b(key.encode(), digest_size=8).digest(),
                               "little") | 1
 
-    def peek(self, caller: str, rate: float, burst: float, now: float) -> float:
-        """0 when `caller` has a token now (a caller not in the table has a full bucket), else
-        the seconds until it has one; takes nothing and adds no caller to the table."""
-        key = self._key(caller)
-        with self.lock:
-            for probe in range(self.PROBES):
-                j = (key + probe) % self.slots
-                if self.keys[j] == key:
-                    tokens = min(burst, self.values[2 * j]
-                                 + (now - self.values[2 * j + 1]) * rate)
-                    return 0.0 if tokens >= 1.0 else (1.0 - tokens) / rate
-                if self.keys[j] == 0:
-                    break
-        return 0.0
-
-    def take(self, caller: str, rate: float, burst: float, now: float) -> float:
-        """0 when `caller` took a token, else the seconds until one is available."""
-        key = self._key(caller)
+    def _find(self, h: int, now: float, add: bool) -> int:
+        """The slot of the key hashed `h` while it is live, else with `add` a slot for it (its
+        count 0), else -1."""
         keys, values = self.keys, self.values
-        with self.lock:
-            slot, found = -1, False
-            for probe in range(self.PROBES):
-                j = (key + probe) % self.slots
-                if keys[j] == key:
-                    slot, found = j, True
-                    break
-                if keys[j] == 0:  # slots are never freed: the caller is not further on
-                    slot = j
-                    break
-                if slot < 0 or values[2 * j + 1] < values[2 * slot + 1]:
-                    slot = j  # the stalest so far
-            if not found:  # a new caller (or one replaced since): a full bucket
-                keys[slot], values[2 * slot], values[2 * slot + 1] = key, burst, now
-            tokens, wait = refill_and_take(values[2 * slot], values[2 * slot + 1], rate, burst,
-                                           now)
-            values[2 * slot], values[2 * slot + 1] = tokens, now
-        return wait
+        best = -1
+        for probe in range(self.PROBES):
+            j = (h + probe) % self.slots
+            if keys[j] == h:
+                if values[2 * j + 1] > now:
+                    return j
+                best = j  # its own slot, expired
+                break
+            if keys[j] == 0:  # slots are never freed: the key is not further on
+                best = j
+                break
+            if best < 0 or values[2 * j + 1] < values[2 * best + 1]:
+                best = j  # the first to expire so far
+        if not add:
+            return -1
+        keys[best], values[2 * best], values[2 * best + 1] = h, 0.0, 0.0
+        return best
+
+    def _count(self, h: int, now: float) -> tuple[int, float]:
+        j = self._find(h, now, add=False)
+        return (0, now) if j < 0 else (int(self.values[2 * j]), self.values[2 * j + 1])
+
+    def _incr(self, h: int, expiry: float, amount: int, now: float) -> int:
+        j = self._find(h, now, add=True)
+        if self.values[2 * j + 1] <= now:
+            self.values[2 * j + 1] = now + expiry
+        self.values[2 * j] += amount
+        return int(self.values[2 * j])
+
+    async def incr(self, key: str, expiry: float, amount: int = 1) -> int:
+        with self.locked():
+            return self._incr(self._hash(key), expiry, amount, time.time())
+
+    async def get(self, key: str) -> int:
+        with self.locked():
+            return self._count(self._hash(key), time.time())[0]
+
+    async def get_expiry(self, key: str) -> float:
+        with self.locked():
+            return self._count(self._hash(key), time.time())[1]
+
+    async def check(self) -> bool:
+        return True
+
+    async def reset(self) -> int | None:
+        with self.locked():
+            live = sum(1 for j in range(self.slots) if self.values[2 * j + 1] > time.time())
+            self.mm[:] = bytes(len(self.mm))
+            return live
+
+    async def clear(self, key: str) -> None:
+        with self.locked():
+            j = self._find(self._hash(key), time.time(), add=False)
+            if j >= 0:
+                self.values[2 * j + 1] = 0.0
+
+    def _window(self, key: str, expiry: int, now: float) -> tuple[int, float, int, float, int]:
+        """The sliding window's (previous count, its ttl, current count, its ttl) and the
+        current window's hash."""
+        previous_key, current_key = self.sliding_window_keys(key, expiry, now)
+        current_h = self._hash(current_key)
+        previous, _ = self._count(self._hash(previous_key), now)
+        current, _ = self._count(current_h, now)
+        previous_ttl = (1 - (((now - expiry) / expiry) % 1)) * expiry if previous else 0.0
+        current_ttl = (1 - ((now / expiry) % 1)) * expiry + expiry
+        return previous, previous_ttl, current, current_ttl, current_h
+
+    async def acquire_sliding_window_entry(self, key: str, limit: int, expiry: int,
+                                           amount: int = 1) -> bool:
+        if amount > limit:
+            return False
+        now = time.time()
+        with self.locked():  # one lock for the check and the count: no race to undo
+            previous, previous_ttl, current, _, current_h = self._window(key, expiry, now)
+            if math.floor(previous * previous_ttl / expiry + current) + amount > limit:
+                return False
+            self._incr(current_h, 2 * expiry, amount, now)
+            return True
+
+    async def get_sliding_window(self, key: str, expiry: int) -> tuple[int, float, int, float]:
+        with self.locked():
+            return self._window(key, expiry, time.time())[:4]
+
+    async def clear_sliding_window(self, key: str, expiry: int) -> None:
+        for k in self.sliding_window_keys(key, expiry, time.time()):
+            await self.clear(k)
 
 
-class _FileLock:
-    """An exclusive flock on an open file (POSIX, as the shared tables are)."""
-
-    def __init__(self, fd: int):
-        import fcntl
-
-        self.fd, self.fcntl = fd, fcntl
+class _Locked:
+    def __init__(self, storage: SharedFileStorage):
+        self.storage = storage
 
     def __enter__(self) -> None:
-        self.fcntl.flock(self.fd, self.fcntl.LOCK_EX)
+        self.storage._flock(self.storage.fd, self.storage._ex)
 
     def __exit__(self, *exc: object) -> None:
-        self.fcntl.flock(self.fd, self.fcntl.LOCK_UN)
+        self.storage._flock(self.storage.fd, self.storage._un)
 
 
-_shared: Buckets | None = None
+_shared_file = ""
 
 
-def use_shared(buckets: Buckets) -> None:
-    """Make `buckets` (Buckets.attach) this worker process's table: service.runtime.serving calls it
-    in each worker before the app is made."""
-    global _shared
-    _shared = buckets
+def use_shared_file(path: str) -> None:
+    """Make the table in `path` (SharedFileStorage.make_file) this worker process's storage
+    when no XRL_RATE_LIMIT_STORAGE is set: service.runtime.serving calls it in each worker
+    before the app is made."""
+    global _shared_file
+    _shared_file = path
+
+
+def make_storage(uri: str = "") -> Any:
+    """The `limits` storage that `uri` names (XRL_RATE_LIMIT_STORAGE: `redis://host:6379`,
+    `memcached://...`, `memory://`, the async variants of each), else this machine's workers'
+    shared table, else (an app made without `xrl serve`) this process's memory."""
+    if not uri:
+        return SharedFileStorage(f"xrl-file://{_shared_file}") if _shared_file else \
+            storage_from_string("async+memory://")
+    scheme = urlparse(uri).scheme
+    if not scheme.startswith("async+") and scheme != "xrl-file":
+        uri, scheme = "async+" + uri, "async+" + scheme
+    options = {"implementation": "redispy"} if "redis" in scheme else {}  # redis-py, a dep
+    try:
+        return storage_from_string(uri, **options)
+    except ConfigurationError as e:
+        raise ValueError(f"XRL_RATE_LIMIT_STORAGE={mask_passwords(uri)!r}: {e}") from None
+
+
+def per_minute_item(per_minute: float) -> RateLimitItem:
+    """`per_minute` requests a minute, in bursts of up to a sixth of it: that many in a
+    window of 60 / 6 seconds (longer for fewer than 6 a minute, so that the rate holds)."""
+    burst = max(1, round(per_minute / 6))
+    return RateLimitItemPerSecond(burst, max(1, round(60 * burst / per_minute)))
+
+
+class Limiter:
+    """One `limits` sliding-window limiter on one storage, for the rate limit and the
+    throttle on failed authentication of an app. A storage that fails lets requests through
+    (a broken counter store must not take the service down with it) and says so in the log,
+    at most once a minute."""
+
+    def __init__(self, storage: Any):
+        self.storage = storage
+        self.strategy = SlidingWindowCounterRateLimiter(storage)
+        self._warned = -math.inf
+
+    def _failed(self, e: Exception) -> None:
+        if time.monotonic() - self._warned > 60:
+            self._warned = time.monotonic()
+            log.warning("rate limit storage failed (%s: %s); requests are not limited while "
+                        "it does", type(e).__name__, mask_passwords(str(e)))
+
+    async def wait(self, item: RateLimitItem, caller: str, take: bool) -> float:
+        """0 when `caller` may make a request under `item` now (counting it, with `take`),
+        else the seconds until it may."""
+        try:
+            allowed = await (self.strategy.hit if take else self.strategy.test)(item, caller)
+            if allowed:
+                return 0.0
+            stats = await self.strategy.get_window_stats(item, caller)
+        except Exception as e:  # noqa: BLE001 - whatever the store's client raises
+            self._failed(e)
+            return 0.0
+        return max(0.001, stats.reset_time - time.time())
 
 
 def client_address(scope: Scope) -> str:
@@ -169,20 +284,19 @@ def verified_key(headers: Any, keys: tuple[str, ...]) -> str | None:
 
 class AuthFailures:
     """Requests with a missing or wrong key, per client address: past `per_minute` (bursts
-    of a tenth of it) an address gets 429 on anything that needs a key, a right key
-    included, until its bucket refills: keys cannot be guessed at speed."""
+    of a sixth of it) an address gets 429 on anything that needs a key, a right key
+    included, until its window allows again: keys cannot be guessed at speed."""
 
-    def __init__(self, per_minute: float, buckets: Buckets | None = None):
-        self.rate = per_minute / 60.0
-        self.burst = max(1.0, per_minute / 6.0)
-        self.buckets = buckets or _shared or Buckets.local(slots=1 << 12)
+    def __init__(self, per_minute: float, limiter: Limiter):
+        self.item = per_minute_item(per_minute)
+        self.limiter = limiter
 
-    def blocked(self, address: str) -> float:
+    async def blocked(self, address: str) -> float:
         """Seconds until `address` may try a key again (0: now)."""
-        return self.buckets.peek("authfail:" + address, self.rate, self.burst, time.monotonic())
+        return await self.limiter.wait(self.item, "authfail:" + address, take=False)
 
-    def failed(self, address: str) -> None:
-        self.buckets.take("authfail:" + address, self.rate, self.burst, time.monotonic())
+    async def failed(self, address: str) -> None:
+        await self.limiter.wait(self.item, "authfail:" + address, take=True)
 
 
 class RateLimit:
@@ -190,19 +304,19 @@ class RateLimit:
 
     Callers are told apart by the API key they send when it is a valid one (only a hash of
     it is kept), else by their address: made-up keys all count against their sender's
-    address. The workers that `xrl serve --workers N` starts share one table of buckets,
-    so the limit holds for the server as a whole; health checks and metrics are never limited.
+    address. The limit holds for everything that shares the limiter's storage: the workers of
+    one `xrl serve`, or a fleet sharing a Redis. Health checks and metrics are never limited.
     """
 
     EXEMPT = ("/healthz", "/readyz", "/metrics")
 
-    def __init__(self, app: ASGIApp, per_minute: float, burst: float | None = None,
-                 buckets: Buckets | None = None, keys: tuple[str, ...] = ()):
+    def __init__(self, app: ASGIApp, per_minute: float, limiter: Limiter,
+                 keys: tuple[str, ...] = ()):
         self.app = app
         self.keys = keys
-        self.rate = per_minute / 60.0
-        self.burst = burst if burst is not None else max(1.0, per_minute / 6.0)
-        self.buckets = buckets or _shared or Buckets.local()
+        self.per_minute = per_minute
+        self.item = per_minute_item(per_minute)
+        self.limiter = limiter
 
     def caller(self, scope: Scope) -> str:
         for name, value in scope["headers"]:
@@ -217,12 +331,12 @@ class RateLimit:
         if scope["type"] != "http" or scope["path"] in self.EXEMPT:
             await self.app(scope, receive, send)
             return
-        wait = self.buckets.take(self.caller(scope), self.rate, self.burst, time.monotonic())
+        wait = await self.limiter.wait(self.item, self.caller(scope), take=True)
         if wait == 0.0:
             await self.app(scope, receive, send)
             return
         retry = max(1, math.ceil(wait))
-        body = json.dumps({"detail": f"rate limit of {self.rate * 60:g} requests a minute "
+        body = json.dumps({"detail": f"rate limit of {self.per_minute:g} requests a minute "
                                      f"exceeded (setting XRL_RATE_LIMIT_PER_MINUTE); retry in "
                                      f"{retry} s"}).encode()
         await send({"type": "http.response.start", "status": 429, "headers": [

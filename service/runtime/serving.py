@@ -9,11 +9,11 @@ measurement: with a shared socket throughput halved in some runs).
 
 The parent only supervises: it starts the workers, starts a new one when one dies, and on
 SIGTERM or SIGINT stops them all (uvicorn's graceful shutdown, then SIGKILL after
-`GRACE_S`). It also makes the table of rate-limit buckets, in shared memory, that its workers
-share (service.runtime.ratelimit). Each worker (or the one process, with one worker) makes the
+`GRACE_S`). It also makes the table of rate-limit counters, in a file that its workers map
+into memory and share (service.runtime.ratelimit). Each worker (or the one process) makes the
 app itself and then freezes the garbage collector's view of it (`made_and_frozen`). Where the
 platform lacks SO_REUSEPORT, `serve` falls back to uvicorn's workers, which make the app
-their own way (nothing frozen) and each keep their own buckets.
+their own way (nothing frozen) and each keep their own counters.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ from typing import Any
 
 from service.runtime import ratelimit
 from service.runtime.observability import configure_logging
-from service.runtime.ratelimit import Buckets
+from service.runtime.ratelimit import SharedFileStorage
 
 log = logging.getLogger("xrl.serving")
 
@@ -96,12 +96,12 @@ def tune_collector() -> None:
     gc.set_threshold(10_000, 10, 10)
 
 
-def _worker(app: str, host: str, port: int, options: dict[str, Any], buckets: str) -> None:
+def _worker(app: str, host: str, port: int, options: dict[str, Any], counters: str) -> None:
     """One worker process: its own socket, one uvicorn server on it, and the rate-limit
-    buckets that all the workers share (the file `buckets`)."""
+    counters that all the workers share (the file `counters`)."""
     import uvicorn
 
-    ratelimit.use_shared(Buckets.attach(buckets))
+    ratelimit.use_shared_file(counters)
     # The parent handles Ctrl-C for everyone: a worker stops on the SIGTERM it sends.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     configure_logging(options["log_format"], options["log_level"], options["access_log"])
@@ -132,7 +132,7 @@ def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "t
           app_dir: str | Path | None = None, shared_dir: str = "") -> int:
     """Serve the app factory `app` ("module:function") on host:port with `workers` processes
     until SIGTERM or SIGINT; returns the exit status. One worker runs in this process.
-    `shared_dir`: where the workers' table of rate-limit buckets goes (XRL_RATE_LIMIT_DIR)."""
+    `shared_dir`: where the workers' table of rate-limit counters goes (XRL_RATE_LIMIT_DIR)."""
     import uvicorn
 
     configure_logging(log_format, log_level, access_log)
@@ -160,8 +160,8 @@ def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "t
     ctx = multiprocessing.get_context("spawn")
     options = {"log_format": log_format, "log_level": log_level, "access_log": access_log,
                "app_dir": str(app_dir) if app_dir else None}
-    buckets = Buckets.make_shared_file(folder=shared_dir)
-    args = (app, host, port, options, buckets)
+    counters = SharedFileStorage.make_file(folder=shared_dir)
+    args = (app, host, port, options, counters)
     stopping = False
 
     def stop(_signum: int, _frame: Any) -> None:
@@ -208,5 +208,5 @@ def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "t
             if p.is_alive():
                 p.kill()
                 p.join()
-        os.unlink(buckets)
+        os.unlink(counters)
     return status

@@ -1,8 +1,9 @@
 """Rate limiting per key: 429 with Retry-After, callers apart, health checks never limited;
-one table of buckets for all the processes that attach it, which no dead process can block."""
+one table of counters for all the processes that open it, which no dead process can block."""
 
 from __future__ import annotations
 
+import asyncio
 import os
 import subprocess
 import sys
@@ -13,39 +14,48 @@ import pytest
 from fastapi.testclient import TestClient
 
 from service.app import create_app
-from service.runtime.ratelimit import Buckets
+from service.runtime.ratelimit import Limiter, SharedFileStorage, make_storage, per_minute_item
 
 
-@pytest.fixture(params=["local", "shared file"])
-def buckets(request, tmp_path):
-    if request.param == "local":
-        return Buckets.local(slots=8)
-    path = Buckets.make_shared_file(slots=8)
+@pytest.fixture(params=["memory", "shared file"])
+def storage(request, tmp_path):
+    if request.param == "memory":
+        return make_storage("memory://")
+    path = SharedFileStorage.make_file(slots=64)
     request.addfinalizer(lambda: os.unlink(path))
-    return Buckets.attach(path)
+    return SharedFileStorage(f"xrl-file://{path}")
 
 
-def test_a_bucket_refills_at_the_rate(buckets):
-    assert buckets.take("a", rate=1.0, burst=2, now=0.0) == 0.0
-    assert buckets.take("a", rate=1.0, burst=2, now=0.0) == 0.0
-    assert buckets.take("a", rate=1.0, burst=2, now=0.0) == 1.0  # empty: one second to the next
-    assert buckets.take("a", rate=1.0, burst=2, now=0.5) == 0.5
-    assert buckets.take("a", rate=1.0, burst=2, now=1.0) == 0.0
-    assert buckets.take("b", rate=1.0, burst=2, now=1.0) == 0.0  # another caller, its own
+def test_a_minute_allowance_comes_in_bursts_of_a_sixth(storage):
+    limiter, item = Limiter(storage), per_minute_item(60)
+    assert (item.amount, item.get_expiry()) == (10, 10)
+
+    async def waits(caller: str, n: int) -> list[float]:
+        return [await limiter.wait(item, caller, take=True) for _ in range(n)]
+
+    a = asyncio.run(waits("a", 12))
+    assert a[:10] == [0.0] * 10 and 0 < a[10] <= 10 and 0 < a[11] <= 10
+    assert asyncio.run(waits("b", 1)) == [0.0]  # another caller, its own
+    # Fewer than six a minute: one in a longer window, so that the rate holds.
+    assert (per_minute_item(2).amount, per_minute_item(2).get_expiry()) == (1, 30)
 
 
-def test_a_full_table_replaces_the_caller_that_waited_longest(buckets):
-    assert buckets.slots == 8
-    for t in range(8):  # eight callers fill the eight slots, each emptying its bucket
-        assert buckets.take(f"caller {t}", rate=1e-9, burst=1, now=float(t)) == 0.0
-        assert buckets.take(f"caller {t}", rate=1e-9, burst=1, now=float(t)) > 0
-    # A ninth takes the slot of caller 0, the stalest, and starts with a full bucket ...
-    assert buckets.take("caller 8", rate=1e-9, burst=1, now=8.0) == 0.0
-    assert buckets.take("caller 8", rate=1e-9, burst=1, now=8.0) > 0
-    # ... and so does caller 0 when it comes back (replacing caller 1); caller 7 is still kept.
-    assert buckets.take("caller 0", rate=1e-9, burst=1, now=9.0) == 0.0
-    assert buckets.take("caller 7", rate=1e-9, burst=1, now=9.0) > 0
-    assert buckets.take("caller 1", rate=1e-9, burst=1, now=9.0) == 0.0
+def test_a_full_table_replaces_the_key_that_expires_first(tmp_path):
+    path = SharedFileStorage.make_file(slots=8)
+    try:
+        table = SharedFileStorage(f"xrl-file://{path}")
+
+        async def fill() -> None:
+            for t in range(8):  # eight keys fill the eight slots, key 0 expiring first
+                assert await table.incr(f"key {t}", expiry=100 + t) == 1
+            assert await table.incr("key 8", expiry=100) == 1  # takes key 0's slot
+            assert await table.get("key 0") == 0
+            assert [await table.get(f"key {t}") for t in range(1, 9)] == [1] * 8
+            assert await table.incr("key 8", expiry=100) == 2
+
+        asyncio.run(fill())
+    finally:
+        os.unlink(path)
 
 
 def run_python(code: str, timeout: float = 60) -> subprocess.CompletedProcess:
@@ -53,42 +63,54 @@ def run_python(code: str, timeout: float = 60) -> subprocess.CompletedProcess:
                           text=True, timeout=timeout)
 
 
-def test_processes_that_attach_one_table_share_one_limit(tmp_path):
-    path = Buckets.make_shared_file()
+def test_processes_that_open_one_table_share_one_limit(tmp_path):
+    path = SharedFileStorage.make_file()
     try:
-        # Four processes take from one caller's bucket of 1,000 at once, 600 tries each: the
-        # lock loses no update, so exactly 1,000 tries succeed between them.
+        # Four processes take from one caller's allowance of 1,000 at once, 600 tries each:
+        # the lock loses no update, so exactly 1,000 tries succeed between them.
         start = time.time() + 3  # all four started and imported: they take together
         code = f"""
-            import time
-            from service.runtime.ratelimit import Buckets
-            b = Buckets.attach({path!r})
+            import asyncio, time
+            from service.runtime.ratelimit import SharedFileStorage
+            table = SharedFileStorage("xrl-file://{path}")
+            async def tries():
+                return sum([await table.acquire_sliding_window_entry("robot", 1000, 10**6)
+                            for _ in range(600)])
             time.sleep(max(0.0, {start!r} - time.time()))
-            print(sum(b.take("key:robot", rate=1e-9, burst=1000, now=1.0) == 0.0
-                      for _ in range(600)))
+            print(asyncio.run(tries()))
         """
         procs = [subprocess.Popen([sys.executable, "-c", textwrap.dedent(code)],
                                   stdout=subprocess.PIPE, text=True) for _ in range(4)]
         taken = [int(p.communicate(timeout=60)[0]) for p in procs]
         assert sum(taken) == 1000, taken
-        assert sum(t > 0 for t in taken) >= 2, taken  # they did share the bucket
+        assert sum(t > 0 for t in taken) >= 2, taken  # they did share the allowance
 
         # A process killed while it holds the lock does not block the others.
         killed = run_python(f"""
             import os, signal
-            from service.runtime.ratelimit import Buckets
-            b = Buckets.attach({path!r})
-            b.lock.__enter__()
+            from service.runtime.ratelimit import SharedFileStorage
+            SharedFileStorage("xrl-file://{path}").locked().__enter__()
             os.kill(os.getpid(), signal.SIGKILL)
         """)
         assert killed.returncode == -9
         after = run_python(f"""
-            from service.runtime.ratelimit import Buckets
-            print(Buckets.attach({path!r}).take("key:other", rate=1.0, burst=5, now=2.0))
+            import asyncio
+            from service.runtime.ratelimit import SharedFileStorage
+            table = SharedFileStorage("xrl-file://{path}")
+            print(asyncio.run(table.acquire_sliding_window_entry("other", 5, 60)))
         """, timeout=20)
-        assert after.returncode == 0 and after.stdout.strip() == "0.0", after.stderr
+        assert after.returncode == 0 and after.stdout.strip() == "True", after.stderr
     finally:
         os.unlink(path)
+
+
+def test_an_unknown_storage_is_refused_with_the_known_ones():
+    from pydantic import ValidationError
+
+    from service.settings import Settings
+
+    with pytest.raises(ValidationError, match="unknown rate limit storage 'foo'; one of .*redis"):
+        Settings(rate_limit_storage="foo://x")
 
 
 def test_callers_over_the_limit_get_429_with_retry_after(settings):
