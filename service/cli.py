@@ -7,7 +7,10 @@ without the web and database stack.
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import typer
 
@@ -29,6 +32,48 @@ app.add_typer(register_app, name="register")
 app.add_typer(convert_app, name="convert")
 
 
+@contextlib.contextmanager
+def database(migrated: bool = True) -> Iterator[tuple[str, Any]]:
+    """The settings' database as (url, engine), checked to be at the newest schema when
+    `migrated`; one that cannot be reached or is behind ends the command with one line."""
+    from sqlalchemy.exc import OperationalError
+
+    from service import db
+
+    url = service_settings().database_url
+    engine = db.make_engine(url)
+    try:
+        if migrated:
+            db.check_migrated(engine, db.head_revision(url))
+        yield url, engine
+    except db.DatabaseBehind as e:
+        typer.echo(str(e), err=True)
+        raise typer.Exit(1) from None
+    except (OperationalError, OSError) as e:
+        typer.echo(db.unreachable(url, e), err=True)
+        raise typer.Exit(1) from None
+    finally:
+        engine.dispose()
+
+
+def service_settings() -> Any:
+    """The service's settings from the environment; a wrong value ends the command with a
+    line per error that names its variable (passwords masked), not a traceback."""
+    from pydantic import ValidationError
+
+    from service.db import mask_passwords
+    from service.settings import get_settings
+
+    try:
+        return get_settings()
+    except ValidationError as e:
+        for error in e.errors():
+            name = "XRL_" + "_".join(str(part) for part in error["loc"]).upper()
+            typer.echo(mask_passwords(f"{name}: {error['msg']} (got {error.get('input')!r})"),
+                       err=True)
+        raise typer.Exit(2) from None
+
+
 @app.command("serve")
 def serve(
     host: str = typer.Option("127.0.0.1", help="Address to bind; another than 127.0.0.1 "
@@ -47,7 +92,7 @@ def serve(
     if database_url:
         os.environ["XRL_DATABASE_URL"] = database_url
         get_settings.cache_clear()
-    settings = get_settings()
+    settings = service_settings()
     if settings.local_mode and host not in LOOPBACK:
         typer.echo(f"refusing to serve on {host} without API keys: set XRL_API_KEYS "
                    "(comma-separated) or serve on 127.0.0.1 (local mode)", err=True)
@@ -92,37 +137,29 @@ def serve(
 def db_upgrade(revision: str = typer.Argument("head", help="Target revision.")) -> None:
     """Migrate the database (XRL_DATABASE_URL) to the newest schema."""
     from service import db
-    from service.settings import get_settings
 
-    url = get_settings().database_url
-    db.upgrade(url, revision)
-    typer.echo(f"{url} is at revision {db.current_revision(db.make_engine(url))}")
+    with database(migrated=False) as (url, engine):
+        db.upgrade(url, revision)
+        typer.echo(f"{db.masked_url(url)} is at revision {db.current_revision(engine)}")
 
 
 @db_app.command("current")
 def db_current() -> None:
     """Print the database's schema revision and the newest one."""
     from service import db
-    from service.settings import get_settings
 
-    url = get_settings().database_url
-    typer.echo(f"current: {db.current_revision(db.make_engine(url))}, "
-               f"head: {db.head_revision(url)}")
+    with database(migrated=False) as (url, engine):
+        typer.echo(f"current: {db.current_revision(engine)}, head: {db.head_revision(url)}")
 
 
 @db_app.command("expire-statements")
 def db_expire_statements() -> None:
     """Count the statements past XRL_STATEMENT_TTL_S as unresolved and delete their rows (the
     service does it every XRL_STATEMENT_EXPIRY_INTERVAL_S too)."""
-    from service import db
     from service.calibration.expiry import expire
-    from service.settings import get_settings
 
-    url = get_settings().database_url
-    engine = db.make_engine(url)
-    db.check_migrated(engine, db.head_revision(url))
-    n = expire(engine)
-    engine.dispose()
+    with database() as (_url, engine):
+        n = expire(engine)
     typer.echo(f"expired {n} statement{'' if n == 1 else 's'} whose episodes never came")
 
 
@@ -153,19 +190,16 @@ def register_navigation_agent(
 
     from service import db
     from service.demo import register_navigation
-    from service.settings import get_settings
 
-    url = get_settings().database_url
-    engine = db.make_engine(url)
-    db.check_migrated(engine, db.head_revision(url))
     loaded = None
     if tables is not None:
         raw = json.loads(tables.read_text())
         loaded = {k: np.asarray(raw[k]) for k in ("q_table", "p_table", "t_total", "t_success")}
         sigma = float(raw.get("sigma", sigma))
-    with db.session_factory(engine)() as session:
+    with database() as (url, engine), db.session_factory(engine)() as session:
         number = register_navigation(session, name, sigma, episodes, seed, loaded)
-    typer.echo(f"registered {name} version {number} (alias production) in {url}")
+    typer.echo(f"registered {name} version {number} (alias production) in "
+               f"{db.masked_url(url)}")
 
 
 def _print_registration(out: Path, probes: Path, shape: tuple[int, ...], dtype: str,

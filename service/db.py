@@ -151,11 +151,17 @@ def serve_problem(url: str) -> str | None:
     except DatabaseBehind as e:
         return str(e)
     except (SQLAlchemyError, OSError) as e:
-        reason = mask_passwords(str(getattr(e, "orig", None) or e)).strip().splitlines()
-        return (f"cannot reach the database {masked_url(url)} "
-                f"({reason[0] if reason else type(e).__name__}); check XRL_DATABASE_URL "
-                "(host, port, user, password) and that the database server is running")
+        return unreachable(url, e)
     finally:
         if engine is not None:
             engine.dispose()
     return None
+
+
+def unreachable(url: str, e: BaseException) -> str:
+    """What failed when the database at `url` could not be used, in one line, passwords
+    masked, and what to check."""
+    reason = mask_passwords(str(getattr(e, "orig", None) or e)).strip().splitlines()
+    return (f"cannot reach the database {masked_url(url)} "
+            f"({reason[0] if reason else type(e).__name__}); check XRL_DATABASE_URL "
+            "(host, port, user, password) and that the database server is running")

@@ -19,7 +19,7 @@ def run(monkeypatch, url, *args):
 def test_db_upgrade_train_and_register(monkeypatch, tmp_path):
     url = f"sqlite:///{tmp_path / 'cli.db'}"
     r = run(monkeypatch, url, "register", "navigation")
-    assert r.exit_code != 0 and "xrl db upgrade" in str(r.exception)
+    assert r.exit_code == 1 and "xrl db upgrade" in r.output  # one line, no traceback
     r = run(monkeypatch, url, "db", "upgrade")
     assert r.exit_code == 0, r.output
     assert db.head_revision(url) in r.output
@@ -60,3 +60,29 @@ def test_serve_refuses_a_database_that_is_behind(monkeypatch, tmp_path):
     r = run(monkeypatch, f"sqlite:///{tmp_path / 'old.db'}", "serve", "--port", "1")
     assert r.exit_code == 1
     assert "not starting" in r.output and "xrl db upgrade" in r.output
+
+
+def test_a_wrong_setting_is_one_line_naming_its_variable(monkeypatch, tmp_path):
+    monkeypatch.setenv("XRL_MAX_CONNECTIONS", "-5")
+    monkeypatch.setenv("XRL_RATE_LIMIT_STORAGE", "foo://x")
+    for args in (("serve", "--port", "1"), ("db", "current"), ("db", "expire-statements")):
+        r = run(monkeypatch, f"sqlite:///{tmp_path / 'x.db'}", *args)
+        assert r.exit_code == 2, r.output
+        lines = r.output.strip().splitlines()
+        assert "Traceback" not in r.output and len(lines) == 2, r.output
+        assert any(line.startswith("XRL_MAX_CONNECTIONS: Input should be greater than or equal "
+                                   "to 1 (got '-5')") for line in lines), lines
+        assert any(line.startswith("XRL_RATE_LIMIT_STORAGE: Value error, unknown rate limit "
+                                   "storage 'foo'; one of ") for line in lines), lines
+
+
+def test_db_commands_print_one_line_when_the_database_is_unreachable(monkeypatch):
+    url = "postgresql+psycopg://xrl:S3cretPW@127.0.0.1:1/xrl"
+    for args in (("db", "current"), ("db", "upgrade"), ("db", "expire-statements"),
+                 ("register", "navigation", "--episodes", "1")):
+        r = run(monkeypatch, url, *args)
+        assert r.exit_code == 1, r.output
+        out = r.output.strip()
+        assert "Traceback" not in out and "S3cretPW" not in out and "\n" not in out, out
+        assert out.startswith("cannot reach the database postgresql+psycopg://xrl:***@"), out
+        assert "check XRL_DATABASE_URL" in out
