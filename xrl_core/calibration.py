@@ -46,13 +46,24 @@ class BinSums:
     def of(cls, p: Array, y: NDArray[np.bool_] | Array) -> BinSums:
         """The sums of statements `p` with outcomes `y` (one each)."""
         p = np.asarray(p, dtype=np.float64).ravel()
-        yf = np.asarray(y, dtype=np.float64).ravel()
-        b = bin_of(p)
-        def summed(w: Array) -> Array:
-            return np.bincount(b, w, minlength=BINS).astype(np.float64)
+        return cls.of_groups(np.zeros(len(p), np.int64), p, y, 1)[0]
 
-        return cls(np.bincount(b, minlength=BINS).astype(np.int64), summed(p), summed(yf),
-                   summed((p - yf) ** 2))
+    @classmethod
+    def of_groups(cls, group: NDArray[np.int64], p: Array, y: NDArray[np.bool_] | Array,
+                  n_groups: int) -> list[BinSums]:
+        """The sums of each of `n_groups` groups of statements, statement i in `group[i]`:
+        the same as `of` per group, in one pass over all of them."""
+        p = np.asarray(p, dtype=np.float64).ravel()
+        yf = np.asarray(y, dtype=np.float64).ravel()
+        cell = np.asarray(group, dtype=np.int64) * BINS + bin_of(p)
+        size = n_groups * BINS
+
+        def summed(w: Array | None) -> Array:
+            return np.bincount(cell, w, minlength=size).astype(np.float64).reshape(n_groups, BINS)
+
+        count = summed(None).astype(np.int64)
+        sum_p, sum_y, sum_sq = summed(p), summed(yf), summed((p - yf) ** 2)
+        return [cls(count[g], sum_p[g], sum_y[g], sum_sq[g]) for g in range(n_groups)]
 
     def __add__(self, other: BinSums) -> BinSums:
         return BinSums(self.count + other.count, self.sum_p + other.sum_p,

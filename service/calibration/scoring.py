@@ -10,7 +10,7 @@ from __future__ import annotations
 import functools
 from collections import OrderedDict
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,6 +41,18 @@ ENABLED = True
 """Score episodes as they are recorded (bench/ingest.py turns it off for its baseline)."""
 
 STATEMENTS_SOURCE, EPISODES_SOURCE = "statements", "episodes"
+TABLE_KINDS = ("q_table", "p_table")
+"""The artifacts the prequential scores read besides the memory counts."""
+
+
+class Stored(NamedTuple):
+    """A version new episodes count into, as stored before them: its id, memory counts (None
+    where it has none yet) and the sha256 of each of its TABLE_KINDS it has."""
+
+    version_id: int
+    t_total: NDArray[np.int64] | None
+    t_success: NDArray[np.int64] | None
+    tables: dict[str, str]
 
 
 
@@ -83,9 +95,6 @@ _UPSERT = text(
     "sum_y = calibration_bins.sum_y + excluded.sum_y, "
     "sum_sq = calibration_bins.sum_sq + excluded.sum_sq")
 
-_TABLES = (select(_ARTIFACTS.c.version_id, _ARTIFACTS.c.kind, _ARTIFACTS.c.sha256)
-           .where(_ARTIFACTS.c.version_id.in_(bindparam("versions", expanding=True)),
-                  _ARTIFACTS.c.kind.in_(("q_table", "p_table"))))
 _DATA = select(_ARTIFACTS.c.data).where(_ARTIFACTS.c.version_id == bindparam("version_id"),
                                         _ARTIFACTS.c.kind == bindparam("kind"))
 _DECODED: OrderedDict[str, NDArray[np.float64]] = OrderedDict()
@@ -106,38 +115,51 @@ def _table(conn: Connection, version_id: int, kind: str, digest: str) -> NDArray
 
 def score_episodes(conn: Connection, agent: Any, flat: NDArray[np.int64],
                    lengths: Sequence[int], into: Sequence[int], success: Sequence[bool],
-                   episode_ids: Sequence[str],
-                   memories: dict[int, tuple[int, NDArray[np.int64] | None,
-                                             NDArray[np.int64] | None]]) -> None:
+                   episode_ids: Sequence[str], memories: dict[int, Stored]) -> None:
     """Add the new episodes (`into[e]` >= 0: the version number episode e counts into) to the
     calibration sums.
 
     `agent`: its row (id, observation, actions, r_t, sigma, r_min); `flat`: every step's
-    state * n_actions + action, the episodes end to end; `memories`: version number ->
-    (version id, t_total, t_success) as stored before this batch (None where it had none).
+    state * n_actions + action, the episodes end to end; `memories`: version number -> what
+    that version had stored before this batch.
     """
     if not ENABLED:
         return
-    sums: dict[tuple[int, str, str], BinSums] = {}
-    _statements(conn, agent.id, into, success, episode_ids, sums)
-    _prequential(conn, agent, flat, lengths, into, success, memories, sums)
+    scored = _Scored()
+    _statements(conn, agent.id, into, success, episode_ids, scored)
+    _prequential(conn, agent, flat, lengths, into, success, memories, scored)
     rows = [{"version_id": v, "source": source, "method": m, "bin": int(b),
              "count": int(s.count[b]), "sum_p": float(s.sum_p[b]), "sum_y": float(s.sum_y[b]),
              "sum_sq": float(s.sum_sq[b])}
-            for (v, source, m), s in sorted(sums.items()) for b in np.flatnonzero(s.count)]
+            for (v, source, m), s in scored.sums() for b in np.flatnonzero(s.count)]
     if rows:
         conn.execute(_UPSERT, rows)
 
 
-def _add(sums: dict[tuple[int, str, str], BinSums], key: tuple[int, str, str],
-         p: NDArray[np.float64], y: NDArray[np.bool_]) -> None:
-    if len(p):
-        new = BinSums.of(p, y)
-        sums[key] = sums[key] + new if key in sums else new
+class _Scored:
+    """Stated probabilities and outcomes per (version id, source, method), summed per bin in
+    one pass at the end."""
+
+    def __init__(self) -> None:
+        self.keys: dict[tuple[int, str, str], int] = {}
+        self.parts: list[tuple[int, NDArray[np.float64], NDArray[np.bool_]]] = []
+
+    def add(self, key: tuple[int, str, str], p: NDArray[np.float64],
+            y: NDArray[np.bool_]) -> None:
+        if len(p):
+            self.parts.append((self.keys.setdefault(key, len(self.keys)), p, y))
+
+    def sums(self) -> list[tuple[tuple[int, str, str], BinSums]]:
+        if not self.parts:
+            return []
+        group = np.concatenate([np.full(len(p), g) for g, p, _ in self.parts])
+        sums = BinSums.of_groups(group, np.concatenate([p for _, p, _ in self.parts]),
+                                 np.concatenate([y for _, _, y in self.parts]), len(self.keys))
+        return sorted(zip(self.keys, sums, strict=True))
 
 
 def _statements(conn: Connection, agent_id: int, into: Sequence[int], success: Sequence[bool],
-                episode_ids: Sequence[str], sums: dict[tuple[int, str, str], BinSums]) -> None:
+                episode_ids: Sequence[str], scored: _Scored) -> None:
     new = [e for e, n in enumerate(into) if n >= 0]
     rows = conn.execute(_resolve(conn.dialect.name), {
         "b_agent_id": agent_id, "b_now": utcnow(), "ids": [episode_ids[e] for e in new],
@@ -152,15 +174,13 @@ def _statements(conn: Connection, agent_id: int, into: Sequence[int], success: S
         table = np.array(resolved, dtype=np.float64)  # success, then p per method; NaN: null
         for j, m in enumerate(METHOD_ORDER, start=1):
             stated = ~np.isnan(table[:, j])
-            _add(sums, (version_id, STATEMENTS_SOURCE, m), table[stated, j],
-                 table[stated, 0] > 0.5)
+            scored.add((version_id, STATEMENTS_SOURCE, m), table[stated, j],
+                       table[stated, 0] > 0.5)
 
 
 def _prequential(conn: Connection, agent: Any, flat: NDArray[np.int64], lengths: Sequence[int],
-                 into: Sequence[int], success: Sequence[bool],
-                 memories: dict[int, tuple[int, NDArray[np.int64] | None,
-                                           NDArray[np.int64] | None]],
-                 sums: dict[tuple[int, str, str], BinSums]) -> None:
+                 into: Sequence[int], success: Sequence[bool], memories: dict[int, Stored],
+                 scored: _Scored) -> None:
     """Each step (s, a) of a new episode against its outcome: the memory-based estimate as the
     counts stood before the episode (pairs tried before only: from no evidence the service
     states nothing worth scoring), the learning- and introspection-based ones from the
@@ -170,26 +190,23 @@ def _prequential(conn: Connection, agent: Any, flat: NDArray[np.int64], lengths:
     step_into = np.repeat(np.asarray(into, dtype=np.int64), lengths)
     step_episode = np.repeat(np.arange(len(into)), lengths)
     step_success = np.repeat(np.asarray(success, dtype=bool), lengths)
-    numbers = sorted({n for n in into if n >= 0})
-    stored = {(v, k): d for v, k, d in conn.execute(
-        _TABLES, {"versions": [memories[n][0] for n in numbers]})}
     size = agent.observation["n"] * len(agent.actions)
-    for number in numbers:
-        version_id, t_total, t_success = memories[number]
+    for number in sorted({n for n in into if n >= 0}):
+        version_id, t_total, t_success, tables = memories[number]
         mask = step_into == number
         f, y = flat[mask], step_success[mask]
         zeros = np.zeros(size, np.int64)
         p, tries = prequential_memory(
             f, step_episode[mask], y, zeros if t_total is None else t_total.reshape(-1),
             zeros if t_success is None else t_success.reshape(-1))
-        _add(sums, (version_id, EPISODES_SOURCE, "memory"), p[tries > 0], y[tries > 0])
-        q_digest = stored.get((version_id, "q_table"))
+        scored.add((version_id, EPISODES_SOURCE, "memory"), p[tries > 0], y[tries > 0])
+        q_digest = tables.get("q_table")
         if q_digest is not None:
             q = _table(conn, version_id, "q_table", q_digest).reshape(-1)[f]
             pi = IntrospectionEstimator(lambda x: x, agent.r_t, agent.sigma,
                                         agent.r_min).from_q(q).p
-            _add(sums, (version_id, EPISODES_SOURCE, "introspection"), pi, y)
-        p_digest = stored.get((version_id, "p_table"))
+            scored.add((version_id, EPISODES_SOURCE, "introspection"), pi, y)
+        p_digest = tables.get("p_table")
         if p_digest is not None:
             pl = np.clip(_table(conn, version_id, "p_table", p_digest).reshape(-1)[f], 0, 1)
-            _add(sums, (version_id, EPISODES_SOURCE, "learning"), pl, y)
+            scored.add((version_id, EPISODES_SOURCE, "learning"), pl, y)

@@ -25,10 +25,12 @@ from sqlalchemy import (
     and_,
     any_,
     bindparam,
+    case,
     false,
     func,
     insert,
     literal_column,
+    null,
     or_,
     select,
     update,
@@ -191,11 +193,14 @@ def _memories_query(with_default: bool, with_numbers: bool) -> Select[Any]:
     is_default = _VERSIONS.c.number == func.coalesce(production, latest)
     named = _VERSIONS.c.number.in_(bindparam("numbers", expanding=True))
     wanted = [c for c, asked in ((named, with_numbers), (is_default, with_default)) if asked]
+    memory = or_(*(_ARTIFACTS.c.kind == k for k in MEMORY_KINDS))
+    # The tables' digests come too (not their data: scoring keeps them decoded by digest).
+    # kind = ... OR kind = ...: IN (...) of a list is expanded into the SQL per call.
     return (select(_VERSIONS.c.id, _VERSIONS.c.number, is_default if with_default else false(),
-                   _ARTIFACTS.c.id, _ARTIFACTS.c.kind, _ARTIFACTS.c.data, _ARTIFACTS.c.sha256)
-            # kind = ... OR kind = ...: IN (...) of a list is expanded into the SQL per call
-            .outerjoin(_ARTIFACTS, and_(_ARTIFACTS.c.version_id == _VERSIONS.c.id,
-                                        or_(*(_ARTIFACTS.c.kind == k for k in MEMORY_KINDS))))
+                   _ARTIFACTS.c.id, _ARTIFACTS.c.kind,
+                   case((memory, _ARTIFACTS.c.data), else_=null()), _ARTIFACTS.c.sha256)
+            .outerjoin(_ARTIFACTS, and_(_ARTIFACTS.c.version_id == _VERSIONS.c.id, or_(
+                memory, *(_ARTIFACTS.c.kind == k for k in scoring.TABLE_KINDS))))
             .where(_VERSIONS.c.agent_id == agent_id, or_(*wanted)))
 
 
@@ -237,7 +242,9 @@ class _Memory:
     version_id: int
     number: int
     stored: dict[str, tuple[int, bytes, str]] = field(default_factory=dict)
-    """kind -> (artifact id, .npy bytes, sha256), for the kinds it has."""
+    """kind -> (artifact id, .npy bytes, sha256), for the memory kinds it has."""
+    tables: dict[str, str] = field(default_factory=dict)
+    """kind -> sha256 of its Q- and P-table (scoring.TABLE_KINDS), for those it has."""
 
 
 def _memories(conn: Connection, agent_id: int,
@@ -254,8 +261,10 @@ def _memories(conn: Connection, agent_id: int,
         memory = memories.setdefault(number, _Memory(version_id, number))
         if is_default:
             default = number
-        if kind is not None:
+        if kind in MEMORY_KINDS:
             memory.stored[kind] = (artifact_id, data, digest)
+        elif kind is not None:
+            memory.tables[kind] = digest
     return memories, default
 
 
@@ -329,16 +338,16 @@ def record_episodes(session: Session, name: str,
     return results
 
 
-def _stored_counts(memories: dict[int, _Memory], into: list[int]) -> dict[int, tuple[
-        int, NDArray[np.int64] | None, NDArray[np.int64] | None]]:
-    """Per version counted into: its id and memory counts as stored (before this batch)."""
+def _stored_counts(memories: dict[int, _Memory], into: list[int]) -> dict[int, scoring.Stored]:
+    """Per version counted into: its id, memory counts as stored (before this batch) and its
+    tables' digests."""
     out = {}
     for number in {n for n in into if n >= 0}:
         memory = memories[number]
         counts = [None if (st := memory.stored.get(k)) is None
                   else npy_to_array(st[1], st[2], f"{k} of version {number}")
                   for k in ("t_total", "t_success")]
-        out[number] = (memory.version_id, counts[0], counts[1])
+        out[number] = scoring.Stored(memory.version_id, counts[0], counts[1], memory.tables)
     return out
 
 
