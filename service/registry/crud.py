@@ -56,30 +56,51 @@ def _bump(session: Session, agent: Agent, memory: bool = False) -> None:
 
 def aliases_of(session: Session, agent_id: int) -> dict[str, int]:
     """Alias -> version number, `latest` included (the newest version)."""
+    return aliases_of_agents(session, [agent_id])[agent_id]
+
+
+def aliases_of_agents(session: Session, agent_ids: Sequence[int]) -> dict[int, dict[str, int]]:
+    """`aliases_of` of each agent id, in two queries however many ids there are."""
+    out: dict[int, dict[str, int]] = {i: {} for i in agent_ids}
     rows = session.execute(
-        select(Alias.name, Version.number).join(Version, Alias.version_id == Version.id)
-        .where(Alias.agent_id == agent_id)
+        select(Alias.agent_id, Alias.name, Version.number)
+        .join(Version, Alias.version_id == Version.id).where(Alias.agent_id.in_(agent_ids))
     ).all()
-    out = {name: number for name, number in rows}
-    latest = session.scalar(select(func.max(Version.number)).where(Version.agent_id == agent_id))
-    if latest is not None:
-        out[LATEST] = latest
-    return dict(sorted(out.items()))
+    for agent_id, name, number in rows:
+        out[agent_id][name] = number
+    latest = session.execute(select(Version.agent_id, func.max(Version.number))
+                             .where(Version.agent_id.in_(agent_ids))
+                             .group_by(Version.agent_id)).all()
+    for agent_id, number in latest:
+        out[agent_id][LATEST] = number
+    return {i: dict(sorted(a.items())) for i, a in out.items()}
 
 
 def agent_public(session: Session, agent: Agent) -> AgentPublic:
-    n = session.scalar(select(func.count()).select_from(Version)
-                       .where(Version.agent_id == agent.id)) or 0
-    return AgentPublic.model_validate({
-        "name": agent.name, "description": agent.description, "goal": agent.goal,
-        "actions": agent.actions, "observation": agent.observation, "r_t": agent.r_t,
-        "sigma": agent.sigma, "gamma": agent.gamma, "temperature": agent.temperature,
-        "r_min": agent.r_min, "default_method": agent.default_method,
-        "min_evidence": agent.min_evidence, "hedge_ece": agent.hedge_ece,
-        "calibration_min_n": agent.calibration_min_n, "created_at": agent.created_at,
-        "updated_at": agent.updated_at, "versions": n, "aliases": aliases_of(session, agent.id),
-        "samples": samples.of_agent(session, agent),
-    })
+    return agents_public(session, [agent])[0]
+
+
+def agents_public(session: Session, agents: Sequence[Agent]) -> list[AgentPublic]:
+    """The public form of each agent, in the same few queries however many agents there are:
+    their version counts, aliases and samples are read for all of them at once."""
+    if not agents:
+        return []
+    ids = [a.id for a in agents]
+    counts = {agent_id: n for agent_id, n in session.execute(
+        select(Version.agent_id, func.count()).where(Version.agent_id.in_(ids))
+        .group_by(Version.agent_id))}
+    aliases = aliases_of_agents(session, ids)
+    listed = samples.of_agents(session, agents)
+    return [AgentPublic.model_validate({
+        "name": a.name, "description": a.description, "goal": a.goal,
+        "actions": a.actions, "observation": a.observation, "r_t": a.r_t,
+        "sigma": a.sigma, "gamma": a.gamma, "temperature": a.temperature,
+        "r_min": a.r_min, "default_method": a.default_method,
+        "min_evidence": a.min_evidence, "hedge_ece": a.hedge_ece,
+        "calibration_min_n": a.calibration_min_n, "created_at": a.created_at,
+        "updated_at": a.updated_at, "versions": counts.get(a.id, 0), "aliases": aliases[a.id],
+        "samples": listed[a.id],
+    }) for a in agents]
 
 
 def create_agent(session: Session, body: AgentCreate,

@@ -69,12 +69,18 @@ def add(session: Session, agent: Agent, samples: list[tuple[str, bytes]]) -> Non
         session.add(Sample(agent_id=agent.id, name=name, png=png, sha256=sha256(png)))
 
 
-def of_agent(session: Session, agent: Agent) -> list[SamplePublic]:
-    rows = session.execute(select(Sample.name, Sample.sha256, func.length(Sample.png))
-                           .where(Sample.agent_id == agent.id).order_by(Sample.id)).all()
-    return [SamplePublic(name=name, size=int(size or 0), sha256=digest,
-                         href=f"/v1/agents/{agent.name}/samples/{quote(name, safe='')}")
-            for name, digest, size in rows]
+def of_agents(session: Session, agents: Sequence[Agent]) -> dict[int, list[SamplePublic]]:
+    """The samples of each agent (by id), in registration order, in one query."""
+    names = {a.id: a.name for a in agents}
+    out: dict[int, list[SamplePublic]] = {i: [] for i in names}
+    rows = session.execute(select(Sample.agent_id, Sample.name, Sample.sha256,
+                                  func.length(Sample.png))
+                           .where(Sample.agent_id.in_(names)).order_by(Sample.id)).all()
+    for agent_id, name, digest, size in rows:
+        out[agent_id].append(SamplePublic(
+            name=name, size=int(size or 0), sha256=digest,
+            href=f"/v1/agents/{names[agent_id]}/samples/{quote(name, safe='')}"))
+    return out
 
 
 def png_of(session: Session, agent: Agent, name: str) -> bytes:

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 from PIL import Image
-from service_helpers import locs, messages
-from sqlalchemy import inspect
+from service_helpers import locs, messages, tabular_agent
+from sqlalchemy import event, inspect
 
 from service import db
 from service.app import create_app
@@ -81,6 +81,51 @@ def test_deleting_the_agent_deletes_its_samples(client):
     assert client.get("/v1/agents/cam/samples/s").status_code == 404
     again = post(client, body)  # the name is free again, and so is the sample's
     assert again.status_code == 201, again.text
+
+
+def test_the_agent_list_reads_samples_versions_and_aliases_in_queries_of_a_fixed_number(
+        app, client):
+    statements: list[str] = []
+
+    def listed() -> list[dict]:
+        statements.clear()
+        page = client.get("/v1/agents")
+        assert page.status_code == 200, page.text
+        return page.json()["data"]
+
+    def add_agents(first: int, last: int) -> None:
+        for i in range(first, last):
+            shots = [{"name": f"s{j}", "image": b64(png(seed=10 * i + j))} for j in range(2)]
+            assert post(client, camera_agent(f"cam-{i}", samples=shots)).status_code == 201
+            assert post(client, tabular_agent(f"nav-{i}", n=2)).status_code == 201
+            for _ in range(1 + i % 2):
+                r = client.post(f"/v1/agents/nav-{i}/versions", json={
+                    "q_table": [[0.1, 0.2, 0.3], [0.4, 0.5, 0.6]], "aliases": [f"a{i}"]})
+                assert r.status_code == 201, r.text
+
+    def count(conn, cursor, statement, parameters, context, executemany) -> None:
+        statements.append(statement)
+
+    add_agents(0, 1)
+    event.listen(app.state.engine, "before_cursor_execute", count)
+    try:
+        small = listed()
+        few = len(statements)
+        add_agents(1, 5)
+        large = listed()
+        many = len(statements)
+    finally:
+        event.remove(app.state.engine, "before_cursor_execute", count)
+    assert few > 0 and many == few, statements
+    assert len(large) == 10 and large[:1] + large[5:6] == small
+    for agent in large:  # each as it is listed, as its own GET gives it
+        assert client.get(f"/v1/agents/{agent['name']}").json() == agent
+    by_name = {a["name"]: a for a in large}
+    assert [s["name"] for s in by_name["cam-3"]["samples"]] == ["s0", "s1"]
+    assert by_name["cam-3"]["samples"][1]["href"] == "/v1/agents/cam-3/samples/s1"
+    assert by_name["nav-3"]["versions"] == 2 and by_name["nav-3"]["samples"] == []
+    assert by_name["nav-3"]["aliases"] == {"a3": 2, "latest": 2}
+    assert by_name["cam-2"]["versions"] == 0 and by_name["cam-2"]["aliases"] == {}
 
 
 GOOD = b64(png())

@@ -37,7 +37,7 @@ async def list_agents(db: DbDep, skip: int = Query(0, ge=0, le=MAX_INT),
     """List agents by name, a page at a time."""
     def work(s: Session) -> AgentsPublic:
         agents, count = crud.list_agents(s, skip, limit)
-        return AgentsPublic(data=[crud.agent_public(s, a) for a in agents], count=count)
+        return AgentsPublic(data=crud.agents_public(s, agents), count=count)
     return await db.run(work)
 
 
