@@ -13,7 +13,6 @@ from sqlalchemy.orm import Session
 import xrl_core
 from service.models import Agent, Sample
 from service.registry import crud, samples
-from service.registry.samples import SampleLimits
 from service.schemas import (
     ActionSpec,
     AgentCreate,
@@ -22,6 +21,7 @@ from service.schemas import (
     SampleCreate,
     VersionCreate,
 )
+from service.settings import SampleLimits
 
 NAVIGATION_PHRASES = {"left": "move to the left", "right": "move to the right",
                       "stay": "stay in the same room"}
@@ -99,7 +99,7 @@ def sorting_agent(name: str = SORTING_DEMO) -> AgentCreate:
 
 
 def register_sorting(session: Session, name: str = SORTING_DEMO,
-                     folder: Path = SORTING_FILES, max_parameters: int = 50_000_000) -> int:
+                     folder: Path = SORTING_FILES) -> int:
     """Create the sorting agent if absent and add the shipped network as `production`."""
     meta = json.loads((folder / "agent.json").read_text())
     if session.scalar(select(Agent.id).where(Agent.name == name)) is None:
@@ -108,7 +108,7 @@ def register_sorting(session: Session, name: str = SORTING_DEMO,
         session, name, meta["architecture"], meta["spec"],
         (folder / "weights.safetensors").read_bytes(),
         f"DQN, {meta['episodes']} episodes, seed {meta['seed']} (xrl train sorting)",
-        ["production"], max_parameters)
+        ["production"])
     return version.number
 
 

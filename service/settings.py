@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 from typing import Literal
@@ -10,6 +11,25 @@ from pydantic import Field, field_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
+
+
+@dataclass(frozen=True)
+class SampleLimits:
+    """The budgets of an image agent's sample observations; the defaults are those of the
+    settings XRL_MAX_SAMPLES and XRL_MAX_SAMPLE_BYTES."""
+
+    max_samples: int = 8
+    max_sample_bytes: int = 1024 * 1024
+
+
+@dataclass(frozen=True)
+class ModelLimits:
+    """The budgets of a network upload; the defaults are those of the settings
+    XRL_MAX_MODEL_BYTES, XRL_MAX_MODEL_NODES and XRL_MAX_NETWORK_PARAMETERS."""
+
+    max_bytes: int = 64 * 1024 * 1024
+    max_nodes: int = 10_000
+    max_parameters: int = 50_000_000
 
 
 def default_database_url() -> str:
@@ -56,16 +76,16 @@ class Settings(BaseSettings):
     network_batch_size: int = Field(default=32, ge=1)
     """Most /explain questions about a Q-network that, waiting together in a worker, share one
     forward pass (service.batching); 1 answers each alone (bit-for-bit the same answers)."""
-    max_network_parameters: int = 50_000_000
+    max_network_parameters: int = ModelLimits.max_parameters
     """Largest Q-network (in parameters) a version may declare or an ONNX model may hold."""
-    max_model_bytes: int = 64 * 1024 * 1024
+    max_model_bytes: int = ModelLimits.max_bytes
     """Largest ONNX file a network version may upload."""
-    max_model_nodes: int = 10_000
+    max_model_nodes: int = ModelLimits.max_nodes
     """Most operator nodes (subgraphs' included) an uploaded ONNX graph may have."""
-    max_samples: int = Field(default=8, ge=0, le=64)
+    max_samples: int = Field(default=SampleLimits.max_samples, ge=0, le=64)
     """Most sample observations an image agent's registration may carry (at most the
     schema's 64)."""
-    max_sample_bytes: int = Field(default=1024 * 1024, ge=1)
+    max_sample_bytes: int = Field(default=SampleLimits.max_sample_bytes, ge=1)
     """Largest sample observation, as its PNG file's bytes (decoded it is the agent's
     observation shape, already bounded)."""
     network_runtime: Literal["onnx", "torch"] = "onnx"
@@ -137,6 +157,15 @@ class Settings(BaseSettings):
     @property
     def local_mode(self) -> bool:
         return not self.keys
+
+    @property
+    def sample_limits(self) -> SampleLimits:
+        return SampleLimits(self.max_samples, self.max_sample_bytes)
+
+    @property
+    def model_limits(self) -> ModelLimits:
+        return ModelLimits(self.max_model_bytes, self.max_model_nodes,
+                           self.max_network_parameters)
 
 
 @lru_cache

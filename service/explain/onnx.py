@@ -98,7 +98,8 @@ def onnx_version(version_id: int, number: int, data: bytes, meta: dict[str, Any]
 def exported_version(version_id: int, number: int, weights: bytes, meta: dict[str, Any],
                      observation: dict[str, Any], n_actions: int) -> OnnxVersion:
     """A version registered before ONNX exports: its weights exported now, in this process."""
-    from service.registry.networks import ModelLimits, exported
+    from service.registry.networks import exported
+    from service.settings import ModelLimits
 
     log.info("exporting network version %s to ONNX (registered before exports)", version_id)
     _, _, run = exported(meta["architecture"], meta["spec"], weights, observation, n_actions,

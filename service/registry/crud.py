@@ -22,9 +22,7 @@ from service import errors
 from service.models import Agent, Alias, Artifact, Episode, Sample, Version
 from service.registry import samples
 from service.registry.artifacts import MAX_COUNT, array_to_npy, sha256
-from service.registry.networks import ModelLimits
 from service.registry.rules import LATEST, check_settable, methods_of, version_number
-from service.registry.samples import SampleLimits
 from service.schemas import (
     AgentCreate,
     AgentPublic,
@@ -33,6 +31,7 @@ from service.schemas import (
     VersionCreate,
     VersionPublic,
 )
+from service.settings import ModelLimits, SampleLimits
 
 
 def get_agent(session: Session, name: str) -> Agent:
@@ -263,8 +262,8 @@ def add_tabular_version(session: Session, name: str, body: VersionCreate) -> Ver
 
 
 def add_network_version(session: Session, name: str, architecture: str, spec: dict[str, Any],
-                        weights: bytes, description: str, aliases: Sequence[str],
-                        max_parameters: int, *, probes: list[dict[str, Any]] | None = None,
+                        weights: bytes, description: str, aliases: Sequence[str], *,
+                        probes: list[dict[str, Any]] | None = None,
                         limits: ModelLimits | None = None) -> Version:
     """A network version: `weights` are safetensors for a known architecture, the model's
     bytes for `onnx`; either way the version is served from its checked ONNX model."""
@@ -275,7 +274,7 @@ def add_network_version(session: Session, name: str, architecture: str, spec: di
         raise errors.InvalidInput("architecture", "this agent has discrete states: add a "
                                   "tabular version (JSON tables) instead of a Q-network")
     _check_alias_names(aliases)
-    limits = limits or ModelLimits(max_parameters=max_parameters)
+    limits = limits or ModelLimits()
     arts = validate_upload(architecture, spec, weights, agent.observation,
                            [a["id"] for a in agent.actions], limits, probes)
     version = _new_version(session, agent, "network", description)

@@ -10,13 +10,13 @@ Runtime. Nothing a client sends is unpickled or executed.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from service import errors
+from service.settings import ModelLimits
 
 
 def count_parameters(architecture: str, spec: dict[str, Any]) -> int:
@@ -146,15 +146,6 @@ def load_network(meta: dict[str, Any], weights: bytes) -> Any:
 ONNX = "onnx"
 """The architecture name of an uploaded ONNX model, and the artifact kind of every version's
 served model."""
-
-
-@dataclass(frozen=True)
-class ModelLimits:
-    """The budgets of an upload (settings: XRL_MAX_MODEL_BYTES, _NODES, _NETWORK_PARAMETERS)."""
-
-    max_bytes: int = 64 * 1024 * 1024
-    max_nodes: int = 10_000
-    max_parameters: int = 50_000_000
 
 
 def exported(architecture: str, spec: dict[str, Any], weights: bytes,

@@ -4,7 +4,6 @@ agent's page offers people to try, each checked as /explain would read it."""
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 from urllib.parse import quote
 
@@ -16,15 +15,7 @@ from service.explain.images import base64_text, png_array, png_bytes
 from service.models import Agent, Sample
 from service.registry.artifacts import sha256
 from service.schemas import SampleCreate, SamplePublic
-
-
-@dataclass(frozen=True)
-class SampleLimits:
-    """The budgets of a registration's samples (settings: XRL_MAX_SAMPLES,
-    XRL_MAX_SAMPLE_BYTES)."""
-
-    max_samples: int = 8
-    max_sample_bytes: int = 1024 * 1024
+from service.settings import SampleLimits
 
 
 def checked(observation: dict[str, Any], samples: Sequence[SampleCreate],

@@ -7,7 +7,6 @@ from sqlalchemy.orm import Session
 
 from service.api.deps import AgentPath, DbDep, KeyFirstRoute, ReadAuth, SettingsDep, WriteAuth
 from service.registry import crud, samples
-from service.registry.samples import SampleLimits
 from service.schemas import (
     MAX_INT,
     AgentCreate,
@@ -24,7 +23,7 @@ router = APIRouter(prefix="/v1/agents", tags=["agents"], route_class=KeyFirstRou
 @router.post("", status_code=status.HTTP_201_CREATED, dependencies=[WriteAuth])
 async def create_agent(body: AgentCreate, db: DbDep, settings: SettingsDep) -> AgentPublic:
     """Register an agent: its name, the task's words for explanations, and its parameters."""
-    limits = SampleLimits(settings.max_samples, settings.max_sample_bytes)
+    limits = settings.sample_limits
 
     def work(s: Session) -> AgentPublic:
         return crud.agent_public(s, crud.create_agent(s, body, limits))

@@ -61,7 +61,7 @@ async def add_network_version(
                                  description="Comma-separated aliases to point here.")] = "",
 ) -> VersionPublic:
     """Add a Q-network version: an ONNX model, or a known architecture and its weights."""
-    from service.registry.networks import ONNX, ModelLimits
+    from service.registry.networks import ONNX
     from service.registry.onnx_probes import parse_probes
 
     if architecture != ONNX:  # before the files are looked at for it; an ONNX upload never
@@ -95,15 +95,14 @@ async def add_network_version(
                                   f"architecture {architecture!r} takes its file in {field!r} "
                                   f"only")
     probe_list = parse_probes(probes)
-    limits = ModelLimits(settings.max_model_bytes, settings.max_model_nodes,
-                         settings.max_network_parameters)
+    limits = settings.model_limits
     data = upload.file.read(limits.max_bytes + 1)
 
     def work(s: Session) -> VersionPublic:
         agent = crud.get_agent(s, name)
         version = crud.add_network_version(s, name, architecture, spec_obj, data,
-                                           description, names, settings.max_network_parameters,
-                                           probes=probe_list, limits=limits)
+                                           description, names, probes=probe_list,
+                                           limits=limits)
         public = crud.version_public(s, agent, version)
         public.warnings = q_warnings([p["q_values"] for p in probe_list], agent.r_t,
                                      agent.r_min, "probes")
