@@ -3,9 +3,14 @@
 from __future__ import annotations
 
 import asyncio
+import json
+import socket
 import sys
+import threading
 import time
 from pathlib import Path
+from typing import BinaryIO
+from urllib.parse import urlsplit
 
 import gymnasium as gym
 import numpy as np
@@ -113,7 +118,95 @@ def test_the_robot_wrapper_never_waits_on_a_dead_service():
         xrl.explain(NAV, 0)
 
 
-def _episodes(xrl: XrlExplain, base: str) -> list[object]:
+def _message(stream: BinaryIO) -> bytes | None:
+    """One HTTP/1.1 message (head and Content-Length body) read off `stream`; None at EOF."""
+    head = b""
+    while not head.endswith(b"\r\n\r\n"):
+        line = stream.readline()
+        if not line:
+            return None
+        head += line
+    length = next((int(h.split(b":", 1)[1]) for h in head.split(b"\r\n")
+                   if h.lower().startswith(b"content-length:")), 0)
+    return head + stream.read(length)
+
+
+class LosesFirstAnswer:
+    """A TCP proxy to `upstream` that relays each request and its whole answer, except the
+    first answer: it reads that one from the server, then drops the client's connection
+    without passing it on, as a network that fails after the server has committed."""
+
+    def __init__(self, upstream: str):
+        parts = urlsplit(upstream)
+        self.upstream = (parts.hostname or "127.0.0.1", parts.port or 80)
+        self.listener = socket.create_server(("127.0.0.1", 0))
+        self.url = f"http://127.0.0.1:{self.listener.getsockname()[1]}"
+        self.requests: list[bytes] = []
+        self.answers: list[bytes] = []
+        self.lost = 0
+        self._lock = threading.Lock()
+        threading.Thread(target=self._accept, daemon=True).start()
+
+    def _accept(self) -> None:
+        while True:
+            try:
+                conn, _ = self.listener.accept()
+            except OSError:  # closed
+                return
+            threading.Thread(target=self._serve, args=(conn,), daemon=True).start()
+
+    def _serve(self, conn: socket.socket) -> None:
+        with conn, conn.makefile("rb") as stream:
+            while (request := _message(stream)) is not None:
+                with socket.create_connection(self.upstream) as up, up.makefile("rb") as back:
+                    up.sendall(request)
+                    answer = _message(back)
+                assert answer is not None
+                with self._lock:
+                    self.requests.append(request)
+                    self.answers.append(answer)
+                    lose = self.lost == 0
+                    self.lost += lose
+                if lose:
+                    conn.shutdown(socket.SHUT_RDWR)
+                    return
+                conn.sendall(answer)
+
+    def close(self) -> None:
+        self.listener.close()
+
+
+def test_the_robot_wrapper_retries_a_lost_upload_with_the_same_episode_id(live_server):
+    """The server records the episode, its answer is lost on the way back; the wrapper sends
+    the same episode again, and the server holds it once and says it already had it."""
+    direct = XrlExplain(live_server)
+    before = len(_episodes(direct, live_server))
+    proxy = LosesFirstAnswer(live_server)
+    env = ExplainedEnv(gym.make("xrl/RoomNavigation-v0", max_episode_steps=20),
+                       XrlExplain(proxy.url, timeout=10.0), NAV, retries=3, backoff_s=0.05,
+                       action_ids=["left", "right", "stay"])
+    try:
+        env.reset(seed=0)
+        done = False
+        while not done:
+            _, _, terminated, truncated, _ = env.step(1)
+            done = terminated or truncated
+        assert env.flush(30)
+    finally:
+        env.close()
+        proxy.close()
+    assert proxy.lost == 1 and len(env.reported) == 1 and env.dropped == []
+    episode_id = env.reported[0]
+    sent = [json.loads(r.split(b"\r\n\r\n", 1)[1]) for r in proxy.requests]
+    assert [[e["episode_id"] for e in body["episodes"]] for body in sent] == [[episode_id]] * 2
+    first, second = (json.loads(a.split(b"\r\n\r\n", 1)[1]) for a in proxy.answers)
+    assert (first["recorded"], second["recorded"], second["already_recorded"]) == (1, 0, 1)
+    held = _episodes(direct, live_server)
+    assert len(held) == before + 1
+    assert sum(e["episode_id"] == episode_id for e in held) == 1
+
+
+def _episodes(xrl: XrlExplain, base: str) -> list[dict[str, object]]:
     import httpx
 
     return httpx.get(f"{base}/v1/agents/{NAV}/episodes", params={"limit": 1000}).json()["data"]
