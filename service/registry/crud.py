@@ -22,9 +22,7 @@ from service import errors
 from service.models import Agent, Alias, Artifact, Episode, Sample, Version
 from service.registry import samples
 from service.registry.artifacts import MAX_COUNT, array_to_npy, sha256
-from service.registry.networks import ModelLimits
 from service.registry.rules import LATEST, check_settable, methods_of, version_number
-from service.registry.samples import SampleLimits
 from service.schemas import (
     AgentCreate,
     AgentPublic,
@@ -33,6 +31,7 @@ from service.schemas import (
     VersionCreate,
     VersionPublic,
 )
+from service.settings import ModelLimits, SampleLimits
 
 
 def get_agent(session: Session, name: str) -> Agent:
@@ -56,30 +55,51 @@ def _bump(session: Session, agent: Agent, memory: bool = False) -> None:
 
 def aliases_of(session: Session, agent_id: int) -> dict[str, int]:
     """Alias -> version number, `latest` included (the newest version)."""
+    return aliases_of_agents(session, [agent_id])[agent_id]
+
+
+def aliases_of_agents(session: Session, agent_ids: Sequence[int]) -> dict[int, dict[str, int]]:
+    """`aliases_of` of each agent id, in two queries however many ids there are."""
+    out: dict[int, dict[str, int]] = {i: {} for i in agent_ids}
     rows = session.execute(
-        select(Alias.name, Version.number).join(Version, Alias.version_id == Version.id)
-        .where(Alias.agent_id == agent_id)
+        select(Alias.agent_id, Alias.name, Version.number)
+        .join(Version, Alias.version_id == Version.id).where(Alias.agent_id.in_(agent_ids))
     ).all()
-    out = {name: number for name, number in rows}
-    latest = session.scalar(select(func.max(Version.number)).where(Version.agent_id == agent_id))
-    if latest is not None:
-        out[LATEST] = latest
-    return dict(sorted(out.items()))
+    for agent_id, name, number in rows:
+        out[agent_id][name] = number
+    latest = session.execute(select(Version.agent_id, func.max(Version.number))
+                             .where(Version.agent_id.in_(agent_ids))
+                             .group_by(Version.agent_id)).all()
+    for agent_id, number in latest:
+        out[agent_id][LATEST] = number
+    return {i: dict(sorted(a.items())) for i, a in out.items()}
 
 
 def agent_public(session: Session, agent: Agent) -> AgentPublic:
-    n = session.scalar(select(func.count()).select_from(Version)
-                       .where(Version.agent_id == agent.id)) or 0
-    return AgentPublic.model_validate({
-        "name": agent.name, "description": agent.description, "goal": agent.goal,
-        "actions": agent.actions, "observation": agent.observation, "r_t": agent.r_t,
-        "sigma": agent.sigma, "gamma": agent.gamma, "temperature": agent.temperature,
-        "r_min": agent.r_min, "default_method": agent.default_method,
-        "min_evidence": agent.min_evidence, "hedge_ece": agent.hedge_ece,
-        "calibration_min_n": agent.calibration_min_n, "created_at": agent.created_at,
-        "updated_at": agent.updated_at, "versions": n, "aliases": aliases_of(session, agent.id),
-        "samples": samples.of_agent(session, agent),
-    })
+    return agents_public(session, [agent])[0]
+
+
+def agents_public(session: Session, agents: Sequence[Agent]) -> list[AgentPublic]:
+    """The public form of each agent, in the same few queries however many agents there are:
+    their version counts, aliases and samples are read for all of them at once."""
+    if not agents:
+        return []
+    ids = [a.id for a in agents]
+    counts = {agent_id: n for agent_id, n in session.execute(
+        select(Version.agent_id, func.count()).where(Version.agent_id.in_(ids))
+        .group_by(Version.agent_id))}
+    aliases = aliases_of_agents(session, ids)
+    listed = samples.of_agents(session, agents)
+    return [AgentPublic.model_validate({
+        "name": a.name, "description": a.description, "goal": a.goal,
+        "actions": a.actions, "observation": a.observation, "r_t": a.r_t,
+        "sigma": a.sigma, "gamma": a.gamma, "temperature": a.temperature,
+        "r_min": a.r_min, "default_method": a.default_method,
+        "min_evidence": a.min_evidence, "hedge_ece": a.hedge_ece,
+        "calibration_min_n": a.calibration_min_n, "created_at": a.created_at,
+        "updated_at": a.updated_at, "versions": counts.get(a.id, 0), "aliases": aliases[a.id],
+        "samples": listed[a.id],
+    }) for a in agents]
 
 
 def create_agent(session: Session, body: AgentCreate,
@@ -242,8 +262,8 @@ def add_tabular_version(session: Session, name: str, body: VersionCreate) -> Ver
 
 
 def add_network_version(session: Session, name: str, architecture: str, spec: dict[str, Any],
-                        weights: bytes, description: str, aliases: Sequence[str],
-                        max_parameters: int, *, probes: list[dict[str, Any]] | None = None,
+                        weights: bytes, description: str, aliases: Sequence[str], *,
+                        probes: list[dict[str, Any]] | None = None,
                         limits: ModelLimits | None = None) -> Version:
     """A network version: `weights` are safetensors for a known architecture, the model's
     bytes for `onnx`; either way the version is served from its checked ONNX model."""
@@ -254,7 +274,7 @@ def add_network_version(session: Session, name: str, architecture: str, spec: di
         raise errors.InvalidInput("architecture", "this agent has discrete states: add a "
                                   "tabular version (JSON tables) instead of a Q-network")
     _check_alias_names(aliases)
-    limits = limits or ModelLimits(max_parameters=max_parameters)
+    limits = limits or ModelLimits()
     arts = validate_upload(architecture, spec, weights, agent.observation,
                            [a["id"] for a in agent.actions], limits, probes)
     version = _new_version(session, agent, "network", description)

@@ -4,7 +4,6 @@ agent's page offers people to try, each checked as /explain would read it."""
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 from urllib.parse import quote
 
@@ -16,15 +15,7 @@ from service.explain.images import base64_text, png_array, png_bytes
 from service.models import Agent, Sample
 from service.registry.artifacts import sha256
 from service.schemas import SampleCreate, SamplePublic
-
-
-@dataclass(frozen=True)
-class SampleLimits:
-    """The budgets of a registration's samples (settings: XRL_MAX_SAMPLES,
-    XRL_MAX_SAMPLE_BYTES)."""
-
-    max_samples: int = 8
-    max_sample_bytes: int = 1024 * 1024
+from service.settings import SampleLimits
 
 
 def checked(observation: dict[str, Any], samples: Sequence[SampleCreate],
@@ -69,12 +60,18 @@ def add(session: Session, agent: Agent, samples: list[tuple[str, bytes]]) -> Non
         session.add(Sample(agent_id=agent.id, name=name, png=png, sha256=sha256(png)))
 
 
-def of_agent(session: Session, agent: Agent) -> list[SamplePublic]:
-    rows = session.execute(select(Sample.name, Sample.sha256, func.length(Sample.png))
-                           .where(Sample.agent_id == agent.id).order_by(Sample.id)).all()
-    return [SamplePublic(name=name, size=int(size or 0), sha256=digest,
-                         href=f"/v1/agents/{agent.name}/samples/{quote(name, safe='')}")
-            for name, digest, size in rows]
+def of_agents(session: Session, agents: Sequence[Agent]) -> dict[int, list[SamplePublic]]:
+    """The samples of each agent (by id), in registration order, in one query."""
+    names = {a.id: a.name for a in agents}
+    out: dict[int, list[SamplePublic]] = {i: [] for i in names}
+    rows = session.execute(select(Sample.agent_id, Sample.name, Sample.sha256,
+                                  func.length(Sample.png))
+                           .where(Sample.agent_id.in_(names)).order_by(Sample.id)).all()
+    for agent_id, name, digest, size in rows:
+        out[agent_id].append(SamplePublic(
+            name=name, size=int(size or 0), sha256=digest,
+            href=f"/v1/agents/{names[agent_id]}/samples/{quote(name, safe='')}"))
+    return out
 
 
 def png_of(session: Session, agent: Agent, name: str) -> bytes:
