@@ -34,21 +34,31 @@ def statement_rows(content: bytes, agent_id: int, version_id: int, episode_id: s
     """The statements of an /explain body (one result) or an /explain/batch body (one per
     result, `steps` in order): the lead method, the chosen action, and every compared action's
     probability by every method reported."""
+    stated = _stated(content) if len(content) <= MEMO_BYTES else _stated.__wrapped__(content)
+    return [{"agent_id": agent_id, "version_id": version_id, "episode_id": episode_id,
+             "step": step, **what} for what, step in zip(stated, steps, strict=True)]
+
+
+MEMO_BYTES = 16 * 1024
+"""Answers up to this size (a single /explain's, not a large batch's) have what they state
+kept: robots asking the same question get the same cached answer bytes, read once."""
+
+
+@functools.lru_cache(maxsize=256)
+def _stated(content: bytes) -> tuple[dict[str, Any], ...]:
     doc = orjson.loads(content)
     results = doc["results"] if "results" in doc else [doc]
-    rows = []
-    for result, step in zip(results, steps, strict=True):
+    stated = []
+    for result in results:
         probabilities: dict[str, dict[str, float]] = {}
         for a in result["actions"]:
             for m, v in a["probabilities"].items():
                 if v is not None:
                     probabilities.setdefault(m, {})[a["action"]] = v["p"]
         chosen = result["chosen_action"]
-        rows.append({"agent_id": agent_id, "version_id": version_id, "episode_id": episode_id,
-                     "step": step, "method": doc["method"], "chosen": chosen,
-                     "probabilities": probabilities,
-                     **{f"p_{m}": probabilities.get(m, {}).get(chosen) for m in METHOD_ORDER}})
-    return rows
+        stated.append({"method": doc["method"], "chosen": chosen, "probabilities": probabilities,
+                       **{f"p_{m}": probabilities.get(m, {}).get(chosen) for m in METHOD_ORDER}})
+    return tuple(stated)
 
 
 @functools.cache
