@@ -50,7 +50,15 @@ from sqlalchemy import Engine, delete, insert, select, text, update
 
 from service import db
 from service.calibration import scoring
-from service.models import Agent, Artifact, CalibrationBin, Episode, Statement, Version
+from service.models import (
+    Agent,
+    Artifact,
+    CalibrationBin,
+    Episode,
+    Statement,
+    Version,
+    driver_timestamp,
+)
 from service.registry import artifacts, crud
 from service.registry import episodes as ingestion
 from service.schemas import ActionSpec, AgentCreate, DiscreteObservation, EpisodeIn, VersionCreate
@@ -106,7 +114,7 @@ def raw_batches(engine: Engine, episodes: list[EpisodeIn], batch: int) -> list[B
     actions = {a: i for i, a in enumerate(ACTIONS)}
     # The timestamps converted once, as record_episodes does (on SQLite a datetime would go
     # through sqlite3's Python adapter, twice a row).
-    now = ingestion.stored_timestamp(engine.dialect, datetime.now(UTC))
+    now = driver_timestamp(engine.dialect, datetime.now(UTC))
     batches = []
     total = np.zeros((N_STATES, len(ACTIONS)), np.int64)
     success = np.zeros_like(total)

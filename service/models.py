@@ -23,6 +23,7 @@ from sqlalchemy import (
     UniqueConstraint,
     text,
 )
+from sqlalchemy.engine import Dialect
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 
 NAMING_CONVENTION = {
@@ -36,6 +37,14 @@ NAMING_CONVENTION = {
 
 def utcnow() -> datetime:
     return datetime.now(UTC)
+
+
+def driver_timestamp(dialect: Dialect, value: datetime) -> Any:
+    """`value` as a timestamp column (DateTime(timezone=True)) hands it to `dialect`'s driver:
+    text on SQLite, where sqlite3 would otherwise convert a datetime in Python for every value.
+    For inserts written as the driver's own SQL, with one timestamp for many rows."""
+    to_db = DateTime(timezone=True).dialect_impl(dialect).bind_processor(dialect)
+    return value if to_db is None else to_db(value)
 
 
 class Base(DeclarativeBase):

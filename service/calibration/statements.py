@@ -15,18 +15,14 @@ from datetime import timedelta
 from typing import Any
 
 import orjson
-from sqlalchemy import Engine, insert
-from sqlalchemy.dialects import postgresql, sqlite
+from sqlalchemy import Engine
 from sqlalchemy.exc import IntegrityError
 from starlette.concurrency import run_in_threadpool
 
 from service import errors
-from service.calibration.scoring import core_table
-from service.models import Statement, utcnow
+from service.models import driver_timestamp, utcnow
 from service.registry.rules import METHOD_ORDER
 from service.runtime.observability import STATEMENTS, child
-
-_TABLE = core_table(Statement)
 
 
 def statement_rows(content: bytes, agent_id: int, version_id: int, episode_id: str,
@@ -61,15 +57,21 @@ def _stated(content: bytes) -> tuple[dict[str, Any], ...]:
     return tuple(stated)
 
 
+_COLUMNS = ("agent_id", "version_id", "episode_id", "step", "method", "chosen", "probabilities",
+            *(f"p_{m}" for m in METHOD_ORDER))
+
+
 @functools.cache
-def _insert(dialect: str) -> Any:
-    """INSERT ... ON CONFLICT DO NOTHING: a retried question (same episode and step) is kept
-    once, as it was first answered."""
-    if dialect == "postgresql":
-        return postgresql.insert(_TABLE).on_conflict_do_nothing()
-    if dialect == "sqlite":
-        return sqlite.insert(_TABLE).on_conflict_do_nothing()
-    return insert(_TABLE)
+def _insert(dialect: str, paramstyle: str) -> str:
+    """INSERT ... ON CONFLICT DO NOTHING (a retried question, same episode and step, is kept
+    once, as it was first answered), as the driver's own SQL: rows go to its executemany as
+    they are, without SQLAlchemy's per-row parameter processing (most of a commit's cost).
+    `probabilities` comes as JSON text; PostgreSQL casts it."""
+    mark = "?" if paramstyle == "qmark" else "%s"
+    marks = [f"CAST({mark} AS JSON)" if c == "probabilities" and dialect == "postgresql"
+             else mark for c in _COLUMNS]
+    return (f"INSERT INTO statements ({', '.join(_COLUMNS)}, created_at, expires_at) "
+            f"VALUES ({', '.join(marks)}, {mark}, {mark}) ON CONFLICT DO NOTHING")
 
 
 class StatementWriter:
@@ -129,11 +131,13 @@ class StatementWriter:
 
     def commit(self, rows: list[dict[str, Any]]) -> None:
         now = utcnow()
-        expires = now + self.ttl
         try:
             with self.engine.begin() as conn:
-                conn.execute(_insert(conn.dialect.name),
-                             [{**r, "created_at": now, "expires_at": expires} for r in rows])
+                dialect = conn.dialect
+                stamps = (driver_timestamp(dialect, now), driver_timestamp(dialect, now + self.ttl))
+                conn.exec_driver_sql(_insert(dialect.name, dialect.paramstyle), [
+                    (*(orjson.dumps(r[c]).decode() if c == "probabilities" else r[c]
+                       for c in _COLUMNS), *stamps) for r in rows])
                 self.commits += 1
             child(STATEMENTS, "recorded").inc(len(rows))
         except IntegrityError as e:  # the version went away while it was being explained

@@ -10,7 +10,6 @@ import functools
 import itertools
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from datetime import datetime
 from typing import Any, Protocol
 
 import numpy as np
@@ -35,12 +34,21 @@ from sqlalchemy import (
     select,
     update,
 )
-from sqlalchemy.engine import Connection, Dialect
+from sqlalchemy.engine import Connection
 from sqlalchemy.orm import Session
 
 from service import errors
 from service.calibration import scoring
-from service.models import Agent, Alias, Artifact, Base, Episode, Version, utcnow
+from service.models import (
+    Agent,
+    Alias,
+    Artifact,
+    Base,
+    Episode,
+    Version,
+    driver_timestamp,
+    utcnow,
+)
 from service.registry.artifacts import (
     MAX_COUNT,
     MEMORY_KINDS,
@@ -219,18 +227,11 @@ def _episode_insert(dialect: str, paramstyle: str) -> str:
     return f"INSERT INTO episodes ({', '.join(_EPISODE_COLUMNS)}) VALUES ({', '.join(marks)})"
 
 
-def stored_timestamp(dialect: Dialect, value: datetime) -> Any:
-    """`value` as the episodes' timestamp columns hand it to `dialect`'s driver (text on
-    SQLite, where sqlite3 would otherwise convert a datetime in Python for every value)."""
-    to_db = _EPISODES.c.created_at.type.dialect_impl(dialect).bind_processor(dialect)
-    return value if to_db is None else to_db(value)
-
-
 def _insert_episodes(conn: Connection, rows: list[tuple[Any, ...]]) -> None:
     """Insert rows of _EPISODE_COLUMNS but the timestamps, which are the same for all of them
     (one transaction), converted once as the column type converts them."""
     dialect = conn.dialect
-    now = stored_timestamp(dialect, utcnow())
+    now = driver_timestamp(dialect, utcnow())
     conn.exec_driver_sql(_episode_insert(dialect.name, dialect.paramstyle),
                          [(*row, now, now) for row in rows])
 
