@@ -8,16 +8,12 @@ download a browser here. Without that binary the tests are skipped, saying why.
 from __future__ import annotations
 
 import os
-import subprocess
-import sys
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-import httpx
 import pytest
-from serverkit import free_port
+from serverkit import ServerProcess
 
 ROOT = Path(__file__).resolve().parents[2]
 CHROMIUM = os.environ.get("XRL_CHROMIUM", "/usr/bin/chromium")
@@ -26,53 +22,21 @@ CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-backg
 
 
 
-def start(folder: Path, port: int, workers: int = 2) -> subprocess.Popen[str]:
-    env = {**os.environ, "XRL_DATABASE_URL": f"sqlite:///{folder / 'xrl.db'}",
-           "XRL_API_KEYS": "", "XRL_LIVE_DIR": str(folder / "live")}
-    env.pop("XRL_TEST_DATABASE_URL", None)
-    log = open(folder / "server.log", "a")  # noqa: SIM115  (closed when the process ends)
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "service.cli", "serve", "--demo", "--port", str(port),
-         "--workers", str(workers)],
-        cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT, text=True)
-    log.close()
-    base = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 240  # the demo registers and exports its agents first
-    while True:
-        if proc.poll() is not None:
-            raise RuntimeError((folder / "server.log").read_text())
-        try:
-            if httpx.get(f"{base}/readyz", timeout=1).status_code == 200:
-                return proc
-        except httpx.HTTPError:
-            pass
-        if time.monotonic() > deadline:
-            raise RuntimeError("server did not become ready in 240 s")
-        time.sleep(0.1)
-
-
-def stop(proc: subprocess.Popen[str]) -> None:
-    proc.terminate()
-    try:
-        proc.wait(timeout=20)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        proc.wait()
-
-
 class Served:
-    """The running service: its URL, and a way to restart it on the same data."""
+    """The running service (`xrl serve --demo`, two workers): its URL, and a way to restart
+    it on the same data."""
 
     def __init__(self, folder: Path) -> None:
-        self.folder = folder
-        self.port = free_port()
-        self.url = f"http://127.0.0.1:{self.port}"
-        self.proc = start(folder, self.port)
+        self.server = ServerProcess(
+            f"sqlite:///{folder / 'xrl.db'}", folder / "server.log", demo=True, workers=2,
+            env={"XRL_LIVE_DIR": str(folder / "live"), "XRL_TEST_DATABASE_URL": None})
+        self.url = self.server.ready()  # the demo registers and exports its agents first
 
     def restart(self) -> None:
         """Stop and start again on the same port and data (one worker: a quicker start)."""
-        stop(self.proc)
-        self.proc = start(self.folder, self.port, workers=1)
+        self.server.stop()
+        self.server.start(demo=True, workers=1)
+        self.server.ready()
 
 
 @pytest.fixture(scope="module")
@@ -81,7 +45,7 @@ def served(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Served]:
     try:
         yield s
     finally:
-        stop(s.proc)
+        s.server.stop()
 
 
 @pytest.fixture(scope="module")

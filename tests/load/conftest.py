@@ -6,11 +6,12 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from loadkit import Server, create_tabular_agent, fresh_database, start_server, stop_server
+from loadkit import create_tabular_agent, fresh_database, start_server, stop_server
+from serverkit import ServerProcess
 
 
 @pytest.fixture
-def server(tmp_path: Path) -> Iterator[Server]:
+def server(tmp_path: Path) -> Iterator[ServerProcess]:
     s = start_server(fresh_database(tmp_path), tmp_path / "server.log")
     yield s
     stop_server(s)

@@ -2,31 +2,15 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
-import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import httpx
 from dbkit import empty_database
-from serverkit import free_port
+from serverkit import ServerProcess
 
 KEY = "load-test-key"
 AUTH = {"Authorization": f"Bearer {KEY}"}
 
-
-
-@dataclass
-class Server:
-    url: str
-    database_url: str
-    proc: subprocess.Popen[str]
-    log: Path
-
-    def output(self) -> str:
-        return self.log.read_text()
 
 
 def fresh_database(tmp_path: Path) -> str:
@@ -34,36 +18,18 @@ def fresh_database(tmp_path: Path) -> str:
 
 
 def start_server(database_url: str, log: Path, workers: int = 2,
-                 extra_env: dict[str, str] | None = None) -> Server:
-    port = free_port()
-    env = {**os.environ, "XRL_DATABASE_URL": database_url, "XRL_API_KEYS": KEY,
-           **(extra_env or {})}
-    out = open(log, "w")  # noqa: SIM115  (closed when the process ends)
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "service.cli", "serve", "--port", str(port),
-         "--workers", str(workers)],
-        cwd=log.parent, env=env, stdout=out, stderr=subprocess.STDOUT, text=True)
-    out.close()
-    server = Server(f"http://127.0.0.1:{port}", database_url, proc, log)
-    deadline = time.monotonic() + 90
-    while True:
-        assert proc.poll() is None, server.output()
-        try:
-            if httpx.get(f"{server.url}/readyz", timeout=1).status_code == 200:
-                return server
-        except httpx.HTTPError:
-            pass
-        assert time.monotonic() < deadline, server.output()
-        time.sleep(0.2)
+                 extra_env: dict[str, str] | None = None) -> ServerProcess:
+    """A ready server with worker processes and the load tests' API key, run from `log`'s
+    folder (where its shared files go unless the settings say otherwise)."""
+    log.write_text("")
+    server = ServerProcess(database_url, log, workers=workers, keys=KEY,
+                           env=dict(extra_env or {}), cwd=log.parent)
+    server.ready(90)
+    return server
 
 
-def stop_server(server: Server) -> None:
-    server.proc.terminate()
-    try:
-        server.proc.wait(timeout=20)
-    except subprocess.TimeoutExpired:
-        server.proc.kill()
-        server.proc.wait()
+def stop_server(server: ServerProcess) -> None:
+    server.stop()
 
 
 def create_tabular_agent(url: str, name: str, n_states: int, actions: list[str],

@@ -15,12 +15,13 @@ from collections.abc import Iterator
 import httpx
 import psutil
 import pytest
-from loadkit import AUTH, Server, fresh_database, start_server, stop_server
+from loadkit import AUTH, fresh_database, start_server, stop_server
+from serverkit import ServerProcess
 
 MB = 1024 * 1024
 
 
-def worker_processes(server: Server) -> list[psutil.Process]:
+def worker_processes(server: ServerProcess) -> list[psutil.Process]:
     """The processes answering requests: the workers, or the one process with one worker."""
     parent = psutil.Process(server.proc.pid)
     children = [p for p in parent.children(recursive=True) if "python" in p.name().lower()]
@@ -30,7 +31,7 @@ def worker_processes(server: Server) -> list[psutil.Process]:
 class PeakRss:
     """The largest RSS any worker reached while the block ran (sampled every 50 ms)."""
 
-    def __init__(self, server: Server):
+    def __init__(self, server: ServerProcess):
         self.procs = worker_processes(server)
         self.peak = 0
         self._stop = threading.Event()
@@ -56,7 +57,7 @@ class PeakRss:
 
 
 @pytest.fixture
-def one_worker(tmp_path) -> Iterator[Server]:
+def one_worker(tmp_path) -> Iterator[ServerProcess]:
     s = start_server(fresh_database(tmp_path), tmp_path / "server.log", workers=1,
                      extra_env={"XRL_HEADER_TIMEOUT_S": "2", "XRL_KEEP_ALIVE_TIMEOUT_S": "2",
                                 "XRL_MAX_CONNECTIONS_PER_ADDRESS": "50",
@@ -137,7 +138,7 @@ def test_long_names_and_long_action_lists_leave_nothing_behind(one_worker, make_
     assert after - rss.start < 150 * MB, (rss.start, after)
 
 
-def _connect(server: Server, source: str) -> socket.socket:
+def _connect(server: ServerProcess, source: str) -> socket.socket:
     host, port = server.url.removeprefix("http://").split(":")
     s = socket.create_connection((host, int(port)), timeout=30, source_address=(source, 0))
     return s
