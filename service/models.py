@@ -5,6 +5,7 @@ Relationships are `lazy="raise"`: every query says what it loads, nothing loads 
 
 from __future__ import annotations
 
+import functools
 from datetime import UTC, datetime
 from typing import Any
 
@@ -37,6 +38,19 @@ NAMING_CONVENTION = {
 
 def utcnow() -> datetime:
     return datetime.now(UTC)
+
+
+@functools.cache
+def driver_insert(table: str, columns: tuple[str, ...], json_column: str, dialect: str,
+                  paramstyle: str, tail: str = "") -> str:
+    """INSERT INTO `table` (`columns`) VALUES (...) `tail`, as the driver's own SQL: rows go to
+    its executemany as they are, without SQLAlchemy's per-row parameter processing (several
+    times the insert's own cost for a batch). `json_column` comes as JSON text, serialised
+    once; PostgreSQL casts it."""
+    mark = "?" if paramstyle == "qmark" else "%s"
+    marks = [f"CAST({mark} AS JSON)" if c == json_column and dialect == "postgresql" else mark
+             for c in columns]
+    return f"INSERT INTO {table} ({', '.join(columns)}) VALUES ({', '.join(marks)}){tail}"
 
 
 def driver_timestamp(dialect: Dialect, value: datetime) -> Any:

@@ -145,7 +145,7 @@ class Settings(BaseSettings):
         from limits.storage import SCHEMES
 
         scheme = uri.partition("://")[0]
-        if uri and f"async+{scheme}" not in SCHEMES and scheme not in SCHEMES:
+        if uri and (scheme if scheme.startswith("async+") else f"async+{scheme}") not in SCHEMES:
             known = sorted(s.removeprefix("async+") for s in SCHEMES if s.startswith("async+"))
             raise ValueError(f"unknown rate limit storage {scheme!r}; one of {', '.join(known)}")
         return uri

@@ -76,15 +76,11 @@ class ServerProcess:
             self.proc.wait()
 
 
-def DemoServer(database_url: str, log: Path) -> ServerProcess:  # noqa: N802 (a constructor)
-    """`xrl serve --demo` in local mode (no API keys)."""
-    return ServerProcess(database_url, log, demo=True)
-
-
 @contextmanager
 def demo_server(database_url: str, log: Path, ready_s: float = 240) -> Iterator[str]:
-    """The base URL of a ready DemoServer, stopped afterwards."""
-    server = DemoServer(database_url, log)
+    """The base URL of a ready `xrl serve --demo` in local mode (no API keys), stopped
+    afterwards."""
+    server = ServerProcess(database_url, log, demo=True)
     try:
         yield server.ready(ready_s)
     finally:

@@ -20,9 +20,13 @@ from sqlalchemy.exc import IntegrityError
 from starlette.concurrency import run_in_threadpool
 
 from service import errors
-from service.models import driver_timestamp, utcnow
+from service.models import driver_insert, driver_timestamp, utcnow
 from service.registry.rules import METHOD_ORDER
 from service.runtime.observability import STATEMENTS, child
+
+MEMO_BYTES = 16 * 1024
+"""Answers up to this size (a single /explain's, not a large batch's) have what they state
+kept: robots asking the same question get the same cached answer bytes, read once."""
 
 
 def statement_rows(content: bytes, agent_id: int, version_id: int, episode_id: str,
@@ -33,11 +37,6 @@ def statement_rows(content: bytes, agent_id: int, version_id: int, episode_id: s
     stated = _stated(content) if len(content) <= MEMO_BYTES else _stated.__wrapped__(content)
     return [{"agent_id": agent_id, "version_id": version_id, "episode_id": episode_id,
              "step": step, **what} for what, step in zip(stated, steps, strict=True)]
-
-
-MEMO_BYTES = 16 * 1024
-"""Answers up to this size (a single /explain's, not a large batch's) have what they state
-kept: robots asking the same question get the same cached answer bytes, read once."""
 
 
 @functools.lru_cache(maxsize=256)
@@ -59,19 +58,8 @@ def _stated(content: bytes) -> tuple[dict[str, Any], ...]:
 
 _COLUMNS = ("agent_id", "version_id", "episode_id", "step", "method", "chosen", "probabilities",
             *(f"p_{m}" for m in METHOD_ORDER))
-
-
-@functools.cache
-def _insert(dialect: str, paramstyle: str) -> str:
-    """INSERT ... ON CONFLICT DO NOTHING (a retried question, same episode and step, is kept
-    once, as it was first answered), as the driver's own SQL: rows go to its executemany as
-    they are, without SQLAlchemy's per-row parameter processing (most of a commit's cost).
-    `probabilities` comes as JSON text; PostgreSQL casts it."""
-    mark = "?" if paramstyle == "qmark" else "%s"
-    marks = [f"CAST({mark} AS JSON)" if c == "probabilities" and dialect == "postgresql"
-             else mark for c in _COLUMNS]
-    return (f"INSERT INTO statements ({', '.join(_COLUMNS)}, created_at, expires_at) "
-            f"VALUES ({', '.join(marks)}, {mark}, {mark}) ON CONFLICT DO NOTHING")
+_INSERTED = (*_COLUMNS, "created_at", "expires_at")
+"""The columns inserted: the rows' own, then the timestamps that all of a commit share."""
 
 
 class StatementWriter:
@@ -135,7 +123,12 @@ class StatementWriter:
             with self.engine.begin() as conn:
                 dialect = conn.dialect
                 stamps = (driver_timestamp(dialect, now), driver_timestamp(dialect, now + self.ttl))
-                conn.exec_driver_sql(_insert(dialect.name, dialect.paramstyle), [
+                # ON CONFLICT DO NOTHING: a retried question (same episode and step) is kept
+                # once, as it was first answered. As the driver's own SQL: most of a commit's
+                # cost was SQLAlchemy's per-row parameter processing.
+                sql = driver_insert("statements", _INSERTED, "probabilities", dialect.name,
+                                    dialect.paramstyle, " ON CONFLICT DO NOTHING")
+                conn.exec_driver_sql(sql, [
                     (*(orjson.dumps(r[c]).decode() if c == "probabilities" else r[c]
                        for c in _COLUMNS), *stamps) for r in rows])
                 self.commits += 1

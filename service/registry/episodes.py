@@ -46,6 +46,7 @@ from service.models import (
     Base,
     Episode,
     Version,
+    driver_insert,
     driver_timestamp,
     utcnow,
 )
@@ -216,24 +217,13 @@ _EPISODE_COLUMNS = ("agent_id", "version_id", "episode_id", "success", "n_steps"
                     "content_sha256", "created_at", "updated_at")
 
 
-@functools.cache
-def _episode_insert(dialect: str, paramstyle: str) -> str:
-    """The INSERT of episode rows, as the driver's own SQL: rows go to its executemany as they
-    are, without SQLAlchemy's per-row parameter processing (several times the insert's own cost
-    at 100 episodes a batch). `pairs` comes as JSON text, serialised once; PostgreSQL casts it."""
-    mark = "?" if paramstyle == "qmark" else "%s"
-    marks = [f"CAST({mark} AS JSON)" if c == "pairs" and dialect == "postgresql" else mark
-             for c in _EPISODE_COLUMNS]
-    return f"INSERT INTO episodes ({', '.join(_EPISODE_COLUMNS)}) VALUES ({', '.join(marks)})"
-
-
 def _insert_episodes(conn: Connection, rows: list[tuple[Any, ...]]) -> None:
     """Insert rows of _EPISODE_COLUMNS but the timestamps, which are the same for all of them
     (one transaction), converted once as the column type converts them."""
     dialect = conn.dialect
     now = driver_timestamp(dialect, utcnow())
-    conn.exec_driver_sql(_episode_insert(dialect.name, dialect.paramstyle),
-                         [(*row, now, now) for row in rows])
+    conn.exec_driver_sql(driver_insert("episodes", _EPISODE_COLUMNS, "pairs", dialect.name,
+                                       dialect.paramstyle), [(*row, now, now) for row in rows])
 
 
 @dataclass

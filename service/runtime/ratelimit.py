@@ -12,6 +12,8 @@ written here.
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import hashlib
 import hmac
 import json
@@ -21,6 +23,7 @@ import mmap
 import os
 import tempfile
 import time
+from collections.abc import Iterator
 from typing import Any
 from urllib.parse import urlparse
 
@@ -54,8 +57,6 @@ class SharedFileStorage(Storage, SlidingWindowCounterSupport, TimestampedSliding
 
     def __init__(self, uri: str, wrap_exceptions: bool = False, **options: Any):
         super().__init__(uri, wrap_exceptions=wrap_exceptions)
-        import fcntl
-
         self.path = urlparse(uri).path
         self.fd = os.open(self.path, os.O_RDWR)
         self.mm = mmap.mmap(self.fd, 0)
@@ -63,8 +64,6 @@ class SharedFileStorage(Storage, SlidingWindowCounterSupport, TimestampedSliding
         self.slots = len(table) // ROW
         self.keys = table[:8 * self.slots].cast("Q")  # per slot: the key's hash, 0 when free
         self.values = table[8 * self.slots:ROW * self.slots].cast("d")  # count, expiry
-        self._flock = fcntl.flock
-        self._ex, self._un = fcntl.LOCK_EX, fcntl.LOCK_UN
 
     @staticmethod
     def make_file(slots: int = 1 << 16, folder: str = "") -> str:
@@ -83,8 +82,13 @@ class SharedFileStorage(Storage, SlidingWindowCounterSupport, TimestampedSliding
     def base_exceptions(self) -> type[Exception]:
         return OSError
 
-    def locked(self) -> _Locked:
-        return _Locked(self)
+    @contextlib.contextmanager
+    def locked(self) -> Iterator[None]:
+        fcntl.flock(self.fd, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(self.fd, fcntl.LOCK_UN)
 
     @staticmethod
     def _hash(key: str) -> int:
@@ -141,7 +145,8 @@ class SharedFileStorage(Storage, SlidingWindowCounterSupport, TimestampedSliding
 
     async def reset(self) -> int | None:
         with self.locked():
-            live = sum(1 for j in range(self.slots) if self.values[2 * j + 1] > time.time())
+            now = time.time()
+            live = sum(1 for j in range(self.slots) if self.values[2 * j + 1] > now)
             self.mm[:] = bytes(len(self.mm))
             return live
 
@@ -183,17 +188,6 @@ class SharedFileStorage(Storage, SlidingWindowCounterSupport, TimestampedSliding
             await self.clear(k)
 
 
-class _Locked:
-    def __init__(self, storage: SharedFileStorage):
-        self.storage = storage
-
-    def __enter__(self) -> None:
-        self.storage._flock(self.storage.fd, self.storage._ex)
-
-    def __exit__(self, *exc: object) -> None:
-        self.storage._flock(self.storage.fd, self.storage._un)
-
-
 _shared_file = ""
 
 
@@ -213,7 +207,7 @@ def make_storage(uri: str = "") -> Any:
         return SharedFileStorage(f"xrl-file://{_shared_file}") if _shared_file else \
             storage_from_string("async+memory://")
     scheme = urlparse(uri).scheme
-    if not scheme.startswith("async+") and scheme != "xrl-file":
+    if not scheme.startswith("async+"):  # the async variant: the limiter runs on the loop
         uri, scheme = "async+" + uri, "async+" + scheme
     options = {"implementation": "redispy"} if "redis" in scheme else {}  # redis-py, a dep
     try:

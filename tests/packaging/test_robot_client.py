@@ -12,7 +12,7 @@ from pathlib import Path
 
 import httpx
 import pytest
-from serverkit import DemoServer, free_port
+from serverkit import ServerProcess, free_port
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "examples" / "robot_client.py"
@@ -23,7 +23,7 @@ def robot(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Path, str]
     """The interpreter of a new venv that has only the SDK (and what it needs) installed, and
     the URL of a demo server, started first so that it gets ready while pip works."""
     tmp = tmp_path_factory.mktemp("sdk")
-    server = DemoServer(f"sqlite:///{tmp / 'xrl.db'}", tmp / "server.log")
+    server = ServerProcess(f"sqlite:///{tmp / 'xrl.db'}", tmp / "server.log", demo=True)
     try:
         client = shutil.copytree(ROOT / "openapi" / "client", tmp / "client",
                                  ignore=shutil.ignore_patterns("__pycache__", "build",
