@@ -145,21 +145,24 @@ def _rows(d: AgentDef, ux: NDArray[Any], chosen: NDArray[np.int64], compared: li
           numbers: dict[str, Any], methods: list[str], explanations: list[str],
           counterfactuals: list[list[str]]) -> list[dict[str, Any]]:
     cols = np.asarray(compared)
-
-    def r(a: NDArray[Any]) -> list[Any]:  # 6 decimals: shorter JSON, nothing a reader needs
-        return np.round(a[:, cols], 6).tolist()  # type: ignore[no-any-return,unused-ignore]
-
-    q = r(numbers["q"])
+    # Every float the rows quote, stacked so that one round and one tolist make them all
+    # Python floats (6 decimals: shorter JSON, nothing a reader needs).
     dist = numbers["distance"]
-    dist_l = r(np.where(np.isfinite(dist), dist, np.nan))
-    pol = r(numbers["policy"]) if numbers["policy"] is not None else None
-    per: dict[str, Any] = {}
+    floats = [numbers["q"], np.where(np.isfinite(dist), dist, np.nan)]
+    if numbers["policy"] is not None:
+        floats.append(numbers["policy"])
+    at: dict[str, int] = {}
     for m in methods:
+        at[m] = len(floats)
         if m == "memory":
             e = numbers["memory_est"]
-            per[m] = (r(e.p), r(e.low), r(e.high), e.evidence[:, cols].tolist())
+            floats += [e.p, e.low, e.high]
         else:
-            per[m] = r(numbers[m])
+            floats.append(numbers[m])
+    table = np.round(np.stack(floats)[:, :, cols], 6).tolist()
+    q, dist_l = table[0], table[1]
+    pol = table[2] if numbers["policy"] is not None else None
+    evidence = numbers["memory_est"].evidence[:, cols].tolist() if "memory" in at else None
     ids = [d.action_ids[a] for a in compared]
     phrases = [d.phrases[a] for a in compared]
     states = ux.tolist() if d.discrete else [None] * len(ux)
@@ -170,12 +173,13 @@ def _rows(d: AgentDef, ux: NDArray[Any], chosen: NDArray[np.int64], compared: li
         acts = []
         for j in range(len(compared)):
             probs: dict[str, Any] = {}
-            for m, v in per.items():
+            for m, k in at.items():
                 if m == "memory":
-                    probs[m] = {"p": v[0][i][j], "low": v[1][i][j], "high": v[2][i][j],
-                                "evidence": v[3][i][j]}
+                    probs[m] = {"p": table[k][i][j], "low": table[k + 1][i][j],
+                                "high": table[k + 2][i][j],
+                                "evidence": evidence[i][j]}  # type: ignore[index]
                 else:
-                    probs[m] = {"p": v[i][j]}
+                    probs[m] = {"p": table[k][i][j]}
             dj = dist_l[i][j]
             acts.append({"action": ids[j], "phrase": phrases[j], "q_value": q[i][j],
                          "distance": None if dj != dj else dj,

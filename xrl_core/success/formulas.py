@@ -28,10 +28,15 @@ def introspection_probability(q: ArrayLike, r_t: float, sigma: float = 0.0) -> A
     """
     q = np.asarray(q, dtype=np.float64)
     ratio = q / r_t
-    p = np.zeros(q.shape)
-    positive = ratio > 0
-    p[positive] = (1.0 - sigma) * (0.5 * np.log10(ratio[positive]) + 1.0)
-    return np.clip(p, 0.0, 1.0)
+    # log10 is taken of the positive ratios only; the others get -2, which the formula maps
+    # to exactly 0. Ufuncs with out/where rather than masks: an /explain asks about one row.
+    log = np.log10(ratio, out=np.full(q.shape, -2.0), where=ratio > 0)
+    return _unit((1.0 - sigma) * (0.5 * log + 1.0))
+
+
+def _unit(x: Array) -> Array:
+    """x clipped to [0, 1] (np.clip's wrapper costs twice these two ufuncs on small arrays)."""
+    return np.minimum(np.maximum(x, 0.0), 1.0)
 
 
 def rescale_q(q: ArrayLike, r_t: float, r_min: float) -> Array:
@@ -61,11 +66,11 @@ def wilson_interval(
     """Wilson score interval for a success rate; (0, 1) where there are no trials."""
     s = np.asarray(successes, dtype=np.float64)
     n = np.asarray(trials, dtype=np.float64)
-    safe_n = np.where(n > 0, n, 1.0)
-    p = np.clip(s / safe_n, 0.0, 1.0)
-    denom = 1.0 + z**2 / safe_n
-    centre = (p + z**2 / (2 * safe_n)) / denom
-    half = z * np.sqrt(p * (1 - p) / safe_n + z**2 / (4 * safe_n**2)) / denom
-    low = np.where(n > 0, np.clip(centre - half, 0.0, 1.0), 0.0)
-    high = np.where(n > 0, np.clip(centre + half, 0.0, 1.0), 1.0)
-    return low, high
+    z2 = z * z
+    # The usual form, (p + z²/2n) / (1 + z²/n) +- z sqrt(p(1-p)/n + z²/4n²) / (1 + z²/n), times
+    # n/n: defined at n = 0 too, where it gives the centre 1/2 and the half-width 1/2.
+    p = _unit(np.divide(s, n, out=np.zeros(n.shape), where=n > 0))
+    width = n + z2
+    centre = (n * p + z2 / 2) / width
+    half = z * np.sqrt(n * p * (1.0 - p) + z2 / 4) / width
+    return _unit(centre - half), _unit(centre + half)
