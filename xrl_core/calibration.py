@@ -119,11 +119,14 @@ def prequential_memory(flat: NDArray[np.int64], episode: NDArray[np.int64],
     order = np.lexsort((episode, flat))
     f, e, y = flat[order], episode[order], success[order].astype(np.int64)
     idx = np.arange(n)
-    new_pair = np.r_[True, f[1:] != f[:-1]]
-    new_run = new_pair | np.r_[True, e[1:] != e[:-1]]
+    new_pair = np.ones(n, bool)  # (np.r_ would do; it costs more than the rest on an episode)
+    np.not_equal(f[1:], f[:-1], out=new_pair[1:])
+    new_run = new_pair.copy()
+    new_run[1:] |= e[1:] != e[:-1]
     pair_start = np.maximum.accumulate(np.where(new_pair, idx, 0))
     run_start = np.maximum.accumulate(np.where(new_run, idx, 0))
-    cum_y = np.r_[0, np.cumsum(y)]
+    cum_y = np.zeros(n + 1, np.int64)
+    np.cumsum(y, out=cum_y[1:])
     total = t_total[f] + (run_start - pair_start)
     won = t_success[f] + (cum_y[run_start] - cum_y[pair_start])
     p_sorted = np.divide(won, total, out=np.zeros(n), where=total > 0)
