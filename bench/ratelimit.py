@@ -24,13 +24,9 @@ import subprocess
 import tempfile
 import time
 
+from http_load import free_port
+
 from service.runtime.ratelimit import Limiter, SharedFileStorage, make_storage, per_minute_item
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def start_redis(folder: str) -> tuple[subprocess.Popen[bytes], str] | None:

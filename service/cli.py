@@ -33,24 +33,29 @@ app.add_typer(convert_app, name="convert")
 
 
 @contextlib.contextmanager
-def database(migrated: bool = True) -> Iterator[tuple[str, Any]]:
+def database(migrated: bool = True, failing: str = "") -> Iterator[tuple[str, Any]]:
     """The settings' database as (url, engine), checked to be at the newest schema when
-    `migrated`; one that cannot be reached or is behind ends the command with one line."""
-    from sqlalchemy.exc import OperationalError
+    `migrated`; one that cannot be reached or is behind ends the command with one line (after
+    `failing`, e.g. "not starting: ")."""
+    from sqlalchemy.exc import OperationalError, SQLAlchemyError
 
     from service import db
 
     url = service_settings().database_url
-    engine = db.make_engine(url)
+    try:
+        engine = db.make_engine(url)
+    except (SQLAlchemyError, OSError) as e:  # not a URL of a database SQLAlchemy knows
+        typer.echo(f"{failing}{db.unreachable(url, e)}", err=True)
+        raise typer.Exit(1) from None
     try:
         if migrated:
             db.check_migrated(engine, db.head_revision(url))
         yield url, engine
     except db.DatabaseBehind as e:
-        typer.echo(str(e), err=True)
+        typer.echo(f"{failing}{e}", err=True)
         raise typer.Exit(1) from None
     except (OperationalError, OSError) as e:
-        typer.echo(db.unreachable(url, e), err=True)
+        typer.echo(f"{failing}{db.unreachable(url, e)}", err=True)
         raise typer.Exit(1) from None
     finally:
         engine.dispose()
@@ -114,11 +119,8 @@ def serve(
         typer.echo(f"demo agents registered: {', '.join(added)}" if added
                    else "demo agents already registered")
     elif not settings.auto_migrate:
-        from service import db
-
-        if problem := db.serve_problem(settings.database_url):  # one line, no traceback
-            typer.echo(f"not starting: {problem}", err=True)
-            raise typer.Exit(1)
+        with database(failing="not starting: "):  # reachable and migrated, or one line
+            pass
     if settings.local_mode:
         typer.echo(f"local mode: no API keys configured, serving on {host} only")
     from service.db import masked_url

@@ -139,25 +139,6 @@ def masked_url(url: str) -> str:
         return mask_passwords(url)
 
 
-def serve_problem(url: str) -> str | None:
-    """Why `xrl serve` cannot start on the database at `url`, in one line (what failed and
-    what to check), or None when it is reachable and at the newest schema."""
-    from sqlalchemy.exc import SQLAlchemyError
-
-    engine = None
-    try:
-        engine = make_engine(url)
-        check_migrated(engine, head_revision(url))
-    except DatabaseBehind as e:
-        return str(e)
-    except (SQLAlchemyError, OSError) as e:
-        return unreachable(url, e)
-    finally:
-        if engine is not None:
-            engine.dispose()
-    return None
-
-
 def unreachable(url: str, e: BaseException) -> str:
     """What failed when the database at `url` could not be used, in one line, passwords
     masked, and what to check."""

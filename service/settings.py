@@ -32,6 +32,12 @@ class ModelLimits:
     max_parameters: int = 50_000_000
 
 
+def async_storage(uri: str) -> str:
+    """The `limits` storage URI `uri` (XRL_RATE_LIMIT_STORAGE) with its scheme's async variant:
+    the rate limits are checked on the event loop."""
+    return uri if uri.startswith("async+") else "async+" + uri
+
+
 def default_database_url() -> str:
     return f"sqlite:///{Path('data') / 'xrl.db'}"
 
@@ -144,10 +150,10 @@ class Settings(BaseSettings):
     def _known_storage(cls, uri: str) -> str:
         from limits.storage import SCHEMES
 
-        scheme = uri.partition("://")[0]
-        if uri and (scheme if scheme.startswith("async+") else f"async+{scheme}") not in SCHEMES:
+        if uri and async_storage(uri).partition("://")[0] not in SCHEMES:
             known = sorted(s.removeprefix("async+") for s in SCHEMES if s.startswith("async+"))
-            raise ValueError(f"unknown rate limit storage {scheme!r}; one of {', '.join(known)}")
+            raise ValueError(f"unknown rate limit storage {uri.partition('://')[0]!r}; one of "
+                             f"{', '.join(known)}")
         return uri
 
     @property

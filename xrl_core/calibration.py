@@ -119,7 +119,7 @@ def prequential_memory(flat: NDArray[np.int64], episode: NDArray[np.int64],
     order = np.lexsort((episode, flat))
     f, e, y = flat[order], episode[order], success[order].astype(np.int64)
     idx = np.arange(n)
-    new_pair = np.ones(n, bool)  # (np.r_ would do; it costs more than the rest on an episode)
+    new_pair = np.ones(n, bool)  # built in place: np.r_ is slow on an episode's few steps
     np.not_equal(f[1:], f[:-1], out=new_pair[1:])
     new_run = new_pair.copy()
     new_run[1:] |= e[1:] != e[:-1]

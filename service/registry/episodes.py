@@ -316,22 +316,23 @@ def record_episodes(session: Session, name: str,
         session.rollback()  # only retries: not even the stamp moves
         return results
     _insert_episodes(conn, rows)
+    before = _stored_counts(memories, into)
     scoring.score_episodes(conn, agent, flat, lengths, into, [ep.success for ep in episodes],
-                           [ep.episode_id for ep in episodes], _stored_counts(memories, into))
+                           [ep.episode_id for ep in episodes], before)
     # Per version: the pairs of every new episode, and of the successful ones (Algorithm 1).
     step_into = np.repeat(into, lengths)
     step_success = np.repeat([ep.success for ep in episodes], lengths).astype(bool)
     _add_memory(conn, shape, [] if not discrete else [
-        (memories[number], _counts(flat[step_into == number], shape),
+        (memories[number], before[number], _counts(flat[step_into == number], shape),
          _counts(flat[(step_into == number) & step_success], shape))
-        for number in sorted({n for n in into if n >= 0})])
+        for number in sorted(before)])
     session.commit()
     return results
 
 
 def _stored_counts(memories: dict[int, _Memory], into: list[int]) -> dict[int, scoring.Stored]:
     """Per version counted into: its id, memory counts as stored (before this batch) and its
-    tables' digests."""
+    tables' digests; the counts decoded once, for the scores and for the counts' update."""
     out = {}
     for number in {n for n in into if n >= 0}:
         memory = memories[number]
@@ -347,17 +348,18 @@ def _counts(flat: NDArray[np.int64], shape: tuple[int, int]) -> NDArray[np.int64
 
 
 def _add_memory(conn: Connection, shape: tuple[int, int],
-                counts: list[tuple[_Memory, NDArray[np.int64], NDArray[np.int64]]]) -> None:
-    """Add (total, success) counts to each version's t_total and t_success, making the missing
-    ones: one UPDATE for all the stored artifacts, one INSERT for any new ones."""
+                counts: list[tuple[_Memory, scoring.Stored, NDArray[np.int64],
+                                   NDArray[np.int64]]]) -> None:
+    """Add (total, success) counts to each version's t_total and t_success (as stored before
+    the batch, decoded by `_stored_counts`), making the missing ones: one UPDATE for all the
+    stored artifacts, one INSERT for any new ones."""
     updates: list[dict[str, Any]] = []
     inserts: list[dict[str, Any]] = []
-    for memory, total, success in counts:
-        for kind, delta in (("t_total", total), ("t_success", success)):
+    for memory, before, total, success in counts:
+        for kind, was, delta in (("t_total", before.t_total, total),
+                                 ("t_success", before.t_success, success)):
             stored = memory.stored.get(kind)
-            current = (np.zeros(shape, np.int64) if stored is None else npy_to_array(
-                stored[1], stored[2], f"{kind} of version {memory.number}"))
-            current = current.astype(np.int64)
+            current = np.zeros(shape, np.int64) if was is None else was.astype(np.int64)
             if (current > MAX_COUNT - delta).any():  # no wrap: checked before the addition
                 raise errors.InvalidInput("episodes", f"the episodes would take a memory count "
                                           f"({kind}) of version {memory.number} past "

@@ -36,6 +36,7 @@ from limits.storage.base import TimestampedSlidingWindow
 from starlette.types import ASGIApp, Receive, Scope, Send
 
 from service.db import mask_passwords
+from service.settings import async_storage
 
 log = logging.getLogger("xrl.ratelimit")
 
@@ -206,12 +207,11 @@ def make_storage(uri: str = "") -> Any:
     if not uri:
         return SharedFileStorage(f"xrl-file://{_shared_file}") if _shared_file else \
             storage_from_string("async+memory://")
-    scheme = urlparse(uri).scheme
-    if not scheme.startswith("async+"):  # the async variant: the limiter runs on the loop
-        uri, scheme = "async+" + uri, "async+" + scheme
-    options = {"implementation": "redispy"} if "redis" in scheme else {}  # redis-py, a dep
+    variant = async_storage(uri)
+    redis = "redis" in urlparse(variant).scheme
+    options = {"implementation": "redispy"} if redis else {}  # redis-py, a dependency
     try:
-        return storage_from_string(uri, **options)
+        return storage_from_string(variant, **options)
     except ConfigurationError as e:
         raise ValueError(f"XRL_RATE_LIMIT_STORAGE={mask_passwords(uri)!r}: {e}") from None
 

@@ -86,3 +86,12 @@ def test_db_commands_print_one_line_when_the_database_is_unreachable(monkeypatch
         assert "Traceback" not in out and "S3cretPW" not in out and "\n" not in out, out
         assert out.startswith("cannot reach the database postgresql+psycopg://xrl:***@"), out
         assert "check XRL_DATABASE_URL" in out
+
+
+def test_a_url_of_no_known_database_is_one_line(monkeypatch):
+    for args in (("db", "current"), ("serve", "--port", "1")):
+        r = run(monkeypatch, "nosuchdb://xrl:S3cretPW@host/xrl", *args)
+        assert r.exit_code == 1, r.output
+        out = r.output.strip()
+        assert "Traceback" not in out and "S3cretPW" not in out and "\n" not in out, out
+        assert "cannot reach the database nosuchdb://xrl:***@host/xrl" in out, out

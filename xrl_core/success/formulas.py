@@ -35,7 +35,7 @@ def introspection_probability(q: ArrayLike, r_t: float, sigma: float = 0.0) -> A
 
 
 def _unit(x: Array) -> Array:
-    """x clipped to [0, 1] (np.clip's wrapper costs twice these two ufuncs on small arrays)."""
+    """x clipped to [0, 1]: two ufuncs, without np.clip's Python wrapper (small arrays)."""
     return np.minimum(np.maximum(x, 0.0), 1.0)
 
 
