@@ -31,6 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from load_server import ceiling_router  # noqa: E402
+from report import Report, add_docs_flag  # noqa: E402
 
 from service import db  # noqa: E402
 from service.app import create_app  # noqa: E402
@@ -91,6 +92,7 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=300, help="Single requests per figure.")
     ap.add_argument("--batch", type=int, default=10_000, help="States per batch.")
     ap.add_argument("--batch-repeats", type=int, default=20)
+    add_docs_flag(ap)
     args = ap.parse_args()
 
     tmp = tempfile.TemporaryDirectory()
@@ -183,12 +185,13 @@ def main() -> int:
         app.state.engine.dispose()
         tmp.cleanup()
 
-    print(f"xrl-explain /explain benchmark: tabular agent {AGENT!r}, "
-          f"single state 'room 0'; batch of {args.batch} states (7 distinct); and a tabular "
-          f"agent with {args.batch} states asked about each once")
-    print(f"response sizes: single {len(single_body)} B, batch {len(batch_body) / 1e6:.1f} MB")
-    print()
-    print(f"{'figure':<66}{'median ms':>11}{'p95 ms':>9}")
+    report = Report("explain", "`/explain` and `/explain/batch` (`bench/explain.py`)",
+                    docs=args.docs)
+    report.note(f"tabular agent {AGENT!r}, single state 'room 0'; batch of {args.batch} states "
+                f"(7 distinct); and a tabular agent with {args.batch} states asked about each "
+                f"once; response sizes: single {len(single_body)} B, batch "
+                f"{len(batch_body) / 1e6:.1f} MB")
+    report.table("figure", "median ms", "p95 ms")
     rows = [
         ("bare estimator calls, 1 state (in-process)", bare_single),
         ("answers.explain, 1 state (in-process, no HTTP)", inproc_single),
@@ -209,21 +212,23 @@ def main() -> int:
         (f"/explain/batch server time, {args.batch} distinct, plain json.dumps", dp_s),
     ]
     for name, xs in rows:
-        print(f"{name:<66}{med(xs):>11.3f}{p95(xs):>9.3f}")
-    print()
-    print(f"/explain server time / fixed-body server time: {med(ex_s) / med(fx_s):.2f}x; "
-          f"/ bare estimators: {med(ex_s) / med(bare_single):.1f}x")
-    print(f"/explain/batch server time / fixed-body server time: {med(bx_s) / med(bf_s):.2f}x; "
-          f"/ bare estimators: {med(bx_s) / med(bare_batch):.1f}x")
-    print(f"byte-level batch encoder: {med(dp_s) / med(dx_s):.1f}x faster than per-row "
-          f"json.dumps for {args.batch} distinct states")
+        report.row(name, f"{med(xs):.3f}", f"{p95(xs):.3f}")
+    report.note(f"/explain server time / fixed-body server time: {med(ex_s) / med(fx_s):.2f}x; "
+                f"/ bare estimators: {med(ex_s) / med(bare_single):.1f}x")
+    report.note(f"/explain/batch server time / fixed-body server time: "
+                f"{med(bx_s) / med(bf_s):.2f}x; / bare estimators: "
+                f"{med(bx_s) / med(bare_batch):.1f}x")
+    report.note(f"byte-level batch encoder: {med(dp_s) / med(dx_s):.1f}x faster than per-row "
+                f"json.dumps for {args.batch} distinct states")
     ok_single, ok_batch, ok_wide = med(ex_s) < 1.0, med(bx_s) < 50.0, med(dx_s) < 50.0
-    print(f"target: /explain server time < 1 ms: {'met' if ok_single else 'NOT met'} "
-          f"({med(ex_s):.3f} ms median)")
-    print(f"target: batch of {args.batch} states < 50 ms server time: "
-          f"{'met' if ok_batch else 'NOT met'} ({med(bx_s):.1f} ms median)")
-    print(f"target: batch of {args.batch} distinct states (agent with {args.batch} states) "
-          f"< 50 ms server time: {'met' if ok_wide else 'NOT met'} ({med(dx_s):.1f} ms median)")
+    report.note(f"target: /explain server time < 1 ms: {'met' if ok_single else 'NOT met'} "
+                f"({med(ex_s):.3f} ms median)")
+    report.note(f"target: batch of {args.batch} states < 50 ms server time: "
+                f"{'met' if ok_batch else 'NOT met'} ({med(bx_s):.1f} ms median)")
+    report.note(f"target: batch of {args.batch} distinct states (agent with {args.batch} "
+                f"states) < 50 ms server time: {'met' if ok_wide else 'NOT met'} "
+                f"({med(dx_s):.1f} ms median)")
+    report.save()
     return 0
 
 

@@ -45,6 +45,7 @@ from typing import Any
 
 import httpx
 import psutil
+from report import Report, add_docs_flag
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -357,32 +358,37 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=int, default=20)
     parser.add_argument("--database-url", default=os.environ.get("XRL_TEST_DATABASE_URL"))
+    add_docs_flag(parser)
     args = parser.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="xrl-hostile-"))
     url = args.database_url or f"sqlite:///{tmp / 'xrl.db'}"
     label = "PostgreSQL" if url.startswith("postgresql") else "SQLite"
-    print(f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, load average "
-          f"{' '.join(f'{x:.1f}' for x in os.getloadavg())} on {os.cpu_count()} CPUs; "
-          f"{label}, 2 workers, 32 legitimate clients, {args.seconds} s a run")
+    # One section per database: the two are run separately (see the module's docstring).
+    report = Report(f"hostile-{label.lower()}", f"Hostile traffic, {label} (`bench/hostile.py`)",
+                    docs=args.docs)
+    report.note(f"load average {' '.join(f'{x:.1f}' for x in os.getloadavg())} on "
+                f"{os.cpu_count()} CPUs; {label}, 2 workers, 32 legitimate clients, "
+                f"{args.seconds} s a run")
     quiet, hostile = run(url, args.seconds, tmp, label)
-    print("| run | legitimate requests | answered 200 | p50 ms | p99 ms | workers' peak RSS |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: |")
+    report.table("run", "legitimate requests", "answered 200", "p50 ms", "p99 ms",
+                 "workers' peak RSS")
     for r in (quiet, hostile):
-        print(f"| {r['run']} | {r['sent']} | {100 * r['success']:.2f}% | {r['p50']:.1f} | "
-              f"{r['p99']:.1f} | {r['peak_rss_mb']:.0f} MB |")
+        report.row(r["run"], r["sent"], f"{100 * r['success']:.2f}%", f"{r['p50']:.1f}",
+                   f"{r['p99']:.1f}", f"{r['peak_rss_mb']:.0f} MB")
     others = {k: v for k, v in hostile["statuses"].items() if k != 200}
-    print(f"legitimate answers other than 200 under attack: {others or 'none'}; socket "
-          f"errors (connect, read, write, timeout): {hostile['socket_errors']}")
-    print("the attack got: " + ", ".join(f"{k}: {v}" for k, v in sorted(
+    report.note(f"legitimate answers other than 200 under attack: {others or 'none'}; socket "
+                f"errors (connect, read, write, timeout): {hostile['socket_errors']}")
+    report.note("the attack got: " + ", ".join(f"{k}: {v}" for k, v in sorted(
         hostile["attack"].items())))
-    print(f"server log under attack: {hostile['log_kb']:.0f} KB, {hostile['tracebacks']} "
-          "tracebacks")
+    report.note(f"server log under attack: {hostile['log_kb']:.0f} KB, {hostile['tracebacks']} "
+                "tracebacks")
     ratio = hostile["p99"] / quiet["p99"] if quiet["p99"] else float("inf")
     met = (hostile["success"] >= 0.99 and ratio <= 3.0
            and max(quiet["peak_rss_mb"], hostile["peak_rss_mb"]) < 1024)
-    print(f"targets (>= 99% answered 200, p99 within 3x of quiet, no worker above 1 GB): "
-          f"{hostile['success']:.2%}, p99 x{ratio:.2f}, {hostile['peak_rss_mb']:.0f} MB: "
-          f"{'met' if met else 'NOT met'}")
+    report.note(f"targets (>= 99% answered 200, p99 within 3x of quiet, no worker above 1 GB): "
+                f"{hostile['success']:.2%}, p99 x{ratio:.2f}, {hostile['peak_rss_mb']:.0f} MB: "
+                f"{'met' if met else 'NOT met'}")
+    report.save()
 
 
 if __name__ == "__main__":

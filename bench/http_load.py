@@ -41,6 +41,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import httpx
+from report import Report, add_docs_flag
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -241,7 +242,8 @@ def pauses(seconds: float) -> tuple[int, float, float]:
     return over_20, paused / (last - start), longest
 
 
-def run(name: str, url: str, args: argparse.Namespace, camera: list[dict]) -> None:
+def run(name: str, url: str, args: argparse.Namespace, camera: list[dict],
+        report: Report) -> None:
     tmp = Path(tempfile.mkdtemp())
     fixed = prepare(url, tmp, camera)
     results = {}
@@ -276,22 +278,25 @@ def run(name: str, url: str, args: argparse.Namespace, camera: list[dict]) -> No
             if runs is served:  # the warm-up's images count too: the same load
                 batched = network_batches(base)
         ceilings.update({label: ceiling for label, _path, _bodies, ceiling in runs})
+    # A table per database: on SQLite the peer's table follows.
+    report.table("database", "endpoint", "req/s", "p50 ms", "p99 ms", "p99.9 ms", "wrk p99 ms",
+                 "of its ceiling", "non-2xx", right_from=2)
     for label, r in results.items():
         ratio = r["rps"] / results[ceilings[label]]["rps"]
-        print(f"{name:>10} {label:>25} {r['rps']:>9.0f} {r['p50']:>8.2f} {r['p99']:>8.2f} "
-              f"{r['p999']:>8.2f} {r['wrk_p99']:>11.2f} {ratio:>6.0%} {r['non_2xx']:>7}",
-              flush=True)
+        report.row(name, label, f"{r['rps']:.0f}", f"{r['p50']:.2f}", f"{r['p99']:.2f}",
+                   f"{r['p999']:.2f}", f"{r['wrk_p99']:.2f}", f"{ratio:.0%}", r["non_2xx"])
     if batched:
-        print(f"{name:>10} sorting DQN: {batched:.1f} images a forward pass on average "
-              "(xrl_explain_network_batch_size)", flush=True)
+        report.note(f"{name}, sorting DQN: {batched:.1f} images a forward pass on average "
+                    "(xrl_explain_network_batch_size)")
     if args.peer and name == "sqlite":
-        peer(url, fixed, args, tmp)
+        peer(url, fixed, args, tmp, report)
     shutil.rmtree(tmp, ignore_errors=True)
 
 
 # --- The peer (--peer): MLServer, bench/mlserver_peer.py ------------------------------------
 
-def peer(url: str, fixed: dict[str, Path], args: argparse.Namespace, tmp: Path) -> None:
+def peer(url: str, fixed: dict[str, Path], args: argparse.Namespace, tmp: Path,
+         report: Report) -> None:
     """MLServer computing the same Q-table's introspection probabilities, next to our /explain
     with every answer computed (answer cache off); one worker each, the same wrk clients,
     alternating rounds, medians kept. Prints both rows and ours / MLServer."""
@@ -330,20 +335,21 @@ def peer(url: str, fixed: dict[str, Path], args: argparse.Namespace, tmp: Path) 
         for _ in range(args.rounds):
             for label in labels:
                 rounds[label].append(measure(label, args.duration))
-    print(f"peer: MLServer {mlserver_peer.MLSERVER_VERSION} ({mlserver_peer.SETTINGS}), and ours "
-          "with every answer computed, one worker each:")
+    report.note(f"peer: MLServer {mlserver_peer.MLSERVER_VERSION} ({mlserver_peer.SETTINGS}), "
+                "and ours with every answer computed, one worker each:")
     results = {label: {k: statistics.median(r[k] for r in rs) for k in rs[0]}
                for label, rs in rounds.items()}
+    report.table("one worker", "req/s", "p50 ms", "p99 ms", "p99.9 ms", "wrk p99 ms", "non-2xx")
     for label, r in results.items():
-        print(f"{'':>10} {label:>25} {r['rps']:>9.0f} {r['p50']:>8.2f} {r['p99']:>8.2f} "
-              f"{r['p999']:>8.2f} {r['wrk_p99']:>11.2f} {'':>6} {r['non_2xx']:>7}", flush=True)
+        report.row(label, f"{r['rps']:.0f}", f"{r['p50']:.2f}", f"{r['p99']:.2f}",
+                   f"{r['p999']:.2f}", f"{r['wrk_p99']:.2f}", r["non_2xx"])
     mine_rps = results["explain, no answer cache"]["rps"]
-    print(f"the access log's cost: /explain with it / without it: "
-          f"{mine_rps / results['explain, access log off']['rps']:.2f}x", flush=True)
+    report.note(f"the access log's cost: /explain with it / without it: "
+                f"{mine_rps / results['explain, access log off']['rps']:.2f}x")
     for label in peers:
-        print(f"ours (every answer computed) / {label}: {mine_rps / results[label]['rps']:.2f}x "
-              f"(target: at least 2x); our ceiling / it: "
-              f"{results['ceiling']['rps'] / results[label]['rps']:.2f}x", flush=True)
+        report.note(f"ours (every answer computed) / {label}: "
+                    f"{mine_rps / results[label]['rps']:.2f}x (target: at least 2x); our "
+                    f"ceiling / it: {results['ceiling']['rps'] / results[label]['rps']:.2f}x")
 
 def network_batches(base: str) -> float | None:
     """The mean number of camera images the workers put through one forward pass so far (the
@@ -368,6 +374,7 @@ def main() -> None:
     parser.add_argument("--peer", action=argparse.BooleanOptionalAction, default=True,
                         help="also MLServer next to /explain without its answer cache, one "
                              "worker each (bench/mlserver_peer.py; makes .venv-mlserver/)")
+    add_docs_flag(parser)
     args = parser.parse_args()
     if shutil.which("wrk") is None:
         sys.exit("bench/http_load.py needs wrk: apt-get install wrk")
@@ -375,21 +382,22 @@ def main() -> None:
     urls = {"sqlite": f"sqlite:///{scratch / 'load.db'}"}
     if os.environ.get("XRL_TEST_DATABASE_URL", "").startswith("postgresql"):
         urls["postgresql"] = os.environ["XRL_TEST_DATABASE_URL"]
+    report = Report("http-load", "The service under load (`bench/http_load.py`)",
+                    docs=args.docs)
     if args.probe > 0:
         over_20, paused, longest = pauses(args.probe)
-        print(f"pause probe, idle machine, {args.probe:g} s of a busy loop: stopped {over_20} "
-              f"times for over 20 ms (longest {longest * 1000:.0f} ms), {paused:.1%} of the time "
-              "in pauses over 1 ms")
-    print(f"{args.workers} workers, {args.connections} connections, medians of {args.rounds} "
-          f"alternating runs of {args.duration} s")
-    print(f"{'database':>10} {'endpoint':>25} {'req/s':>9} {'p50 ms':>8} {'p99 ms':>8} "
-          f"{'p99.9 ms':>8} {'wrk p99 ms':>11} {'ratio':>6} {'non-2xx':>7}")
+        report.note(f"pause probe, idle machine, {args.probe:g} s of a busy loop: stopped "
+                    f"{over_20} times for over 20 ms (longest {longest * 1000:.0f} ms), "
+                    f"{paused:.1%} of the time in pauses over 1 ms")
+    report.note(f"{args.workers} workers, {args.connections} connections, medians of "
+                f"{args.rounds} alternating runs of {args.duration} s")
     camera = camera_bodies(16)  # 16 camera images, each explained afresh (no answer cache)
     try:
         for name, url in urls.items():
-            run(name, url, args, camera)
+            run(name, url, args, camera, report)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
+    report.save()
 
 
 if __name__ == "__main__":

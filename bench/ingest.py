@@ -46,6 +46,7 @@ from typing import Any
 
 import httpx
 import numpy as np
+from report import Report, add_docs_flag
 from sqlalchemy import Engine, delete, insert, select, text, update
 
 from service import db
@@ -254,15 +255,17 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3, help="runs of each path; best counts")
     parser.add_argument("--http", action=argparse.BooleanOptionalAction, default=True,
                         help="also post the episodes to a running server (xrl serve)")
+    add_docs_flag(parser)
     args = parser.parse_args()
     urls = {"sqlite": f"sqlite:///{Path(tempfile.mkdtemp()) / 'ingest.db'}"}
     if os.environ.get("XRL_TEST_DATABASE_URL", "").startswith("postgresql"):
         urls["postgresql"] = os.environ["XRL_TEST_DATABASE_URL"]
-    print(f"{args.episodes} episodes of {args.steps} steps (batch 1: at most 500); "
-          f"best of {args.repeat} runs")
-    print(f"{'database':>10} {'batch':>6} {'service ep/s':>13} {'raw ep/s':>10} {'ratio':>7}"
-          f" {'at best':>7} {'no calib. ep/s':>14} {'calib. ratio':>12}"
-          + (f" {'HTTP ep/s':>10} {'ratio':>6}" if args.http else ""))
+    report = Report("ingest", "Episode ingestion (`bench/ingest.py`)", docs=args.docs)
+    report.note(f"{args.episodes} episodes of {args.steps} steps (batch 1: at most 500); "
+                f"best of {args.repeat} runs")
+    report.table("database", "episodes per request", "service ep/s", "raw ep/s", "ratio",
+                 "at best", "no calib. ep/s", "calib. ratio",
+                 *(("HTTP ep/s", "HTTP / raw") if args.http else ()))
     for name, url in urls.items():
         for batch in args.batch:
             n = args.episodes if batch > 1 else min(args.episodes, 500)
@@ -287,11 +290,11 @@ def main() -> None:
                     clear_episodes(engine)
                     t_http = min(t_http, http_path(url, episodes, batch))
             engine.dispose()
-            http = f"{n / t_http:>10.0f} {t_raw / t_http:>6.0%}" if args.http else ""
-            print(f"{name:>10} {batch:>6} {n / t_service:>13.0f} {n / t_raw:>10.0f} "
-                  f"{t_raw / t_service:>6.0%} {t_raw / (t_raw + t_least):>7.0%} "
-                  f"{n / t_nocal:>14.0f} {t_nocal / t_service:>12.0%} {http}",
-                  flush=True)
+            http = (f"{n / t_http:.0f}", f"{t_raw / t_http:.0%}") if args.http else ()
+            report.row(name, batch, f"{n / t_service:.0f}", f"{n / t_raw:.0f}",
+                       f"{t_raw / t_service:.0%}", f"{t_raw / (t_raw + t_least):.0%}",
+                       f"{n / t_nocal:.0f}", f"{t_nocal / t_service:.0%}", *http)
+    report.save()
 
 
 if __name__ == "__main__":

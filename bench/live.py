@@ -25,6 +25,8 @@ import uvicorn
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from report import Report, add_docs_flag  # noqa: E402
+
 from service import db  # noqa: E402
 from service.app import create_app  # noqa: E402
 from service.demo import register_navigation  # noqa: E402
@@ -46,6 +48,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=6, help="Rounds of each, alternating.")
     ap.add_argument("--repeats", type=int, default=300, help="Requests per round.")
+    add_docs_flag(ap)
     args = ap.parse_args()
     tmp = tempfile.TemporaryDirectory()
     url = f"sqlite:///{Path(tmp.name) / 'bench.db'}"
@@ -84,15 +87,19 @@ def main() -> int:
     written = board.writes
     tmp.cleanup()
     med = statistics.median
-    print(f"/explain, cached answer ({AGENT!r}, 'room 0'), {args.rounds} x {args.repeats} "
-          "requests each, alternating, one client")
-    print(f"{'':<28}{'server ms (median)':>20}{'requests/s (median)':>22}")
+    report = Report("live", "The live view's cost to `/explain` (`bench/live.py`)",
+                    docs=args.docs)
+    report.note(f"/explain, cached answer ({AGENT!r}, 'room 0'), {args.rounds} x "
+                f"{args.repeats} requests each, alternating, one client")
+    report.table("", "server ms (median)", "requests/s (median)")
     for name, words in (("none", "no board (baseline)"), ("board", "live board")):
-        print(f"{words:<28}{med(times[name]):>20.4f}{med(rates[name]):>22.0f}")
-    print(f"ratio board / baseline: server time {med(times['board']) / med(times['none']):.3f}, "
-          f"throughput {med(rates['board']) / med(rates['none']):.3f}")
+        report.row(words, f"{med(times[name]):.4f}", f"{med(rates[name]):.0f}")
+    report.note(f"ratio board / baseline: server time "
+                f"{med(times['board']) / med(times['none']):.3f}, "
+                f"throughput {med(rates['board']) / med(rates['none']):.3f}")
     asked = args.rounds * args.repeats + 50
-    print(f"files written: {written} for {asked} answers given with the board")
+    report.note(f"files written: {written} for {asked} answers given with the board")
+    report.save()
     return 0
 
 

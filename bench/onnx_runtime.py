@@ -31,6 +31,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
 from http_load import camera_bodies, free_port, wrk  # noqa: E402
+from report import Report, add_docs_flag  # noqa: E402
 
 from service import db  # noqa: E402
 from service.app import create_app  # noqa: E402
@@ -94,6 +95,7 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--duration", type=int, default=5)
     parser.add_argument("--connections", type=int, default=32)
+    add_docs_flag(parser)
     args = parser.parse_args()
     import torch
 
@@ -123,33 +125,35 @@ def main() -> None:
                 finally:
                     server.terminate()
                     server.wait(timeout=30)
-    print(f"xrl-explain /explain of the sorting DQN (64x64 PNG), {args.connections} clients "
-          f"(wrk), one worker, {args.rounds} rounds of {args.duration} s, medians")
-    print(f"{'runtime':10} {'images/s':>9} {'p50 ms':>8} {'p99 ms':>8} {'RSS MB':>8} "
-          f"{'fwd b1 ms':>10} {'fwd b16 ms/img':>15}")
+    report = Report("onnx-runtime", "Q-networks on ONNX Runtime against torch "
+                    "(`bench/onnx_runtime.py`)", docs=args.docs)
+    report.note(f"/explain of the sorting DQN (64x64 PNG), {args.connections} clients (wrk), "
+                f"one worker, {args.rounds} rounds of {args.duration} s, medians")
+    report.table("runtime", "images/s", "p50 ms", "p99 ms", "RSS MB", "fwd b1 ms",
+                 "fwd b16 ms/img", "rounds: images/s", "rounds: p99 ms", "rounds: non-2xx")
     med = {}
     for runtime, rs in runs.items():
         med[runtime] = {k: statistics.median(r[k] for r in rs) for k in ("rps", "p50", "p99",
                                                                          "rss")}
         m = med[runtime]
-        print(f"{runtime:10} {m['rps']:9.0f} {m['p50']:8.2f} {m['p99']:8.2f} {m['rss']:8.0f} "
-              f"{forward[(runtime, 1)]:10.3f} {forward[(runtime, 16)]:15.3f}")
-        print(f"  rounds: images/s {[round(r['rps']) for r in rs]}, "
-              f"p99 {[round(r['p99'], 1) for r in rs]}, "
-              f"non-2xx {[r['non_2xx'] for r in rs]}")
+        report.row(runtime, f"{m['rps']:.0f}", f"{m['p50']:.2f}", f"{m['p99']:.2f}",
+                   f"{m['rss']:.0f}", f"{forward[(runtime, 1)]:.3f}",
+                   f"{forward[(runtime, 16)]:.3f}", [round(r["rps"]) for r in rs],
+                   [round(r["p99"], 1) for r in rs], [r["non_2xx"] for r in rs])
     ratio = med["onnx"]["rps"] / med["torch"]["rps"]
-    print(f"ONNX Runtime / torch throughput: {ratio:.2f}x "
-          f"(target 1.5x: {'met' if ratio >= 1.5 else 'NOT met'})")
+    report.note(f"ONNX Runtime / torch throughput: {ratio:.2f}x "
+                f"(target 1.5x: {'met' if ratio >= 1.5 else 'NOT met'})")
     # What a request costs besides the forward pass (the server runs ~14 images a pass, so
     # the batch-16 figure): with a forward pass that cost nothing, the most either could reach.
     rest_ms = 1000 / med["torch"]["rps"] - forward[("torch", 16)]
     if rest_ms > 0:
         bound = 1000 / rest_ms
-        print(f"the rest of a request (PNG, question, answer, HTTP): {rest_ms:.2f} ms an image; "
-              f"with a free forward pass at most {bound:.0f} images/s, "
-              f"{bound / med['torch']['rps']:.2f}x torch's")
-    print(f"worker RSS on ONNX Runtime: {med['onnx']['rss']:.0f} MB "
-          f"(target < 200 MB: {'met' if med['onnx']['rss'] < 200 else 'NOT met'})")
+        report.note(f"the rest of a request (PNG, question, answer, HTTP): {rest_ms:.2f} ms an "
+                    f"image; with a free forward pass at most {bound:.0f} images/s, "
+                    f"{bound / med['torch']['rps']:.2f}x torch's")
+    report.note(f"worker RSS on ONNX Runtime: {med['onnx']['rss']:.0f} MB "
+                f"(target < 200 MB: {'met' if med['onnx']['rss'] < 200 else 'NOT met'})")
+    report.save()
 
 
 if __name__ == "__main__":

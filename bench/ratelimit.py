@@ -25,6 +25,7 @@ import tempfile
 import time
 
 from http_load import free_port
+from report import Report, add_docs_flag
 
 from service.runtime.ratelimit import Limiter, SharedFileStorage, make_storage, per_minute_item
 
@@ -64,6 +65,7 @@ def main() -> None:
     parser.add_argument("--hits", type=int, default=20_000)
     parser.add_argument("--callers", type=int, default=100)
     parser.add_argument("--repeat", type=int, default=5)
+    add_docs_flag(parser)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
         table = SharedFileStorage.make_file(folder=folder)
@@ -80,13 +82,16 @@ def main() -> None:
             if redis:
                 redis[0].terminate()
                 redis[0].wait()
-    print(f"rate limit check, {args.hits} hits over {args.callers} callers, best of "
-          f"{args.repeat}")
-    print(f"{'storage':<24}{'us/hit':>10}{'ratio':>8}")
+    report = Report("ratelimit", "The rate limit's check (`bench/ratelimit.py`)",
+                    docs=args.docs)
+    report.note(f"rate limit check, {args.hits} hits over {args.callers} callers, best of "
+                f"{args.repeat}")
+    report.table("storage", "us/hit", "ratio")
     for name, us in results.items():
-        print(f"{name:<24}{us:>10.1f}{us / results['memory://']:>7.2f}x")
+        report.row(name, f"{us:.1f}", f"{us / results['memory://']:.2f}x")
     if not redis:
-        print("(no redis-server: apt-get install redis-server to measure it)")
+        report.note("no redis-server: apt-get install redis-server to measure it")
+    report.save()
 
 
 if __name__ == "__main__":

@@ -21,6 +21,7 @@ import random
 import time
 
 import numpy as np
+from report import Report, add_docs_flag
 
 from xrl_core.agents.sarsa import SarsaConfig, TabularModel
 from xrl_core.envs.navigation import GOAL, START, RoomNavigationEnv
@@ -140,11 +141,14 @@ def main() -> None:
     parser.add_argument("--agents", type=int, nargs="+", default=[20, 1000])
     parser.add_argument("--episodes", type=int, default=300)
     parser.add_argument("--sigma", type=float, default=0.1)
+    add_docs_flag(parser)
     args = parser.parse_args()
     cfg = SarsaConfig()
     model = TabularModel.from_gym(RoomNavigationEnv(sigma=args.sigma).P, goal=GOAL)
-    print(f"navigation, sigma={args.sigma}, {args.episodes} episodes")
-    print(f"{'agents':>7} {'baseline':>14} {'loop s':>9} {'vector s':>9} {'ratio':>8}")
+    report = Report("reproduce-navigation", "The navigation experiment, vectorised against "
+                    "per-agent loops (`bench/reproduce_navigation.py`)", docs=args.docs)
+    report.note(f"navigation, sigma={args.sigma}, {args.episodes} episodes")
+    report.table("agents", "baseline", "loop s", "vectorised s", "ratio", right_from=2)
     for n in args.agents:
         baselines = {
             "textbook": lambda n: [textbook_agent(args.sigma, args.episodes, cfg,
@@ -159,7 +163,8 @@ def main() -> None:
             loop = time_it(lambda: baseline(n))  # noqa: B023  (called at once)
             vec = time_it(lambda: run_navigation(args.sigma, n, args.episodes, seed=0,  # noqa: B023
                                                  exact=exact))  # noqa: B023
-            print(f"{n:>7} {name:>14} {loop:>9.2f} {vec:>9.3f} {loop / vec:>7.1f}x", flush=True)
+            report.row(n, name, f"{loop:.2f}", f"{vec:.3f}", f"{loop / vec:.1f}x")
+    report.save()
 
 if __name__ == "__main__":
     main()

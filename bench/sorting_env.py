@@ -18,6 +18,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
+from report import Report, add_docs_flag  # noqa: E402
 
 from xrl_core.agents.dqn import DQNAgent, DQNConfig, train, warm_up  # noqa: E402
 from xrl_core.envs.sorting import ObjectSortingEnv, correct_action  # noqa: E402
@@ -85,26 +86,33 @@ def training_rate(seconds: float) -> tuple[float, float]:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seconds", type=float, default=5.0)
-    s = ap.parse_args().seconds
+    add_docs_flag(ap)
+    args = ap.parse_args()
+    s = args.seconds
     random_rate, random_mj = env_rate("random", s)
     expert_rate, expert_mj = env_rate("expert", s)
     base_random = baseline_rate(random_mj, s)
     base_expert = baseline_rate(expert_mj, s)
-    print(f"env, random policy : {random_rate:7.1f} steps/s ({random_mj:.0f} mj_steps/step); "
-          f"baseline mj_step+render {base_random:7.1f}/s; ratio {random_rate / base_random:.2f}")
-    print(f"env, expert policy : {expert_rate:7.1f} steps/s ({expert_mj:.0f} mj_steps/step); "
-          f"baseline mj_step+render {base_expert:7.1f}/s; ratio {expert_rate / base_expert:.2f}")
-    print(f"target >= 100 env steps/s with rendering: "
-          f"{'met' if min(random_rate, expert_rate) >= 100 else 'NOT met'}")
+    report = Report("sorting-env", "The sorting environment and its training loop "
+                    "(`bench/sorting_env.py`)", docs=args.docs)
+    report.table("", "steps/s", "mj_steps/step", "baseline (mj_step + render) steps/s", "ratio")
+    report.row("environment, random actions", f"{random_rate:.1f}", f"{random_mj:.0f}",
+               f"{base_random:.1f}", f"{random_rate / base_random:.2f}")
+    report.row("environment, expert actions", f"{expert_rate:.1f}", f"{expert_mj:.0f}",
+               f"{base_expert:.1f}", f"{expert_rate / base_expert:.2f}")
+    report.note(f"target >= 100 env steps/s with rendering: "
+                f"{'met' if min(random_rate, expert_rate) >= 100 else 'NOT met'}")
     cfg = DQNConfig()
     loop, updates = training_rate(s)
     learn_per_step = 1 / (updates * cfg.train_every)  # learner seconds per env step
-    print(f"training loop      : {loop:7.1f} env steps/s (epsilon 0.5, a gradient step every "
-          f"{cfg.train_every}, batch {cfg.batch_size}, {cfg.threads} torch thread); "
-          f"learner alone {updates:.1f} updates/s")
+    report.note(f"training loop: {loop:.1f} env steps/s (epsilon 0.5, a gradient step every "
+                f"{cfg.train_every}, batch {cfg.batch_size}, {cfg.threads} torch thread); "
+                f"learner alone {updates:.1f} updates/s")
     for name, rate in (("random", random_rate), ("expert", expert_rate)):
-        print(f"learning cost / simulation cost per env step ({name} actions): "
-              f"{learn_per_step * rate:.2f} (target <= 1: training not slower than the env)")
+        report.note(f"learning cost / simulation cost per env step ({name} actions): "
+                    f"{learn_per_step * rate:.2f} (target <= 1: training not slower than the "
+                    f"env)")
+    report.save()
 
 
 if __name__ == "__main__":
