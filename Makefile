@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: install serve test lint reproduce reproduce-sorting bench openapi clean
+.PHONY: install serve test lint docs reproduce reproduce-sorting bench openapi clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
@@ -23,9 +23,14 @@ serve: install
 # PostgreSQL server (a throwaway cluster, where the server binaries are installed).
 test: install
 	$(BIN)/ruff check .
+	$(MAKE) --no-print-directory docs
 	$(BIN)/mypy
 	$(BIN)/pytest
 	scripts/with-postgres.sh $(BIN)/pytest tests/service tests/deploy tests/load tests/fuzz
+
+# The documentation site (mkdocs.yml): --strict fails on a link to a missing page or anchor.
+docs: install
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
 
 lint: install
 	$(BIN)/ruff check .
@@ -38,4 +43,4 @@ bench: install
 	$(BIN)/python bench/reproduce_navigation.py
 
 clean:
-	rm -rf $(VENV) out data
+	rm -rf $(VENV) out data site
