@@ -1,14 +1,18 @@
-"""docker-compose.yml and the Dockerfile, kept true without a Docker engine.
+"""docker-compose.yml, the Dockerfile and the commands the README and docs/deployment.md give,
+kept true without a Docker engine.
 
-There is no Docker engine on these machines, so the compose file is checked for what the
-README says of it, and the exact commands its services run are run here, against the test
-database (PostgreSQL in CI's second pass, SQLite otherwise).
+There is no Docker engine on these machines, so the compose file is checked against what
+docs/deployment.md says of it, every command it runs is checked against the CLI and the
+settings, and the exact commands of its services are run here, against the test database
+(PostgreSQL in CI's second pass, SQLite otherwise). The README's two set-up commands are
+checked against the Makefile.
 """
 
 from __future__ import annotations
 
 import ipaddress
 import os
+import re
 import subprocess
 import sys
 import time
@@ -19,12 +23,17 @@ import pytest
 import yaml
 from dbkit import empty_database
 from serverkit import free_port
+from typer.main import get_command
+from typer.testing import CliRunner
 
-from service import db
+from service import db, settings
+from service.cli import app as cli
+from service.settings import Settings
 
 ROOT = Path(__file__).resolve().parents[2]
 COMPOSE = yaml.safe_load((ROOT / "docker-compose.yml").read_text())
 SERVICES = COMPOSE["services"]
+DEPLOYMENT = (ROOT / "docs" / "deployment.md").read_text()
 
 
 @pytest.fixture
@@ -95,10 +104,77 @@ def test_dockerfile_is_slim_non_root_with_pinned_cpu_torch():
     assert yaml.safe_load(cmd[4:]) == SERVICES["api"]["command"]
 
 
-def test_readme_describes_the_compose_file():
+def test_the_readmes_two_commands_are_the_makefiles_targets():
     readme = (ROOT / "README.md").read_text()
-    assert "docker compose up" in readme
-    assert "8000" in readme and "/readyz" in readme
+    first_block = re.search(r"```bash\n(.*?)```", readme, flags=re.S)
+    assert first_block and readme.index(first_block.group(0)) < readme.index("\n## ")
+    lines = [line for line in first_block.group(1).splitlines() if line.strip()]
+    commands = [line.split("#")[0].strip() for line in lines]
+    assert commands == ["make serve", "make test"]
+    dry = {}
+    for command in commands:
+        run = subprocess.run([*command.split(), "-n"], cwd=ROOT, capture_output=True, text=True,
+                             timeout=60)
+        assert run.returncode == 0, f"{command}: {run.stderr}"
+        dry[command] = run.stdout.splitlines()
+    # "starts the service on SQLite with demo agents (127.0.0.1:8000)"
+    assert "serve" in lines[0] and "SQLite" in lines[0] and "127.0.0.1:8000" in lines[0]
+    program, *args = dry["make serve"][-1].split()
+    assert Path(program).name == "xrl" and args == ["serve", "--demo"]
+    serve = {p.name: p.default for p in get_command(cli).commands["serve"].params}
+    assert (serve["host"], serve["port"], serve["database_url"]) == ("127.0.0.1", 8000, "")
+    assert settings.default_database_url().startswith("sqlite:///")
+    # "runs the linters and the whole test suite"
+    recipe = " ".join(dry["make test"])
+    assert "ruff check" in recipe and "mypy" in recipe and "pytest" in recipe
+
+
+def test_the_deployment_page_names_what_the_compose_file_has():
+    bullets = dict(re.findall(r"^- `(\w+)`: (.*)$", DEPLOYMENT, flags=re.M))
+    assert set(bullets) == set(SERVICES)
+    assert bullets["db"].startswith(f"`{SERVICES['db']['image']}`")
+    assert bullets["migrate"].startswith(f"runs `{' '.join(SERVICES['migrate']['command'])}`")
+    assert bullets["api"].startswith(f"`{' '.join(SERVICES['api']['command'])}`")
+    assert bullets["proxy"].startswith("nginx (`deploy/nginx.conf`), published on port "
+                                       f"{SERVICES['proxy']['ports'][0].split(':')[0]}")
+    block = re.search(r"```bash\n(.*?)```", DEPLOYMENT, flags=re.S)
+    assert block is not None
+    commands = [line.split("#")[0].strip() for line in block.group(1).splitlines()]
+    assert commands == ["cp .env.example .env", "docker compose up --build"]
+
+
+def test_env_example_sets_exactly_what_the_compose_file_reads():
+    compose = (ROOT / "docker-compose.yml").read_text()
+    read = set(re.findall(r"\$\{(\w+)", compose))
+    required = set(re.findall(r"\$\{(\w+):\?", compose))
+    example = {line.split("=", 1)[0] for line in (ROOT / ".env.example").read_text().splitlines()
+               if line.strip() and not line.startswith("#")}
+    assert required == {"POSTGRES_PASSWORD", "XRL_API_KEYS"}
+    assert example == read
+
+
+def test_every_xrl_command_and_setting_of_the_compose_file_is_real():
+    """The `xrl` command lines (the api's, and the Dockerfile's CMD, which is the same) name a
+    command and options the CLI has (`--help` after them parses every option name; the run
+    below gives the values), and every `XRL_` variable a service sets is a setting, with a
+    value the setting takes."""
+    commands = [service["command"] for service in SERVICES.values()
+                if service.get("command", [""])[0] == "xrl"]
+    assert commands == [SERVICES["api"]["command"]]
+    for command in commands:
+        parsed = CliRunner().invoke(cli, [*command[1:], "--help"])
+        assert parsed.exit_code == 0, parsed.output
+    # The check itself: an option or a command the CLI lacks fails it.
+    assert CliRunner().invoke(cli, ["serve", "--bogus", "4", "--help"]).exit_code == 2
+    assert CliRunner().invoke(cli, ["serv", "--help"]).exit_code == 2
+    for name, service in SERVICES.items():
+        values = {key[len("XRL_"):].lower(): re.sub(r"\$\{[^}]*\}", "x", str(value))
+                  for key, value in service.get("environment", {}).items()
+                  if key.startswith("XRL_")}
+        unknown = set(values) - set(Settings.model_fields)
+        assert not unknown, f"{name} sets XRL_ variables that are no setting: {unknown}"
+        Settings(**values)  # each value of the type its setting takes
+    assert SERVICES["api"]["environment"]["XRL_LOG_FORMAT"] in ("json", "text")
 
 
 def test_the_commands_compose_runs_work_here(database_url, tmp_path):
