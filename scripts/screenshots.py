@@ -1,4 +1,5 @@
-"""The README's screenshots, made by a real browser against a real `xrl serve --demo`.
+"""The screenshots of README.md and docs/pages.md, made by a real browser against a real
+`xrl serve --demo`.
 
     .venv/bin/python scripts/screenshots.py [--out docs/screenshots] [--chromium /usr/bin/chromium]
 

@@ -10,8 +10,8 @@ then answers the questions that ask the same of the same loaded version in one c
 sockets: a lone question waits a few tens of microseconds, never for more questions to come.
 
 Most of what a camera image costs is per call rather than per image (torch's per-layer calls,
-the sentences, numpy's set-up), so the images waiting together share one call (the README's
-"Speed of the service" has the figures). A batched answer equals the one the image gets
+the sentences, numpy's set-up), so the images waiting together share one call
+(docs/benchmarks.md has the figures). A batched answer equals the one the image gets
 alone up to float32 rounding: the network's arithmetic is not bit-for-bit the same at every
 batch size.
 """

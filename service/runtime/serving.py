@@ -4,8 +4,8 @@ uvicorn's own `--workers` has every worker accept from one shared socket, and an
 accepts every connection waiting at once (asyncio takes up to the backlog per wake-up): robots
 that connect together can all land on one worker while the others idle, for as long as their
 keep-alive connections last. With a socket per worker the kernel spreads new connections over
-the workers by a hash of their addresses (the README's "Speed of the service" has the
-measurement: with a shared socket throughput halved in some runs).
+the workers by a hash of their addresses (docs/benchmarks.md, "What the service does for
+speed", has the measurement: with a shared socket throughput halved in some runs).
 
 The parent only supervises: it starts the workers, starts a new one when one dies, and on
 SIGTERM or SIGINT stops them all (uvicorn's graceful shutdown, then SIGKILL after
