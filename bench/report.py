@@ -93,7 +93,8 @@ class Report:
                 f"Run {stamp} on {host()}; load average {self.load_at_start} at the start, "
                 f"{_load()} at the end. Command: `{self.command}`{_database()}.", ""]
         body = self.lines[1:] if self.lines[:1] == [""] else self.lines
-        return "\n".join([*head, *body, f"<!-- /bench:{self.key} -->"])
+        # A blank line ends the last table or list before the closing marker.
+        return "\n".join([*head, *body, "", f"<!-- /bench:{self.key} -->"])
 
     def save(self) -> None:
         if not self.docs:
