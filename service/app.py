@@ -25,6 +25,7 @@ from service.calibration.answers import Calibration
 from service.calibration.expiry import expire_periodically
 from service.explain.batching import NetworkBatcher
 from service.explain.cache import AgentCache, AnswerCache
+from service.explain.onnx import Deadlines
 from service.live import LiveBoard, live_folder
 from service.runtime.inflight import InFlight
 from service.runtime.middleware import LimitsAndTiming
@@ -71,6 +72,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         expiry = (asyncio.get_running_loop().create_task(expire_periodically(engine, interval))
                   if interval > 0 else None)
         yield
+        # Stopping: a forward pass still running (a slow model, a huge batch) is stopped now,
+        # so that the worker's threads end and the process exits (SIGTERM within seconds).
+        app.state.deadlines.close()
         if expiry is not None:
             expiry.cancel()
             with contextlib.suppress(asyncio.CancelledError):
@@ -94,7 +98,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.head = head
     app.state.sessions = sessions
     app.state.db = Db(sessions)
-    app.state.cache = AgentCache(engine, sessions, settings.network_runtime)
+    app.state.deadlines = Deadlines()  # the forward passes of this app's versions
+    app.state.cache = AgentCache(engine, sessions, settings.network_runtime,
+                                 settings.model_limits, settings.run_limits,
+                                 app.state.deadlines)
     app.state.answers = AnswerCache(settings.explain_cache_size, settings.explain_cache_bytes)
     limiter = Limiter(make_storage(settings.rate_limit_storage))
     app.state.auth_failures = AuthFailures(settings.auth_failures_per_minute, limiter)
@@ -114,7 +121,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.add_middleware(RequestContext)
     app.add_middleware(LimitsAndTiming, max_body_bytes=settings.max_body_bytes,
                        body_idle_timeout_s=settings.body_idle_timeout_s,
-                       max_explain_body_bytes=settings.max_explain_body_bytes)
+                       max_explain_body_bytes=settings.max_explain_body_bytes,
+                       max_model_bytes=settings.max_model_bytes)
     app.mount("/static", StaticFiles(directory=STATIC), name="static")
     errors.install_handlers(app, ROUTES, UNION_TAGS)
     return app

@@ -70,6 +70,15 @@ class AgentExists(Conflict):
         super().__init__(f"an agent named {name!r} already exists")
 
 
+class ShuttingDown(ServiceError):
+    """The worker is stopping (SIGTERM): its forward passes are stopped, new ones refused."""
+
+    status_code = 503
+
+    def headers(self) -> dict[str, str] | None:
+        return {"Retry-After": "1"}
+
+
 class UnsupportedMediaType(ServiceError):
     status_code = 415
 

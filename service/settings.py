@@ -30,6 +30,17 @@ class ModelLimits:
     max_bytes: int = 64 * 1024 * 1024
     max_nodes: int = 10_000
     max_parameters: int = 50_000_000
+    max_elements: int = 16_000_000
+    """XRL_MAX_NETWORK_ELEMENTS: every value of the graph together, for one observation."""
+
+
+@dataclass(frozen=True)
+class RunLimits:
+    """What one forward pass of an ONNX model may take; the defaults are those of the settings
+    XRL_NETWORK_RUN_TIMEOUT_S and XRL_NETWORK_RUN_ELEMENTS."""
+
+    timeout_s: float = 10.0
+    max_elements: int = 64_000_000
 
 
 def async_storage(uri: str) -> str:
@@ -85,7 +96,8 @@ class Settings(BaseSettings):
     max_network_parameters: int = ModelLimits.max_parameters
     """Largest Q-network (in parameters) a version may declare or an ONNX model may hold."""
     max_model_bytes: int = ModelLimits.max_bytes
-    """Largest ONNX file a network version may upload."""
+    """Largest ONNX file a network version may upload. The network upload's body may be this
+    plus XRL_MAX_BODY_BYTES (room for its form fields), whatever XRL_MAX_BODY_BYTES is."""
     max_model_nodes: int = ModelLimits.max_nodes
     """Most operator nodes (subgraphs' included) an uploaded ONNX graph may have."""
     max_samples: int = Field(default=SampleLimits.max_samples, ge=0, le=64)
@@ -145,6 +157,21 @@ class Settings(BaseSettings):
     """How often each worker folds the expired statements into their versions' unresolved
     counts and deletes their rows (0: never; `xrl db expire-statements` does it on demand)."""
 
+    # --- ONNX models: what an upload's graph and a forward pass may take (issue 24) ---
+    max_network_elements: int = Field(default=ModelLimits.max_elements, ge=1)
+    """Most elements (numbers) an uploaded ONNX graph's values may have together for one
+    observation, as its shapes are inferred at upload: the memory one observation costs."""
+    network_run_timeout_s: float = Field(default=RunLimits.timeout_s, gt=0)
+    """A forward pass of a Q-network that takes longer is stopped (ONNX Runtime's
+    RunOptions.terminate, set by a watchdog) and its request answered 422."""
+    network_run_elements: int = Field(default=RunLimits.max_elements, ge=1)
+    """Most elements one forward pass may hold: a batch of observations is computed in chunks
+    of as many rows as fit (at least one), so a large batch's memory stays bounded."""
+
+    @property
+    def run_limits(self) -> RunLimits:
+        return RunLimits(self.network_run_timeout_s, self.network_run_elements)
+
     @field_validator("rate_limit_storage")
     @classmethod
     def _known_storage(cls, uri: str) -> str:
@@ -171,7 +198,7 @@ class Settings(BaseSettings):
     @property
     def model_limits(self) -> ModelLimits:
         return ModelLimits(self.max_model_bytes, self.max_model_nodes,
-                           self.max_network_parameters)
+                           self.max_network_parameters, self.max_network_elements)
 
 
 @lru_cache

@@ -1,7 +1,8 @@
 """/explain questions about a Q-network that wait together, answered with one forward pass.
 
-A worker answers /explain on its event loop. While it computes answers, the requests of other
-clients wait in their sockets; once it is done, the loop reads them, and each reaches
+A worker reads /explain requests on its event loop and computes the answers in its thread
+pool. While it computes, the requests of other clients wait in their sockets or in their
+turn; each reaches
 `NetworkBatcher.answer` two turns of the loop after its socket was read. The first question
 to arrive starts the count of turns: the flush waits until QUIET_TURNS turns in a row brought
 no new question (or `max_batch` are waiting), so that all the requests already read get in,
@@ -19,6 +20,7 @@ batch size.
 from __future__ import annotations
 
 import asyncio
+import functools
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -101,30 +103,49 @@ class NetworkBatcher:
 
     def _flush(self) -> None:
         groups, self._groups, self._waiting = self._groups, {}, 0
+        loop = asyncio.get_running_loop()
         for group in groups.values():
             for i in range(0, len(group.waiting), self.max_batch):
-                self._answer(group, group.waiting[i:i + self.max_batch])
+                waiting = [(a, f) for a, f in group.waiting[i:i + self.max_batch]
+                           if not f.done()]  # not the cancelled
+                if waiting:
+                    # In the thread pool: the loop goes on reading other requests (/healthz,
+                    # the tables' questions) while the model computes (ONNX Runtime lets go
+                    # of the GIL), however long the pass takes.
+                    done = loop.run_in_executor(None, _answer, group, [a for a, _ in waiting])
+                    done.add_done_callback(functools.partial(_settle, waiting))
 
-    def _answer(self, group: _Group,
-                waiting: list[tuple[Asked, asyncio.Future[bytes]]]) -> None:
-        waiting = [(asked, f) for asked, f in waiting if not f.done()]  # not the cancelled
-        if not waiting:
-            return
-        first = waiting[0][0]
-        together = Asked(
-            first.methods, first.lead, first.compared,
-            None if first.chosen is None else np.concatenate([a.chosen for a, _ in waiting]),
-            np.concatenate([a.x for a, _ in waiting]))
-        try:
-            bodies = answers.answers(group.definition, group.version, together, group.style)
-        except Exception as e:  # noqa: BLE001 - it goes to the request(s) it belongs to
-            if len(waiting) == 1:
-                waiting[0][1].set_exception(e)
-                return
-            # One image is at fault (non-finite Q-values, say): each alone, so only it fails.
-            for one in waiting:
-                self._answer(group, [one])
-            return
-        NETWORK_BATCH.observe(len(waiting))
-        for (_, future), body in zip(waiting, bodies, strict=True):
-            future.set_result(body)
+
+def _answer(group: _Group, asked: list[Asked]) -> list[bytes | Exception]:
+    """The bodies of the questions `asked` together, or for each the error it alone makes."""
+    first = asked[0]
+    together = Asked(
+        first.methods, first.lead, first.compared,
+        None if first.chosen is None else np.concatenate([a.chosen for a in asked]),
+        np.concatenate([a.x for a in asked]))
+    try:
+        bodies: list[bytes | Exception] = list(
+            answers.answers(group.definition, group.version, together, group.style))
+    except Exception as e:  # noqa: BLE001 - it goes to the request(s) it belongs to
+        if len(asked) == 1:
+            return [e]
+        # One image is at fault (non-finite Q-values, say): each alone, so only it fails.
+        return [_answer(group, [one])[0] for one in asked]
+    NETWORK_BATCH.observe(len(asked))
+    return bodies
+
+
+def _settle(waiting: list[tuple[Asked, asyncio.Future[bytes]]],
+            done: asyncio.Future[list[bytes | Exception]]) -> None:
+    """On the loop: each question's future given its body or its error."""
+    try:
+        results = done.result()
+    except BaseException as e:  # noqa: BLE001 - the executor itself failed (shut down)
+        results = [e if isinstance(e, Exception) else RuntimeError(str(e))] * len(waiting)
+    for (_, future), result in zip(waiting, results, strict=True):
+        if future.done():
+            continue
+        if isinstance(result, Exception):
+            future.set_exception(result)
+        else:
+            future.set_result(result)

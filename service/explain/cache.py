@@ -18,10 +18,17 @@ from sqlalchemy.orm import Session, sessionmaker
 from service import errors
 from service.db import session_factory
 from service.explain.freshness import CoalescedStamps, SqliteStamps, pooled_stamps
-from service.explain.loaded import AgentDef, LoadedVersion, load_memory, load_version
+from service.explain.loaded import (
+    AgentDef,
+    LoadedVersion,
+    load_memory,
+    load_version,
+    reissued,
+)
 from service.models import Agent, Alias, Version
 from service.registry.rules import LATEST, version_number
 from service.runtime.observability import CACHE, child
+from service.settings import ModelLimits, RunLimits
 
 
 @dataclass
@@ -92,11 +99,14 @@ class AgentCache:
     """In-process cache of loaded agents keyed by name, then version number."""
 
     def __init__(self, engine: Engine, sessions: sessionmaker[Session] | None = None,
-                 runtime: str = "onnx"):
+                 runtime: str = "onnx", limits: ModelLimits | None = None,
+                 run_limits: RunLimits | None = None, deadlines: Any = None):
         """`sessions`: the app's session factory (service.db.session_factory of `engine`);
-        `runtime`: what Q-networks compute on (XRL_NETWORK_RUNTIME)."""
+        `runtime`: what Q-networks compute on (XRL_NETWORK_RUNTIME); `limits`, `run_limits`
+        and `deadlines`: the budgets and watchdog of ONNX models (service.explain.onnx)."""
         self.engine = engine
         self.runtime = runtime
+        self.limits, self.run_limits, self.deadlines = limits, run_limits, deadlines
         self.sessions = sessions or session_factory(engine)
         self._fresh: CoalescedStamps | SqliteStamps = (
             CoalescedStamps(engine.url) if engine.dialect.name == "postgresql"
@@ -126,6 +136,28 @@ class AgentCache:
             return await self._fresh.get(name)
         return self._fresh.get(name)
 
+    def loaded(self, name: str, version: int | None, alias: str | None, row: Any) -> bool:
+        """Whether `get` with the stamp row `row` answers from memory, reading nothing from
+        the database and building no model (else /explain calls it in the thread pool)."""
+        entry = self._entries.get(name)
+        if row is None:
+            return True
+        if entry is None or self._stale(entry, row):
+            return False
+        try:
+            number = version_number(entry.aliases, entry.version_ids.keys(), name, version,
+                                    alias)
+        except errors.ServiceError:
+            return True  # get raises the same, from memory
+        lv = entry.versions.get(number)
+        return lv is not None and (lv.memory_stamp == row[2] or not entry.definition.discrete)
+
+    @staticmethod
+    def _stale(entry: AgentEntry, row: Any) -> bool:
+        agent_id, stamp, _, created = row
+        return bool(entry.definition.id != agent_id or entry.stamp != stamp
+                    or entry.created != created)
+
     def get(self, name: str, version: int | None, alias: str | None,
             row: Any = _NOT_READ) -> tuple[AgentDef, LoadedVersion]:
         """The agent's definition and loaded version; `row` is its stamp row when the caller
@@ -137,11 +169,18 @@ class AgentCache:
             raise errors.UnknownAgent(name)
         agent_id, stamp, memory_stamp, created = row
         entry = self._entries.get(name)
-        if (entry is None or entry.definition.id != agent_id or entry.stamp != stamp
-                or entry.created != created):
+        if entry is None or self._stale(entry, row):
             child(CACHE, "miss").inc()
             with self._lock:
+                old = self._entries.get(name)
                 entry = self._load_entry(name, agent_id, stamp, created)
+                if old is not None and old.definition.id == agent_id and old.created == created:
+                    # The same agent: its versions are immutable (an alias moved, say), so
+                    # their loaded models are kept rather than built again, each under a new
+                    # token (answers made from the old entry are not reused).
+                    for n, lv in old.versions.items():
+                        if entry.version_ids.get(n) == lv.id:
+                            entry.versions[n] = reissued(lv)
                 self._entries[name] = entry
         else:
             child(CACHE, "hit").inc()
@@ -149,10 +188,13 @@ class AgentCache:
         lv = entry.versions.get(number)
         if lv is None:
             with self._lock, self.sessions() as session:
-                self.loads += 1
-                lv = load_version(session, entry.definition, entry.version_ids[number], number,
-                                  self.runtime)
-                entry.versions[number] = lv
+                lv = entry.versions.get(number)  # another thread may have loaded it meanwhile
+                if lv is None:
+                    self.loads += 1
+                    lv = load_version(session, entry.definition, entry.version_ids[number],
+                                      number, self.runtime, self.limits, self.run_limits,
+                                      self.deadlines)
+                    entry.versions[number] = lv
         if lv.memory_stamp != memory_stamp and entry.definition.discrete:
             with self._lock, self.sessions() as session:
                 load_memory(session, entry.definition, lv, memory_stamp)

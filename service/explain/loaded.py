@@ -8,6 +8,7 @@ sentences) is the same for every kind.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from dataclasses import dataclass, field
 from typing import Any
@@ -23,6 +24,7 @@ from service.models import Agent, Artifact, Version
 from service.registry.artifacts import MEMORY_KINDS, ArtifactCorrupt, npy_to_array, sha256
 from service.registry.networks import load_network, to_input
 from service.registry.rules import methods_of
+from service.settings import ModelLimits, RunLimits
 from xrl_core.explain import Templates
 from xrl_core.success import IntrospectionEstimator, MemoryEstimator
 
@@ -154,6 +156,12 @@ class LoadedVersion:
         return methods_of(self.has_success_estimate, self.memory is not None)
 
 
+def reissued(lv: LoadedVersion) -> LoadedVersion:
+    """The same loaded version under a new token: its models kept, the answers made from it
+    not (they are keyed by the token)."""
+    return dataclasses.replace(lv, token=next(_LOADS))
+
+
 @dataclass(kw_only=True)
 class TabularVersion(LoadedVersion):
     """A Q-table (and optional P-table): states are row indices."""
@@ -195,11 +203,15 @@ class NetworkVersion(LoadedVersion):
 
 
 def load_version(session: Session, d: AgentDef, version_id: int, number: int,
-                 runtime: str = "onnx") -> LoadedVersion:
+                 runtime: str = "onnx", limits: ModelLimits | None = None,
+                 run_limits: RunLimits | None = None, deadlines: Any = None) -> LoadedVersion:
     """The version's artifacts (but the memory counts: `load_memory`), checked and loaded.
 
     `runtime` (XRL_NETWORK_RUNTIME): "onnx" serves every Q-network on ONNX Runtime; "torch"
-    serves the known architectures with torch, kept for the benchmark's baseline."""
+    serves the known architectures with torch, kept for the benchmark's baseline. `limits`,
+    `run_limits`: the settings' budgets of ONNX models and their forward passes; `deadlines`:
+    the watchdog of the app's passes (service.explain.onnx.Deadlines; None: the process's)."""
+    limits, run_limits = limits or ModelLimits(), run_limits or RunLimits()
     kind = session.scalar(select(Version.kind).where(Version.id == version_id))
     arts = {a.kind: a for a in session.scalars(select(Artifact).where(
         Artifact.version_id == version_id, Artifact.kind.not_in(MEMORY_KINDS)))}
@@ -232,11 +244,14 @@ def load_version(session: Session, d: AgentDef, version_id: int, number: int,
     from service.explain import onnx
 
     if "onnx" in arts and runtime == "onnx":
-        return onnx.onnx_version(version_id, number, arts["onnx"].data, arts["onnx"].meta)
+        return onnx.onnx_version(version_id, number, arts["onnx"].data, arts["onnx"].meta,
+                                 d.observation, len(d.action_ids), limits, run_limits,
+                                 deadlines or onnx.DEADLINES)
     art = arts["q_network"]
     if runtime == "onnx":
         return onnx.exported_version(version_id, number, art.data, art.meta, d.observation,
-                                     len(d.action_ids))
+                                     len(d.action_ids), limits, run_limits,
+                                     deadlines or onnx.DEADLINES)
     return NetworkVersion(id=version_id, number=number, net=load_network(art.meta, art.data),
                           architecture=art.meta["architecture"], dtype=d.observation["dtype"],
                           has_success_estimate=bool(art.meta.get("success_head")))

@@ -3,12 +3,25 @@
 An uploaded ONNX model is served as it is; a version of a known architecture is served from
 the ONNX model exported when it was registered (or, for one registered before exports
 existed, exported once when this worker first loads it). Serving imports no torch.
+
+Sessions are built and run off the event loop (ONNX Runtime lets go of the GIL meanwhile), in
+forward passes of as many rows as `RunLimits.max_elements` allows, each stopped by the
+watchdog (`DEADLINES`) once it outlasts `RunLimits.timeout_s`, and all of them when the worker
+stops. The memory arena is off: a session gives back what a pass took once it is done,
+rather than keeping its peak for good.
 """
 
 from __future__ import annotations
 
 import logging
+import re
+import tempfile
+import threading
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import cache
 from typing import Any
 
 import numpy as np
@@ -16,12 +29,35 @@ from numpy.typing import NDArray
 
 from service import errors
 from service.explain.loaded import LoadedVersion
+from service.settings import ModelLimits, RunLimits
 
 log = logging.getLogger("xrl.service")
 
+_ORT_PREFIX = re.compile(r"^\s*\[ONNXRuntimeError\]\s*:\s*\d+\s*:\s*\w+\s*:\s*")
+_SOURCE = re.compile(r"\S*/\S+\.(?:cc|cpp|h|hpp|c)(?::\d+)?")
+_SIGNATURE = re.compile(r"(?:[\w~]+::)+[\w~<>]+(?:\([^()]*(?:\([^()]*\)[^()]*)*\))?(?:\s*const)?")
+
+
+def ort_reason(e: BaseException) -> str:
+    """ONNX Runtime's message for `e` in the client's words: its first line without the error
+    code, source paths and C++ signatures (what a client needs is the reason, not our build)."""
+    text = _ORT_PREFIX.sub("", str(e).splitlines()[0] if str(e) else type(e).__name__)
+    text = _SIGNATURE.sub("", _SOURCE.sub("", text))
+    text = re.sub(r"\s+", " ", text).strip(" :,")
+    return text[:300] or "no reason given"
+
+
+@cache
+def _no_files_folder() -> str:
+    """An empty folder of this process's own: where ONNX Runtime would look for external data.
+    The checks refuse every model that has any (service.registry.onnx_checks); should one get
+    through, it finds nothing there rather than the working directory's files."""
+    return tempfile.mkdtemp(prefix="xrl-onnx-nofiles-")
+
 
 def make_session(data: bytes) -> Any:
-    """An ONNX Runtime session on the model's bytes: one thread, nothing read from disk."""
+    """An ONNX Runtime session on the model's bytes: one thread, nothing read from disk, no
+    memory arena."""
     import onnxruntime as ort
 
     opts = ort.SessionOptions()
@@ -29,24 +65,103 @@ def make_session(data: bytes) -> Any:
     opts.inter_op_num_threads = 1
     opts.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
     opts.log_severity_level = 3
+    # The arena would keep a pass's peak memory for the session's lifetime (a large batch's,
+    # in every worker); without it each pass frees what it took.
+    opts.enable_cpu_mem_arena = False
+    opts.add_session_config_entry("session.model_external_initializers_file_folder_path",
+                                  _no_files_folder())
     try:
         return ort.InferenceSession(data, sess_options=opts, providers=["CPUExecutionProvider"])
     except Exception as e:  # noqa: BLE001 - ORT raises its own Fail/InvalidGraph types
-        first = str(e).splitlines()[0][:300]
-        raise errors.BadArtifact("model", f"ONNX Runtime cannot load the model: {first}") from e
+        raise errors.BadArtifact("model", f"ONNX Runtime cannot load the model: "
+                                          f"{ort_reason(e)}") from e
+
+
+class Deadlines:
+    """The watchdog of a process's forward passes: a pass that outlasts its deadline is
+    stopped (ONNX Runtime's `RunOptions.terminate`), and `close` stops every pass and refuses
+    new ones (the worker is stopping). One thread, woken only when a deadline comes sooner
+    than the one it waits for."""
+
+    def __init__(self) -> None:
+        self._cond = threading.Condition()
+        self._runs: dict[int, tuple[float, Any]] = {}
+        self._next_id = 0
+        self._wake_at = float("inf")
+        self._thread: threading.Thread | None = None
+        self.closed = False
+
+    @contextmanager
+    def run(self, timeout_s: float) -> Iterator[Any]:
+        """The RunOptions of one pass, stopped `timeout_s` from now."""
+        import onnxruntime as ort
+
+        options = ort.RunOptions()
+        due = time.monotonic() + timeout_s
+        with self._cond:
+            if self.closed:
+                raise errors.ShuttingDown("the worker is stopping; retry")
+            key = self._next_id = self._next_id + 1
+            self._runs[key] = (due, options)
+            if self._thread is None:
+                self._thread = threading.Thread(target=self._watch, name="xrl-onnx-deadlines",
+                                                daemon=True)
+                self._thread.start()
+            if due < self._wake_at:
+                self._cond.notify()
+        try:
+            yield options
+        finally:
+            with self._cond:
+                del self._runs[key]
+
+    def _watch(self) -> None:
+        with self._cond:
+            while True:
+                now = time.monotonic()
+                for due, options in self._runs.values():
+                    if due <= now or self.closed:
+                        options.terminate = True
+                pending = [due for due, _ in self._runs.values() if due > now]
+                self._wake_at = min(pending, default=float("inf"))
+                self._cond.wait(None if not pending else self._wake_at - now)
+
+    def close(self) -> None:
+        """Stop every pass now and refuse new ones."""
+        with self._cond:
+            self.closed = True
+            for _, options in self._runs.values():
+                options.terminate = True
+            self._cond.notify()
+
+
+DEADLINES = Deadlines()
+"""The watchdog of passes outside an app's serving (uploads, the command line); each app has
+its own for the versions it serves, closed when it stops (service.app)."""
 
 
 class OnnxRunner:
-    """Observations in, (Q-values, success estimates or None) out, on an ONNX Runtime session."""
+    """Observations in, (Q-values, success estimates or None) out, on an ONNX Runtime session;
+    every output checked to be (batch, n_actions) on every pass."""
 
-    def __init__(self, session: Any, meta: dict[str, Any]):
+    def __init__(self, session: Any, meta: dict[str, Any], n_actions: int,
+                 limits: RunLimits, field: str = "state", deadlines: Deadlines = DEADLINES):
+        """`field`: what a refusal names (the request's state; the upload's model);
+        `deadlines`: the watchdog that stops its passes."""
         self.session = session
+        self.deadlines = deadlines
         self.input = meta["input"]
         self.outputs = [meta["q_output"]] + ([meta["success_output"]]
                                              if meta.get("success_output") else [])
         self.channels_first = bool(meta.get("channels_first"))
         self.divide_by = float(meta.get("divide_by", 1.0))
         self.batch_fixed = bool(meta.get("batch_fixed"))
+        self.n_actions = n_actions
+        self.timeout_s = limits.timeout_s
+        self.field = field
+        per_row = max(1, int(meta.get("row_elements") or 1))
+        self.rows = 1 if self.batch_fixed else max(1, limits.max_elements // per_row)
+        """Observations per forward pass: as many as `limits.max_elements` holds."""
 
     def __call__(self, x: NDArray[Any]) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
         x = np.asarray(x, dtype=np.float32)
@@ -55,24 +170,43 @@ class OnnxRunner:
         if self.channels_first:
             x = x.transpose(0, 3, 1, 2)
         x = np.ascontiguousarray(x)
-        if self.batch_fixed and len(x) != 1:
-            parts = [self._run(x[i:i + 1]) for i in range(len(x))]
-            q = np.concatenate([a for a, _ in parts])
-            p = None if parts[0][1] is None else np.concatenate(
-                [b for _, b in parts if b is not None])
-            return q, p
-        return self._run(x)
+        if len(x) <= self.rows:
+            return self._run(x)
+        parts = [self._run(x[i:i + self.rows]) for i in range(0, len(x), self.rows)]
+        q = np.concatenate([a for a, _ in parts])
+        p = None if parts[0][1] is None else np.concatenate(
+            [b for _, b in parts if b is not None])
+        return q, p
 
     def _run(self, x: NDArray[np.float32]) -> tuple[NDArray[np.float64],
                                                     NDArray[np.float64] | None]:
-        try:
-            res = self.session.run(self.outputs, {self.input: x})
-        except Exception as e:  # noqa: BLE001 - ORT's own error types
-            raise errors.InvalidInput("state", f"the agent's model cannot compute this input: "
-                                               f"{str(e).splitlines()[0][:300]}") from e
-        q = np.asarray(res[0], dtype=np.float64).reshape(len(x), -1)
-        p = None if len(res) < 2 else np.asarray(res[1], dtype=np.float64).reshape(len(x), -1)
+        with self.deadlines.run(self.timeout_s) as options:
+            try:
+                res = self.session.run(self.outputs, {self.input: x}, options)
+            except Exception as e:  # noqa: BLE001 - ORT's own error types
+                if self.deadlines.closed:
+                    raise errors.ShuttingDown("the worker is stopping; retry") from e
+                if options.terminate:
+                    raise errors.InvalidInput(self.field, f"the agent's model took longer than "
+                                              f"{self.timeout_s:g} s to compute this input and "
+                                              f"was stopped (setting "
+                                              f"XRL_NETWORK_RUN_TIMEOUT_S)") from e
+                raise errors.InvalidInput(self.field, f"the agent's model cannot compute this "
+                                                      f"input: {ort_reason(e)}") from e
+        q = self._checked(res[0], self.outputs[0], len(x))
+        p = None if len(res) < 2 else self._checked(res[1], self.outputs[1], len(x))
         return q, p
+
+    def _checked(self, out: Any, name: str, n: int) -> NDArray[np.float64]:
+        """An output as (n, n_actions) float64, refused where the model gave another shape
+        (one that narrows for some inputs, is reduced over the batch, or is wider)."""
+        shape = list(np.shape(out))
+        if shape != [n, self.n_actions]:
+            raise errors.BadShape(self.field, f"the agent's model gives its output {name!r} "
+                                              f"the shape {shape} for {n} observation(s); its "
+                                              f"{self.n_actions} actions need "
+                                              f"[{n}, {self.n_actions}]")
+        return np.asarray(out, dtype=np.float64)
 
 
 @dataclass(kw_only=True)
@@ -90,19 +224,39 @@ class OnnxVersion(LoadedVersion):
         return q, None if p is None else np.nan_to_num(p, nan=0.0)
 
 
-def onnx_version(version_id: int, number: int, data: bytes, meta: dict[str, Any]) -> OnnxVersion:
-    return OnnxVersion(id=version_id, number=number, run=OnnxRunner(make_session(data), meta),
-                       has_success_estimate=bool(meta.get("success_head")))
+SPEC_KEYS = ("input", "q_output", "success_output", "channels_first", "divide_by")
+"""The keys of an ONNX upload's spec, which its artifact's meta keeps."""
+
+
+def onnx_version(version_id: int, number: int, data: bytes, meta: dict[str, Any],
+                 observation: dict[str, Any], n_actions: int, limits: ModelLimits,
+                 run_limits: RunLimits, deadlines: Deadlines = DEADLINES) -> OnnxVersion:
+    """The version served from its stored ONNX model. One stored before the checks sized its
+    graph (no `row_elements` in its meta) is checked now, as an upload is."""
+    if "row_elements" in meta:
+        run = OnnxRunner(make_session(data), meta, n_actions, run_limits)
+    else:
+        from service.registry.onnx_checks import check_model
+
+        spec = {k: meta[k] for k in SPEC_KEYS if meta.get(k) is not None}
+        _, run = check_model(data, spec, observation, n_actions, limits, run_limits)
+    return _serving(version_id, number, run, meta, deadlines)
 
 
 def exported_version(version_id: int, number: int, weights: bytes, meta: dict[str, Any],
-                     observation: dict[str, Any], n_actions: int) -> OnnxVersion:
+                     observation: dict[str, Any], n_actions: int, limits: ModelLimits,
+                     run_limits: RunLimits, deadlines: Deadlines = DEADLINES) -> OnnxVersion:
     """A version registered before ONNX exports: its weights exported now, in this process."""
     from service.registry.networks import exported
-    from service.settings import ModelLimits
 
     log.info("exporting network version %s to ONNX (registered before exports)", version_id)
     _, _, run = exported(meta["architecture"], meta["spec"], weights, observation, n_actions,
-                         ModelLimits())
+                         limits, run_limits)
+    return _serving(version_id, number, run, meta, deadlines)
+
+
+def _serving(version_id: int, number: int, run: OnnxRunner, meta: dict[str, Any],
+             deadlines: Deadlines) -> OnnxVersion:
+    run.field, run.deadlines = "state", deadlines
     return OnnxVersion(id=version_id, number=number, run=run,
                        has_success_estimate=bool(meta.get("success_head")))

@@ -9,6 +9,7 @@ Runtime. Nothing a client sends is unpickled or executed.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from typing import Any
 
@@ -16,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from service import errors
-from service.settings import ModelLimits
+from service.settings import ModelLimits, RunLimits
 
 
 def count_parameters(architecture: str, spec: dict[str, Any]) -> int:
@@ -149,16 +150,15 @@ served model."""
 
 
 def exported(architecture: str, spec: dict[str, Any], weights: bytes,
-             observation: dict[str, Any], n_actions: int,
-             limits: ModelLimits) -> tuple[bytes, dict[str, Any], Any]:
+             observation: dict[str, Any], n_actions: int, limits: ModelLimits,
+             run_limits: RunLimits | None = None) -> tuple[bytes, dict[str, Any], Any]:
     """A known architecture's network as the ONNX model that serves it: (bytes, meta, runner)."""
     from service.registry.onnx_checks import check_model
     from xrl_core.convert.torch_export import export_known
 
     model, _ = export_known(architecture, spec, weights, observation)
-    meta, run = check_model(model, {}, observation, n_actions, max_bytes=max(
-        limits.max_bytes, len(model)), max_nodes=limits.max_nodes,
-        max_parameters=limits.max_parameters)
+    meta, run = check_model(model, {}, observation, n_actions, dataclasses.replace(
+        limits, max_bytes=max(limits.max_bytes, len(model))), run_limits)
     return model, {**meta, "exported_from": architecture}, run
 
 
@@ -174,9 +174,7 @@ def validate_upload(architecture: str, spec: dict[str, Any], data: bytes,
     n_actions = len(action_ids)
     arts: list[tuple[str, str, bytes, dict[str, Any]]] = []
     if architecture == ONNX:
-        meta, run = check_model(data, spec, observation, n_actions, max_bytes=limits.max_bytes,
-                                max_nodes=limits.max_nodes,
-                                max_parameters=limits.max_parameters)
+        meta, run = check_model(data, spec, observation, n_actions, limits)
         model = data
     else:
         arts.append(("q_network", "safetensors", data,

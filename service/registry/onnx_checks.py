@@ -3,10 +3,20 @@ agent (input and output shapes, finite answers, the uploader's probes).
 
 ONNX files have carried path traversals (external data read from anywhere, CVE-2022-25882,
 CVE-2024-27318, CVE-2024-5187) and memory exhaustion; so a model is parsed from bytes only
-and refused, before ONNX Runtime sees it, when it has any tensor with external data, an
+and refused, before ONNX Runtime sees it, when it has any tensor with external data (anywhere:
+initializers, sparse ones, every attribute of every node, sparse values and their indices), an
 operator outside the default domains, a sequence, map or optional type, an opset outside
 `OPSETS`, a local function, or more nodes, parameters or intermediate elements than the
 budgets allow. Each refusal is a 422 naming its reason.
+
+A Q-network is a feed-forward function of its observation, so only the operators of
+`OPERATORS` are accepted (no control flow: a `Loop` whose trip count is the input would hold a
+worker for as long as it likes), no operator may take an output's shape from the observation's
+values (a `ConstantOfShape` of the input would size its memory by the request), and the shape
+of every value is inferred (`plan`) for batches of 1, 2 and 3 observations: each must be known
+before the model runs, and grow with the batch in one dimension at most, linearly. What one
+observation needs, every value of the graph together, is bounded (XRL_MAX_NETWORK_ELEMENTS),
+and the runner sizes its forward passes by it.
 
 The uploader's probes are checked in `service.registry.onnx_probes`; the model runs on
 `service.explain.onnx`'s runner, the one that serves it.
@@ -22,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from service import errors
+from service.settings import ModelLimits, RunLimits
 
 OPSETS = (11, 23)
 """The default domain's opset versions accepted (both ends included)."""
@@ -33,8 +44,46 @@ FORBIDDEN_OPS = frozenset({
     "OptionalGetElement", "OptionalHasElement", "ZipMap", "CastMap", "DictVectorizer",
 })
 """Operators whose values are sequences, maps or optionals: a Q-network needs none."""
-MAX_ELEMENTS = 50_000_000
-"""Most elements any tensor the shape inference can size may have, for one observation."""
+OPERATORS = frozenset({
+    # layers
+    "Gemm", "MatMul", "Conv", "ConvTranspose", "BatchNormalization", "LayerNormalization",
+    "InstanceNormalization", "GroupNormalization", "LRN", "MaxPool", "AveragePool", "LpPool",
+    "GlobalAveragePool", "GlobalMaxPool", "Dropout", "Einsum",
+    # activations and element-wise arithmetic
+    "Relu", "LeakyRelu", "PRelu", "Elu", "Selu", "Celu", "Gelu", "Mish", "Sigmoid",
+    "HardSigmoid", "HardSwish", "Tanh", "Softplus", "Softsign", "Softmax", "LogSoftmax",
+    "ThresholdedRelu", "Erf", "Exp", "Log", "Sqrt", "Abs", "Neg", "Reciprocal", "Pow", "Sign",
+    "Floor", "Ceil", "Round", "Clip", "Min", "Max", "Sum", "Mean", "Add", "Sub", "Mul", "Div",
+    "Mod", "Where", "Equal", "Greater", "GreaterOrEqual", "Less", "LessOrEqual", "Not", "And",
+    "Or", "Xor", "IsNaN", "IsInf", "Cast", "CastLike", "Sin", "Cos", "Tan", "Atan", "Sinh",
+    "Cosh", "Asinh", "Acosh", "Atanh", "Asin", "Acos",
+    # reductions
+    "ReduceMean", "ReduceSum", "ReduceMax", "ReduceMin", "ReduceProd", "ReduceL1", "ReduceL2",
+    "ReduceLogSumExp", "ReduceSumSquare", "ArgMax", "ArgMin", "CumSum",
+    # shapes (those taking a shape as an input only where it is not the observation's values:
+    # SHAPE_INPUTS)
+    "Constant", "Identity", "Shape", "Size", "Reshape", "Flatten", "Transpose", "Squeeze",
+    "Unsqueeze", "Concat", "Split", "Slice", "Gather", "GatherElements", "Expand", "Tile",
+    "ConstantOfShape", "Range", "Pad", "DepthToSpace", "SpaceToDepth",
+})
+"""The operators a Q-network is made of: what torch's and our exporters (xrl_core.convert)
+emit for MLPs, CNNs and their heads, and the common layers beside them. No control flow
+(Loop, If, Scan), nothing whose output's size depends on the input's values (NonZero,
+Unique, Compress, TopK, OneHot), no recurrent or random operators."""
+SHAPE_INPUTS = {
+    "Reshape": (1,), "Expand": (1,), "Tile": (1,), "ConstantOfShape": (0,), "Range": (0, 1, 2),
+    "Slice": (1, 2, 3, 4), "Pad": (1, 2, 3), "Squeeze": (1,), "Unsqueeze": (1,), "Split": (1,),
+    "ReduceMean": (1,), "ReduceSum": (1,), "ReduceMax": (1,), "ReduceMin": (1,),
+    "ReduceProd": (1,), "ReduceL1": (1,), "ReduceL2": (1,), "ReduceLogSumExp": (1,),
+    "ReduceSumSquare": (1,), "CumSum": (1,),
+}
+"""The inputs (by position) of allowed operators that say an output's shape: they may come
+from constants and from the input's shape (Shape, Size), never from its values."""
+SHAPE_ONLY = frozenset({"Shape", "Size"})
+"""Operators whose outputs depend on their input's shape only, not on its values."""
+BATCHES = (1, 2, 3)
+"""The batch sizes the shapes are inferred for: a value must be the same for all of them, or
+grow in one dimension by exactly the batch size."""
 
 FIELD = "model"
 
@@ -81,15 +130,18 @@ def _tensors_of(graph: Any) -> Iterator[tuple[str, Any]]:
         yield t.name, t
     for s in graph.sparse_initializer:
         yield s.values.name, s.values
-        yield s.indices.name, s.indices
+        yield f"{s.values.name} (indices)", s.indices
     for node in graph.node:
         for a in node.attribute:
             if a.HasField("t"):
                 yield f"{node.name or node.op_type}.{a.name}", a.t
             for t in a.tensors:
                 yield f"{node.name or node.op_type}.{a.name}", t
-            if a.HasField("sparse_tensor"):
-                yield f"{node.name or node.op_type}.{a.name}", a.sparse_tensor.values
+            sparse = ([a.sparse_tensor] if a.HasField("sparse_tensor") else []) + list(
+                a.sparse_tensors)
+            for sp in sparse:  # ONNX Runtime reads the indices' external data as the values'
+                yield f"{node.name or node.op_type}.{a.name}", sp.values
+                yield f"{node.name or node.op_type}.{a.name} (indices)", sp.indices
             for g in _subgraphs(a):
                 yield from _tensors_of(g)
 
@@ -157,6 +209,9 @@ def parse_model(data: bytes, max_bytes: int, max_nodes: int, max_parameters: int
         raise _bad(f"not a valid ONNX file: {e}") from e
     if not model.HasField("graph") or not len(model.graph.output):
         raise _bad("not a valid ONNX file: it has no graph with outputs")
+    if len(model.training_info):
+        raise _bad("the model carries training information (initialisation graphs); export "
+                   "it for inference only")
     if len(model.functions):
         raise _bad(f"the model defines {len(model.functions)} local functions; export it "
                    f"without them (plain operators of the default domains)")
@@ -181,6 +236,13 @@ def parse_model(data: bytes, max_bytes: int, max_nodes: int, max_parameters: int
                        f"Q-network needs tensors only")
         if not onnx.defs.has(node.op_type, node.domain):
             raise _bad(f"unknown operator {node.op_type!r} in domain {node.domain or 'ai.onnx'!r}")
+        if node.op_type not in OPERATORS or node.domain not in ("", "ai.onnx"):
+            raise _bad(f"operator {node.op_type!r} is not one a Q-network is made of: it "
+                       f"must be a feed-forward function of its observation (layers, "
+                       f"activations, shapes; no control flow, nothing whose output's size "
+                       f"depends on the input's values)")
+        if any(_subgraphs(a) for a in node.attribute):
+            raise _bad(f"operator {node.op_type!r} carries a subgraph; a Q-network needs none")
     if nodes > max_nodes:
         raise _bad(f"the graph has {nodes} nodes, more than the limit of {max_nodes} "
                    f"(XRL_MAX_MODEL_NODES)")
@@ -205,22 +267,103 @@ def _dims(vi: Any) -> list[int | str | None]:
     return out
 
 
-def _check_sizes(model: Any, batch_dim: str) -> None:
-    """Refuse a graph whose shape inference, for one observation, sizes a tensor too large."""
+def _value_dependent(graph: Any) -> set[str]:
+    """The names of the values that depend on the observation's values (not only its shape):
+    the graph's inputs and everything computed from them but through Shape or Size. Nodes
+    may come in any order (ONNX Runtime sorts them), so it is worked out to a fixed point."""
+    init = {t.name for t in graph.initializer} | {
+        s.values.name for s in graph.sparse_initializer}
+    tainted = {vi.name for vi in graph.input if vi.name not in init}
+    changed = True
+    while changed:
+        changed = False
+        for node in graph.node:
+            if node.op_type in SHAPE_ONLY or not any(i in tainted for i in node.input):
+                continue
+            for o in node.output:
+                if o and o not in tainted:
+                    tainted.add(o)
+                    changed = True
+    return tainted
+
+
+def _shapes_at(model: Any, in_name: str, shape: list[int], batch: int) -> dict[str, list[int]]:
+    """Every node output's shape, inferred with the input fixed to (batch, *shape); refused
+    where one is not known before the model runs."""
     import onnx
 
+    m = onnx.ModelProto()
+    m.CopyFrom(model)
+    g = m.graph
+    # Shapes the file declares are dropped: inference would keep a declared shape it cannot
+    # check (a ConstantOfShape's output declared [1]), and ONNX Runtime does not trust them.
+    del g.value_info[:]
+    for o in g.output:
+        o.type.tensor_type.ClearField("shape")
+    for vi in g.input:
+        if vi.name == in_name:
+            vi.type.tensor_type.ClearField("shape")
+            for d in [batch, *shape]:
+                vi.type.tensor_type.shape.dim.add().dim_value = d
     try:
-        inferred = onnx.shape_inference.infer_shapes(model, data_prop=True)
+        inferred = onnx.shape_inference.infer_shapes(m, check_type=True, strict_mode=True,
+                                                     data_prop=True)
     except Exception as e:  # noqa: BLE001 - onnx raises several types for bad graphs
         raise _bad(f"the graph's shapes do not check: {str(e).splitlines()[0][:300]}") from e
-    for vi in _value_infos(inferred.graph):
-        dims = _dims(vi)
-        fixed = [1 if d == batch_dim else d for d in dims]
-        if dims and all(isinstance(d, int) for d in fixed):
-            n = math.prod(int(str(d)) for d in fixed)
-            if n > MAX_ELEMENTS:
-                raise _bad(f"value {vi.name!r} would have {n} elements for one observation, "
-                           f"more than the limit of {MAX_ELEMENTS}")
+    known: dict[str, list[int]] = {}
+    for vi in [*inferred.graph.value_info, *inferred.graph.output]:
+        t = vi.type.tensor_type
+        if vi.type.WhichOneof("value") == "tensor_type" and t.HasField("shape") and all(
+                d.WhichOneof("value") == "dim_value" for d in t.shape.dim):
+            known[vi.name] = [int(d.dim_value) for d in t.shape.dim]
+    out: dict[str, list[int]] = {}
+    for node in inferred.graph.node:
+        for o in node.output:
+            if not o:
+                continue
+            if o not in known:
+                raise _bad(f"the shape of value {o!r} (output of {node.op_type!r}) cannot be "
+                           f"known before the model runs; a Q-network's shapes follow its "
+                           f"input's shape only")
+            out[o] = known[o]
+    return out
+
+
+def plan(model: Any, in_name: str, shape: list[int], batch_fixed: bool,
+         max_elements: int) -> int:
+    """The elements one observation needs, every value of the graph together, after refusing
+    a graph whose shapes depend on the observation's values, are unknown before it runs, grow
+    other than linearly with the batch, or need more than `max_elements` for one observation.
+    `shape`: the input's shape without the batch, as the model takes it."""
+    tainted = _value_dependent(model.graph)
+    for node in model.graph.node:
+        for i in SHAPE_INPUTS.get(node.op_type, ()):
+            if i < len(node.input) and node.input[i] in tainted:
+                raise _bad(f"operator {node.op_type!r} ({node.name or node.output[0]!r}) takes "
+                           f"an output's shape from the observation's values (its input "
+                           f"{i}, {node.input[i]!r}); a Q-network's shapes may follow its "
+                           f"input's shape only")
+    sized = [_shapes_at(model, in_name, shape, b) for b in (BATCHES[:1] if batch_fixed
+                                                                else BATCHES)]
+    total = math.prod(shape)
+    for name, one in sized[0].items():
+        n = math.prod(one)
+        if n > max_elements:
+            raise _bad(f"value {name!r} would have {n} elements for one observation, more than "
+                       f"the limit of {max_elements} (XRL_MAX_NETWORK_ELEMENTS)")
+        for b, more in zip(BATCHES[1:], sized[1:], strict=False):
+            grown = [(k, d, e) for k, (d, e) in enumerate(zip(one, more[name], strict=False))
+                     if d != e]
+            if len(more[name]) != len(one) or len(grown) > 1 or (
+                    grown and grown[0][2] != b * grown[0][1]):
+                raise _bad(f"value {name!r} has shape {one} for one observation and "
+                           f"{more[name]} for {b}: only one dimension may grow with the "
+                           f"batch, by the batch size")
+        total += n
+    if total > max_elements:
+        raise _bad(f"the graph's values together have {total} elements for one observation, "
+                   f"more than the limit of {max_elements} (XRL_MAX_NETWORK_ELEMENTS)")
+    return total
 
 
 def _pick(names: list[str], wanted: str | None, what: str, key: str) -> str:
@@ -233,14 +376,15 @@ def _pick(names: list[str], wanted: str | None, what: str, key: str) -> str:
 
 
 def check_model(data: bytes, spec_obj: dict[str, Any], observation: dict[str, Any],
-                n_actions: int, *, max_bytes: int, max_nodes: int,
-                max_parameters: int) -> tuple[dict[str, Any], Any]:
-    """The artifact's meta for an ONNX upload and a session on it, refused unless the model is
-    safe (`parse_model`) and maps the agent's observations onto one Q-value per action."""
+                n_actions: int, limits: ModelLimits,
+                run_limits: RunLimits | None = None) -> tuple[dict[str, Any], Any]:
+    """The artifact's meta for an ONNX upload and a runner on it, refused unless the model is
+    safe (`parse_model`, `plan`) and maps the agent's observations onto one Q-value per
+    action."""
     from onnx import TensorProto
 
     spec = OnnxSpec.parse(spec_obj)
-    model = parse_model(data, max_bytes, max_nodes, max_parameters)
+    model = parse_model(data, limits.max_bytes, limits.max_nodes, limits.max_parameters)
     g = model.graph
     init = {t.name for t in g.initializer}
     inputs = [vi for vi in g.input if vi.name not in init]
@@ -275,8 +419,7 @@ def check_model(data: bytes, spec_obj: dict[str, Any], observation: dict[str, An
     if batch_fixed and dims[0] != 1:
         raise errors.BadShape(FIELD, f"input {in_name!r} dimension 0 (the batch) is {dims[0]}; "
                                      f"expected a symbolic batch dimension, or 1")
-    batch_name = dims[0] if dims and isinstance(dims[0], str) else "\0batch"
-    _check_sizes(model, str(batch_name))
+    row_elements = plan(model, in_name, shape, batch_fixed, limits.max_elements)
 
     outs = [o.name for o in g.output]
     if len(outs) > 2 and spec.q_output is None:
@@ -300,19 +443,13 @@ def check_model(data: bytes, spec_obj: dict[str, Any], observation: dict[str, An
             "channels_first": spec.channels_first, "divide_by": spec.divide_by,
             "batch_fixed": batch_fixed, "opset": _default_opset(model),
             "nodes": sum(1 for _ in _nodes_of(g)),
-            "parameters": sum(_check_tensor(n, t) for n, t in _tensors_of(g))}
+            "parameters": sum(_check_tensor(n, t) for n, t in _tensors_of(g)),
+            "row_elements": row_elements}
     from service.explain.onnx import OnnxRunner, make_session
 
-    session = make_session(data)
-    run = OnnxRunner(session, meta)
-    q, p = run(np.zeros([1, *observation["shape"]], dtype=np.float32))
-    if q.shape != (1, n_actions):
-        raise errors.BadShape(FIELD, f"output {q_name!r} gives shape {list(q.shape)} for one "
-                                     f"observation; the agent's {n_actions} actions need "
-                                     f"[1, {n_actions}]")
-    if p is not None and p.shape != (1, n_actions):
-        raise errors.BadShape(FIELD, f"output {p_name!r} gives shape {list(p.shape)} for one "
-                                     f"observation; expected [1, {n_actions}]")
+    run = OnnxRunner(make_session(data), meta, n_actions, run_limits or RunLimits(),
+                     field=FIELD)
+    q, _ = run(np.zeros([1, *observation["shape"]], dtype=np.float32))  # shapes: the runner's
     if not np.isfinite(q).all():
         raise _bad("the model gives non-finite Q-values for an all-zero observation")
     return meta, run

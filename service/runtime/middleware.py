@@ -16,6 +16,9 @@ def _message(limit: int, setting: str = "XRL_MAX_BODY_BYTES") -> str:
 
 
 EXPLAIN_SETTING = "XRL_MAX_EXPLAIN_BODY_BYTES"
+UPLOAD_SUFFIX = "/versions/network"
+"""The path of the network upload (POST /v1/agents/{name}/versions/network) ends so."""
+UPLOAD_SETTING = "XRL_MAX_MODEL_BYTES + XRL_MAX_BODY_BYTES"
 
 
 class _TooLarge(HTTPException):
@@ -45,19 +48,26 @@ class LimitsAndTiming:
     """
 
     def __init__(self, app: ASGIApp, max_body_bytes: int, body_idle_timeout_s: float = 10.0,
-                 max_explain_body_bytes: int | None = None):
+                 max_explain_body_bytes: int | None = None, max_model_bytes: int = 0):
         self.app = app
         self.limit = max_body_bytes
         self.explain_limit = min(max_body_bytes, max_explain_body_bytes or max_body_bytes)
         self.idle = body_idle_timeout_s
+        # A network upload carries the model (up to XRL_MAX_MODEL_BYTES, which its route
+        # checks and names) beside form fields: its body may be the model's limit plus the
+        # ordinary one, so that the model's limit is the one a large model meets.
+        self.upload_limit = max_body_bytes + max_model_bytes
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
         start = time.perf_counter()
-        if scope["path"].startswith("/explain"):
+        path = scope["path"]
+        if path.startswith("/explain"):
             limit, setting = self.explain_limit, EXPLAIN_SETTING
+        elif path.startswith("/v1/agents/") and path.endswith(UPLOAD_SUFFIX):
+            limit, setting = self.upload_limit, UPLOAD_SETTING
         else:
             limit, setting = self.limit, "XRL_MAX_BODY_BYTES"
         for name, value in scope["headers"]:

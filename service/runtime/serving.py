@@ -8,8 +8,8 @@ the workers by a hash of their addresses (the README's "Speed of the service" ha
 measurement: with a shared socket throughput halved in some runs).
 
 The parent only supervises: it starts the workers, starts a new one when one dies, and on
-SIGTERM or SIGINT stops them all (uvicorn's graceful shutdown, then SIGKILL after
-`GRACE_S`). It also makes the table of rate-limit counters, in a file that its workers map
+SIGTERM or SIGINT stops them all (uvicorn's graceful shutdown for `DRAIN_S`, then SIGKILL
+after `GRACE_S`). It also makes the table of rate-limit counters, in a file that its workers map
 into memory and share (service.runtime.ratelimit). Each worker (or the one process) makes the
 app itself and then freezes the garbage collector's view of it (`made_and_frozen`). Where the
 platform lacks SO_REUSEPORT, `serve` falls back to uvicorn's workers, which make the app
@@ -36,8 +36,14 @@ from service.runtime.ratelimit import SharedFileStorage
 
 log = logging.getLogger("xrl.serving")
 
-GRACE_S = 30.0
-"""How long stopping workers get to finish their requests before they are killed."""
+DRAIN_S = 5.0
+"""How long a stopping worker waits for its requests to finish (uvicorn's
+timeout_graceful_shutdown); then it cancels them, stops its forward passes (the app's
+`Deadlines.close`) and exits: SIGTERM stops the server within seconds even with a worker in
+the middle of a long pass."""
+GRACE_S = 8.0
+"""How long stopping workers get to exit (DRAIN_S and their shutdown) before they are
+killed."""
 QUICK_DEATH_S = 5.0
 """A worker that dies sooner than this after it started counts as failing to start."""
 MAX_QUICK_DEATHS = 5
@@ -120,7 +126,7 @@ def _limits() -> dict[str, Any]:
     from service.runtime.protocol import uvicorn_options
     from service.settings import get_settings
 
-    return uvicorn_options(get_settings())
+    return {**uvicorn_options(get_settings()), "timeout_graceful_shutdown": DRAIN_S}
 
 
 def can_reuse_port() -> bool:

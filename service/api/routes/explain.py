@@ -81,7 +81,10 @@ async def answer(cache: AgentCache, made: AnswerCache, batcher: NetworkBatcher,
     """The body of one explanation, from the answer cache when it was asked before; with an
     `episode_id`, returned once its statement is committed."""
     row = await cache.stamps(body.agent)  # on the event loop: read after the request came
-    d, lv = cache.get(body.agent, body.version, body.alias, row)
+    if cache.loaded(body.agent, body.version, body.alias, row):
+        d, lv = cache.get(body.agent, body.version, body.alias, row)
+    else:  # reads the registry and builds the model: in the thread pool, the loop goes on
+        d, lv = await run_in_threadpool(cache.get, body.agent, body.version, body.alias, row)
     content = await _answer(d, lv, row[2], made, batcher, body, calibration)
     if body.episode_id is not None and calibration is not None:
         await calibration.record(d, lv, content, body.episode_id, [body.step])
