@@ -34,15 +34,20 @@ from service.settings import ModelLimits, RunLimits
 log = logging.getLogger("xrl.service")
 
 _ORT_PREFIX = re.compile(r"^\s*\[ONNXRuntimeError\]\s*:\s*\d+\s*:\s*\w+\s*:\s*")
-_SOURCE = re.compile(r"\S*/\S+\.(?:cc|cpp|h|hpp|c)(?::\d+)?")
-_SIGNATURE = re.compile(r"(?:[\w~]+::)+[\w~<>]+(?:\([^()]*(?:\([^()]*\)[^()]*)*\))?(?:\s*const)?")
+# "path/file.cc:123 Function(args)" (where in ORT's source it failed), absolute paths (the
+# server's folders), "ns::Class::method(...)" (C++ signatures): none of them the client's.
+_SOURCE = re.compile(r"\S+\.(?:cc|cpp|cxx|h|hpp)(?::\d+)?(?:\s+[A-Za-z_][\w:<>~]*"
+                     r"(?:\([^()]*(?:\([^()]*\)[^()]*)*\))?)?")
+_PATH = re.compile(r"[\"']?(?<![\w.])/[^\s\"']+[\"']?")
+_SIGNATURE = re.compile(r"(?:[\w~]+::)+[\w~<>]+(?:\([^()]*(?:\([^()]*\)[^()]*)*\))?"
+                        r"(?:\s*const)?")
 
 
 def ort_reason(e: BaseException) -> str:
     """ONNX Runtime's message for `e` in the client's words: its first line without the error
     code, source paths and C++ signatures (what a client needs is the reason, not our build)."""
     text = _ORT_PREFIX.sub("", str(e).splitlines()[0] if str(e) else type(e).__name__)
-    text = _SIGNATURE.sub("", _SOURCE.sub("", text))
+    text = _PATH.sub("(a path)", _SIGNATURE.sub("", _SOURCE.sub("", text)))
     text = re.sub(r"\s+", " ", text).strip(" :,")
     return text[:300] or "no reason given"
 

@@ -329,12 +329,13 @@ def _shapes_at(model: Any, in_name: str, shape: list[int], batch: int) -> dict[s
     return out
 
 
-def plan(model: Any, in_name: str, shape: list[int], batch_fixed: bool,
-         max_elements: int) -> int:
+def plan(model: Any, in_name: str, shape: list[int], batch_fixed: bool, max_elements: int,
+         outputs: list[str], n_actions: int) -> int:
     """The elements one observation needs, every value of the graph together, after refusing
     a graph whose shapes depend on the observation's values, are unknown before it runs, grow
-    other than linearly with the batch, or need more than `max_elements` for one observation.
-    `shape`: the input's shape without the batch, as the model takes it."""
+    other than linearly with the batch, or need more than `max_elements` for one observation,
+    and one whose `outputs` are not (batch, n_actions). `shape`: the input's shape without
+    the batch, as the model takes it."""
     tainted = _value_dependent(model.graph)
     for node in model.graph.node:
         for i in SHAPE_INPUTS.get(node.op_type, ()):
@@ -345,6 +346,12 @@ def plan(model: Any, in_name: str, shape: list[int], batch_fixed: bool,
                            f"input's shape only")
     sized = [_shapes_at(model, in_name, shape, b) for b in (BATCHES[:1] if batch_fixed
                                                                 else BATCHES)]
+    for b, shapes in zip(BATCHES, sized, strict=False):
+        for o in outputs:
+            if shapes.get(o) != [b, n_actions]:
+                raise errors.BadShape(FIELD, f"output {o!r} has shape {shapes.get(o)} for {b} "
+                                             f"observation(s); the agent's {n_actions} actions "
+                                             f"need [{b}, {n_actions}]")
     total = math.prod(shape)
     for name, one in sized[0].items():
         n = math.prod(one)
@@ -419,7 +426,6 @@ def check_model(data: bytes, spec_obj: dict[str, Any], observation: dict[str, An
     if batch_fixed and dims[0] != 1:
         raise errors.BadShape(FIELD, f"input {in_name!r} dimension 0 (the batch) is {dims[0]}; "
                                      f"expected a symbolic batch dimension, or 1")
-    row_elements = plan(model, in_name, shape, batch_fixed, limits.max_elements)
 
     outs = [o.name for o in g.output]
     if len(outs) > 2 and spec.q_output is None:
@@ -438,6 +444,8 @@ def check_model(data: bytes, spec_obj: dict[str, Any], observation: dict[str, An
             if od and (len(od) != 2 or (isinstance(od[1], int) and od[1] != n_actions)):
                 raise errors.BadShape(FIELD, f"output {o.name!r} has shape {od}; the agent's "
                                              f"{n_actions} actions need (N, {n_actions})")
+    row_elements = plan(model, in_name, shape, batch_fixed, limits.max_elements,
+                        [o for o in (q_name, p_name) if o is not None], n_actions)
     meta = {"architecture": "onnx", "input": in_name, "q_output": q_name,
             "success_output": p_name, "success_head": p_name is not None,
             "channels_first": spec.channels_first, "divide_by": spec.divide_by,
