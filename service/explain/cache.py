@@ -178,9 +178,9 @@ class AgentCache:
                     # The same agent: its versions are immutable (an alias moved, say), so
                     # their loaded models are kept rather than built again, each under a new
                     # token (answers made from the old entry are not reused).
-                    for n, lv in old.versions.items():
-                        if entry.version_ids.get(n) == lv.id:
-                            entry.versions[n] = reissued(lv)
+                    for n, kept in old.versions.items():
+                        if entry.version_ids.get(n) == kept.id:
+                            entry.versions[n] = reissued(kept)
                 self._entries[name] = entry
         else:
             child(CACHE, "hit").inc()

@@ -18,6 +18,7 @@ import re
 import tempfile
 import threading
 import time
+import weakref
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -83,18 +84,25 @@ def make_session(data: bytes) -> Any:
 
 
 class Deadlines:
-    """The watchdog of a process's forward passes: a pass that outlasts its deadline is
-    stopped (ONNX Runtime's `RunOptions.terminate`), and `close` stops every pass and refuses
-    new ones (the worker is stopping). One thread, woken only when a deadline comes sooner
-    than the one it waits for."""
+    """The watchdog of a set of forward passes: a pass that outlasts its deadline is stopped
+    (ONNX Runtime's `RunOptions.terminate`), and `close` stops every pass (at once, or after
+    a grace) and then refuses new ones (the worker is stopping). One thread, woken only when
+    a deadline comes sooner than the one it waits for."""
 
     def __init__(self) -> None:
-        self._cond = threading.Condition()
+        # Reentrant: `close` runs from a signal handler (service.runtime.serving), which may
+        # interrupt the main thread while it holds the lock.
+        self._cond = threading.Condition(threading.RLock())
         self._runs: dict[int, tuple[float, Any]] = {}
         self._next_id = 0
         self._wake_at = float("inf")
+        self._closing_at = float("inf")
         self._thread: threading.Thread | None = None
-        self.closed = False
+        _ALL.add(self)
+
+    @property
+    def closed(self) -> bool:
+        return time.monotonic() >= self._closing_at
 
     @contextmanager
     def run(self, timeout_s: float) -> Iterator[Any]:
@@ -124,20 +132,33 @@ class Deadlines:
         with self._cond:
             while True:
                 now = time.monotonic()
-                for due, options in self._runs.values():
-                    if due <= now or self.closed:
+                for due, options in list(self._runs.values()):
+                    if min(due, self._closing_at) <= now:
                         options.terminate = True
-                pending = [due for due, _ in self._runs.values() if due > now]
-                self._wake_at = min(pending, default=float("inf"))
-                self._cond.wait(None if not pending else self._wake_at - now)
+                pending = [min(due, self._closing_at) for due, _ in self._runs.values()]
+                self._wake_at = min([t for t in pending if t > now], default=float("inf"))
+                self._cond.wait(None if self._wake_at == float("inf")
+                                else self._wake_at - now)
 
-    def close(self) -> None:
-        """Stop every pass now and refuse new ones."""
+    def close(self, after_s: float = 0.0) -> None:
+        """Stop every pass `after_s` from now (or sooner, if already closing), and refuse
+        new ones from then on."""
         with self._cond:
-            self.closed = True
-            for _, options in self._runs.values():
-                options.terminate = True
+            self._closing_at = min(self._closing_at, time.monotonic() + after_s)
+            if after_s <= 0:
+                for _, options in list(self._runs.values()):
+                    options.terminate = True
             self._cond.notify()
+
+
+_ALL: weakref.WeakSet[Deadlines] = weakref.WeakSet()
+
+
+def stop_all_passes(after_s: float) -> None:
+    """Every watchdog of this process stops its passes `after_s` from now: the worker got
+    SIGTERM, and a pass with minutes left must not hold its shutdown."""
+    for deadlines in list(_ALL):
+        deadlines.close(after_s)
 
 
 DEADLINES = Deadlines()

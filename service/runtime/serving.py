@@ -28,7 +28,10 @@ import sys
 import time
 from multiprocessing.process import BaseProcess
 from pathlib import Path
+from types import FrameType
 from typing import Any
+
+import uvicorn
 
 from service.runtime import ratelimit
 from service.runtime.observability import configure_logging
@@ -41,6 +44,9 @@ DRAIN_S = 5.0
 timeout_graceful_shutdown); then it cancels them, stops its forward passes (the app's
 `Deadlines.close`) and exits: SIGTERM stops the server within seconds even with a worker in
 the middle of a long pass."""
+PASS_GRACE_S = DRAIN_S - 1.0
+"""How long the forward passes running at SIGTERM may go on: within the drain, so that their
+requests are answered (503, Retry-After) before it ends."""
 GRACE_S = 8.0
 """How long stopping workers get to exit (DRAIN_S and their shutdown) before they are
 killed."""
@@ -105,8 +111,6 @@ def tune_collector() -> None:
 def _worker(app: str, host: str, port: int, options: dict[str, Any], counters: str) -> None:
     """One worker process: its own socket, one uvicorn server on it, and the rate-limit
     counters that all the workers share (the file `counters`)."""
-    import uvicorn
-
     ratelimit.use_shared_file(counters)
     # The parent handles Ctrl-C for everyone: a worker stops on the SIGTERM it sends.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -117,7 +121,20 @@ def _worker(app: str, host: str, port: int, options: dict[str, Any], counters: s
     config = uvicorn.Config(instance, log_config=None, log_level=options["log_level"],
                             access_log=False,  # ours (service.runtime.observability) instead
                             **_limits())
-    uvicorn.Server(config).run(sockets=[sock])
+    StoppingServer(config).run(sockets=[sock])
+
+
+class StoppingServer(uvicorn.Server):
+    """uvicorn's server that, on SIGTERM or SIGINT, also gives the process's forward passes
+    `PASS_GRACE_S` to end (service.explain.onnx.stop_all_passes): a pass with minutes left
+    would otherwise hold the drain until uvicorn cancels its request (a 500), and the
+    process's exit until the pass is done."""
+
+    def handle_exit(self, sig: int, frame: FrameType | None) -> None:
+        from service.explain.onnx import stop_all_passes
+
+        stop_all_passes(PASS_GRACE_S)
+        super().handle_exit(sig, frame)
 
 
 def _limits() -> dict[str, Any]:
@@ -139,14 +156,13 @@ def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "t
     """Serve the app factory `app` ("module:function") on host:port with `workers` processes
     until SIGTERM or SIGINT; returns the exit status. One worker runs in this process.
     `shared_dir`: where the workers' table of rate-limit counters goes (XRL_RATE_LIMIT_DIR)."""
-    import uvicorn
-
     configure_logging(log_format, log_level, access_log)
     one_torch_thread()
     if workers == 1:
-        uvicorn.run(made_and_frozen(app, str(app_dir) if app_dir else None), host=host,
-                    port=port, log_config=None, log_level=log_level, access_log=False,
-                    **_limits())
+        StoppingServer(uvicorn.Config(made_and_frozen(app, str(app_dir) if app_dir else None),
+                                      host=host, port=port, log_config=None,
+                                      log_level=log_level, access_log=False,
+                                      **_limits())).run()
         return 0
     if not can_reuse_port():  # uvicorn's workers make the app themselves (nothing frozen)
         uvicorn.run(app, factory=True, host=host, port=port, workers=workers, log_config=None,
@@ -212,6 +228,8 @@ def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "t
         for p, _ in procs:
             p.join(max(0.0, deadline - time.monotonic()))
             if p.is_alive():
+                log.warning("worker process [%s] did not stop in %.0f s; killing it", p.pid,
+                            GRACE_S)
                 p.kill()
                 p.join()
         os.unlink(counters)

@@ -9,7 +9,6 @@ from typing import Any
 
 import numpy as np
 from onnx import TensorProto, helper, numpy_helper
-
 from onnx_models import B, W, model
 
 
