@@ -10,12 +10,19 @@ runs from other loopback addresses:
 - slow headers: 300 connections sending their headers a byte a second, 200 saying nothing;
 - NUL names: `{"agent": "x\\u0000", ...}` from 4 clients (the query that used to fail every
   request waiting on it, on PostgreSQL);
-- unauthenticated writes: 2 MB version uploads with made-up keys.
+- unauthenticated writes: 2 MB version uploads with made-up keys;
+- hostile ONNX models (issue 24; `onnx_jobs`): uploads of the ConstantOfShape model sized by
+  the observation, the Loop whose trip count is the input, six big intermediates, external
+  data in sparse indices (each must be a 422), and /explain asking the agent with the
+  attack's values (`[5e8, 0, 0, 0]`, `[1e12, 0, 0, 0]`); after the run, long batches on a
+  slow (legitimate) model in both workers, then SIGTERM, timed to the server's exit
+  (`onnx_sigterm`).
 
 Printed, for each run: the legitimate clients' success rate (200s over all they sent, socket
 errors counted as failures), their p50 and p99 (each request timed by the wrk script) and the
 workers' peak RSS; with the attack, what each attack got. Targets: at least 99% of
-legitimate requests answered 200, p99 within 3x of the quiet run, no worker above 1 GB.
+legitimate requests answered 200, p99 within 3x of the quiet run, no worker above 1 GB, and
+the server stopping on SIGTERM within 10 s after the ONNX cases.
 
     .venv/bin/python bench/hostile.py                              # SQLite
     scripts/with-postgres.sh .venv/bin/python bench/hostile.py     # PostgreSQL
@@ -33,6 +40,7 @@ import multiprocessing
 import os
 import re
 import secrets
+import signal
 import socket
 import subprocess
 import sys
@@ -300,6 +308,7 @@ def attack(base: str, seconds: float, out: Any) -> None:
             "/explain", name_2m))),
         (_slow_loop, ("127.0.0.4", 300, True)),
         (_slow_loop, ("127.0.0.5", 200, False)),
+        *onnx_jobs(),
         *[(_post_loop, ("127.0.0.6", "NUL name", lambda: (
             "/explain", {"content": b'{"agent": "x\\u0000", "state": 0}',
                          "headers": {"content-type": "application/json"}})))
@@ -318,6 +327,112 @@ def attack(base: str, seconds: float, out: Any) -> None:
     out.put(dict(counts))
 
 
+# --- issue 24: hostile ONNX models ------------------------------------------------------------
+
+VEC = {"name": "vec", "goal": "balancing the pole", "r_t": 1.0, "gamma": 0.9,
+       "actions": [{"id": "left", "phrase": "push left"},
+                   {"id": "right", "phrase": "push right"}],
+       "observation": {"type": "box", "shape": [4], "dtype": "float32"}}
+SLOW_ROWS = 2000
+"""Observations of each long batch before SIGTERM: the slow model's pass on them outlasts the
+run deadline (XRL_NETWORK_RUN_TIMEOUT_S, 10 s by default)."""
+
+
+def _onnx_models() -> Any:
+    """The hostile models' builders (tests/service/hostile_onnx_models.py, the tests' own)."""
+    sys.path.insert(0, str(ROOT / "tests" / "service"))
+    import hostile_onnx_models
+
+    return hostile_onnx_models
+
+
+def hostile_onnx_uploads() -> dict[str, bytes]:
+    hm = _onnx_models()
+    return {"ConstantOfShape": hm.constant_of_shape_from_input(),
+            "Loop": hm.loop_trip_count_from_input(),
+            "six big intermediates": hm.many_big_intermediates(6, 49_000_000),
+            "external sparse indices": hm.sparse_indices_reader(".env", 2)}
+
+
+def register_onnx(base: str) -> dict[str, int]:
+    """The agent `vec` with two legitimate versions (the linear model, and the slow one under
+    the alias `slow`); each hostile model uploaded once: their statuses."""
+    hm = _onnx_models()
+    import onnx_models
+
+    got = {}
+    with httpx.Client(timeout=120, headers=AUTH) as c:
+        assert c.post(f"{base}/v1/agents", json=VEC).status_code == 201
+        for name, data, aliases in (("linear", onnx_models.linear(), "production"),
+                                    ("slow", hm.slow(layers=300), "slow")):
+            r = c.post(f"{base}/v1/agents/vec/versions/network",
+                       data={"architecture": "onnx", "aliases": aliases},
+                       files={"model": (f"{name}.onnx", data, "application/octet-stream")})
+            assert r.status_code == 201, r.text
+        for name, data in hostile_onnx_uploads().items():
+            r = c.post(f"{base}/v1/agents/vec/versions/network", data={"architecture": "onnx"},
+                       files={"model": ("m.onnx", data, "application/octet-stream")})
+            got[name] = r.status_code
+    return got
+
+
+def onnx_jobs() -> list[tuple[Any, tuple[Any, ...]]]:
+    """The attack's ONNX part, from 127.0.0.8: the hostile uploads (with a valid key) and the
+    asks with the attack's values."""
+    models = list(hostile_onnx_uploads().items())
+    turn = iter(range(10**9))
+
+    def hostile_upload() -> tuple[str, dict[str, Any]]:
+        name, data = models[next(turn) % len(models)]
+        return "/v1/agents/vec/versions/network", {
+            "data": {"architecture": "onnx"}, "headers": AUTH,
+            "files": {"model": (f"{name}.onnx", data, "application/octet-stream")}}
+
+    return [
+        (_post_loop, ("127.0.0.8", "onnx hostile upload", hostile_upload)),
+        *[(_post_loop, ("127.0.0.8", f"onnx ask {x:g}", lambda x=x: (
+            "/explain", {"json": {"agent": "vec", "state": [x, 0.0, 0.0, 0.0]}})))
+          for x in (5e8, 1e12)],
+    ]
+
+
+def onnx_sigterm(proc: subprocess.Popen[bytes], base: str) -> dict[str, Any]:
+    """The Loop model's attack asked again, long batches on the slow model sent to both
+    workers (each a pass of many seconds), then SIGTERM: the seconds until the server
+    exited, and what the batches got."""
+    statuses: Counter = Counter()
+    r = httpx.post(f"{base}/explain", json={"agent": "vec", "state": [1e12, 0, 0, 0]},
+                   timeout=30)
+    statuses[f"loop ask {r.status_code}"] += 1
+
+    def batch(source: str) -> None:
+        transport = httpx.HTTPTransport(local_address=source)
+        try:
+            with httpx.Client(transport=transport, timeout=120) as c:
+                r = c.post(f"{base}/explain/batch", json={
+                    "agent": "vec", "alias": "slow", "states": [[0.5, -0.5, 0.25, 1.0]] *
+                    SLOW_ROWS})
+                statuses[f"long batch {r.status_code}"] += 1
+        except httpx.HTTPError:
+            statuses["long batch connection closed"] += 1
+
+    threads = [threading.Thread(target=batch, args=(f"127.0.0.{9 + i}",), daemon=True)
+               for i in range(6)]  # several addresses: both workers get some
+    for t in threads:
+        t.start()
+    time.sleep(3)  # the passes under way
+    start = time.monotonic()
+    proc.send_signal(signal.SIGTERM)
+    try:
+        proc.wait(timeout=60)
+        stopped = time.monotonic() - start
+    except subprocess.TimeoutExpired:
+        stopped = float("inf")
+    for t in threads:
+        t.join(timeout=30)
+    return {"sigterm_s": stopped, "statuses": dict(statuses)}
+
+
 def run(url: str, seconds: int, tmp: Path, label: str) -> list[dict[str, Any]]:
     rows = []
     for attacked in (False, True):
@@ -329,6 +444,7 @@ def run(url: str, seconds: int, tmp: Path, label: str) -> list[dict[str, Any]]:
         proc, base = start(url, tmp / f"server-{int(attacked)}.log")
         try:
             register(base)
+            onnx_uploads = register_onnx(base)
             httpx.post(f"{base}/explain", json=LEGIT[0], timeout=30)
             result: dict[str, Any] = {}
             with PeakRss(proc) as rss:
@@ -342,6 +458,7 @@ def run(url: str, seconds: int, tmp: Path, label: str) -> list[dict[str, Any]]:
                 if attacked:
                     result["attack"] = queue.get(timeout=seconds + 120)
                     attacker.join(timeout=60)
+                    result["onnx"] = {"uploads": onnx_uploads, **onnx_sigterm(proc, base)}
             result["peak_rss_mb"] = rss.peak / 2**20
             log = (tmp / f"server-{int(attacked)}.log").read_text(errors="replace")
             result["log_kb"] = len(log) / 1024
@@ -377,11 +494,19 @@ def main() -> None:
         hostile["attack"].items())))
     print(f"server log under attack: {hostile['log_kb']:.0f} KB, {hostile['tracebacks']} "
           "tracebacks")
+    onnx = hostile["onnx"]
+    print("hostile ONNX uploads (each must be 422): " + ", ".join(
+        f"{k} {v}" for k, v in onnx["uploads"].items()))
+    print(f"SIGTERM after the ONNX cases, with long passes in both workers: stopped in "
+          f"{onnx['sigterm_s']:.1f} s; " + ", ".join(
+              f"{k}: {v}" for k, v in sorted(onnx["statuses"].items())))
     ratio = hostile["p99"] / quiet["p99"] if quiet["p99"] else float("inf")
     met = (hostile["success"] >= 0.99 and ratio <= 3.0
-           and max(quiet["peak_rss_mb"], hostile["peak_rss_mb"]) < 1024)
-    print(f"targets (>= 99% answered 200, p99 within 3x of quiet, no worker above 1 GB): "
-          f"{hostile['success']:.2%}, p99 x{ratio:.2f}, {hostile['peak_rss_mb']:.0f} MB: "
+           and max(quiet["peak_rss_mb"], hostile["peak_rss_mb"]) < 1024
+           and onnx["sigterm_s"] <= 10 and set(onnx["uploads"].values()) == {422})
+    print(f"targets (>= 99% answered 200, p99 within 3x of quiet, no worker above 1 GB, "
+          f"SIGTERM within 10 s, hostile models refused): {hostile['success']:.2%}, p99 "
+          f"x{ratio:.2f}, {hostile['peak_rss_mb']:.0f} MB, {onnx['sigterm_s']:.1f} s: "
           f"{'met' if met else 'NOT met'}")
 
 

@@ -131,11 +131,15 @@ class Deadlines:
     def _watch(self) -> None:
         with self._cond:
             while True:
+                if self.closed and not self._runs:  # nothing more to watch, ever
+                    self._thread = None
+                    return
                 now = time.monotonic()
                 for due, options in list(self._runs.values()):
                     if min(due, self._closing_at) <= now:
                         options.terminate = True
                 pending = [min(due, self._closing_at) for due, _ in self._runs.values()]
+                pending.append(self._closing_at)
                 self._wake_at = min([t for t in pending if t > now], default=float("inf"))
                 self._cond.wait(None if self._wake_at == float("inf")
                                 else self._wake_at - now)
