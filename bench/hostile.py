@@ -416,6 +416,14 @@ def onnx_sigterm(proc: subprocess.Popen[bytes], base: str) -> dict[str, Any]:
         except httpx.HTTPError:
             statuses["long batch connection closed"] += 1
 
+    # The slow model loaded in both workers first (a new connection each: the kernel spreads
+    # them), so that SIGTERM finds passes running rather than a session being built.
+    for i in range(8):
+        transport = httpx.HTTPTransport(local_address=f"127.0.0.{9 + i % 6}")
+        with httpx.Client(transport=transport, timeout=120) as c:
+            r = c.post(f"{base}/explain", json={"agent": "vec", "alias": "slow",
+                                                "state": [0.5, -0.5, 0.25, 1.0]})
+            statuses[f"slow ask {r.status_code}"] += 1
     threads = [threading.Thread(target=batch, args=(f"127.0.0.{9 + i}",), daemon=True)
                for i in range(6)]  # several addresses: both workers get some
     for t in threads:
