@@ -65,7 +65,10 @@ def register_navigation(session: Session, name: str, sigma: float, episodes: int
 
 SORTING_DEMO = "sorting"
 SORTING_FILES = Path(xrl_core.__file__).parent / "demo" / "sorting" / "agent_00"
-"""A small DQN agent of the sorting task made by our own `xrl train sorting` (docs/sorting.md)."""
+"""A small DQN agent of the sorting task made by our own `xrl train sorting` (docs/sorting.md),
+with `model.onnx` beside its weights: the network as `xrl convert dqn` exports it, which the
+demo registers, so serving it needs no torch (tests/service/test_onnx_serving.py checks that
+the two give the same Q-values)."""
 
 
 def sorting_samples(folder: Path = SORTING_FILES / "samples") -> list[SampleCreate]:
@@ -80,7 +83,7 @@ def sorting_samples(folder: Path = SORTING_FILES / "samples") -> list[SampleCrea
 def sorting_agent(name: str = SORTING_DEMO) -> AgentCreate:
     """The sorting task's words: the paper's four actions and its goal (section 5.3), and a
     few of its start states as sample observations."""
-    from xrl_core.envs.sorting import ACTIONS
+    from xrl_core.envs.sorting_actions import ACTIONS
 
     ids = {"grab": "grab", "drop": "drop", "move right": "right", "move left": "left"}
     phrases = {"grab": ("grab an object", "grabbing an object"),
@@ -100,13 +103,14 @@ def sorting_agent(name: str = SORTING_DEMO) -> AgentCreate:
 
 def register_sorting(session: Session, name: str = SORTING_DEMO,
                      folder: Path = SORTING_FILES) -> int:
-    """Create the sorting agent if absent and add the shipped network as `production`."""
+    """Create the sorting agent if absent and add the shipped ONNX network as `production`."""
+    from service.registry.networks import ONNX
+
     meta = json.loads((folder / "agent.json").read_text())
     if session.scalar(select(Agent.id).where(Agent.name == name)) is None:
         crud.create_agent(session, sorting_agent(name))
     version = crud.add_network_version(
-        session, name, meta["architecture"], meta["spec"],
-        (folder / "weights.safetensors").read_bytes(),
+        session, name, ONNX, {}, (folder / "model.onnx").read_bytes(),
         f"DQN, {meta['episodes']} episodes, seed {meta['seed']} (xrl train sorting)",
         ["production"])
     return version.number
@@ -119,7 +123,7 @@ def ensure_demo_agents(session: Session) -> list[str]:
         if session.scalar(select(Agent.id).where(Agent.name == name)) is None:
             register_navigation(session, name, sigma)
             added.append(name)
-    if not (SORTING_FILES / "weights.safetensors").exists():
+    if not (SORTING_FILES / "model.onnx").exists():
         return added
     sorting = session.scalar(select(Agent).where(Agent.name == SORTING_DEMO))
     if sorting is None:

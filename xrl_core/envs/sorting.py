@@ -20,6 +20,7 @@ import numpy as np  # noqa: E402
 from gymnasium import spaces  # noqa: E402
 from numpy.typing import NDArray  # noqa: E402
 
+from xrl_core.envs.sorting_actions import ACTIONS, DROP, GRAB, MOVE_LEFT, MOVE_RIGHT  # noqa: E402
 from xrl_core.envs.sorting_physics import (  # noqa: E402
     CUBE,
     CYLINDER,
@@ -27,8 +28,6 @@ from xrl_core.envs.sorting_physics import (  # noqa: E402
     SortingPhysics,
 )
 
-GRAB, DROP, MOVE_RIGHT, MOVE_LEFT = 0, 1, 2, 3
-ACTIONS = ("grab", "drop", "move right", "move left")
 LEFT, CENTRE, RIGHT = 0, 1, 2
 STATIONS = ("left", "centre", "right")
 TARGET_TABLE = {CUBE: LEFT, CYLINDER: RIGHT}
