@@ -15,6 +15,7 @@ Needs `wrk` (Debian: apt-get install wrk).
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import statistics
 import subprocess
@@ -34,7 +35,8 @@ from http_load import camera_bodies, free_port, wrk  # noqa: E402
 
 from service import db  # noqa: E402
 from service.app import create_app  # noqa: E402
-from service.demo import register_sorting  # noqa: E402
+from service.demo import SORTING_DEMO, SORTING_FILES, sorting_agent  # noqa: E402
+from service.registry import crud  # noqa: E402
 from service.settings import Settings  # noqa: E402
 
 
@@ -102,8 +104,13 @@ def main() -> None:
         url = f"sqlite:///{Path(tmp) / 'bench.db'}"
         db.upgrade(url)
         app = create_app(Settings(database_url=url))
+        # From the demo's weights (not its model.onnx): torch serves the version from them.
+        meta = json.loads((SORTING_FILES / "agent.json").read_text())
         with app.state.sessions() as s:
-            register_sorting(s)
+            crud.create_agent(s, sorting_agent())
+            crud.add_network_version(s, SORTING_DEMO, meta["architecture"], meta["spec"],
+                                     (SORTING_FILES / "weights.safetensors").read_bytes(),
+                                     "the demo's weights", ["production"])
         app.state.engine.dispose()
         bodies = camera_bodies(16)
         forward = {(rt, b): forward_ms(url, rt, b) for rt in ("torch", "onnx") for b in (1, 16)}
