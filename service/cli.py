@@ -15,6 +15,7 @@ from typing import Any
 import typer
 
 from xrl_core.cli import app as core_app
+from xrl_core.cli import needs
 
 app = typer.Typer(help="Explanations of RL agents as probabilities of success.",
                   no_args_is_help=True, add_completion=False)
@@ -232,6 +233,7 @@ def convert_sb3(
 ) -> None:
     """A Stable-Baselines3 DQN or sb3-contrib QR-DQN (MlpPolicy, CnnPolicy) into ONNX; nothing
     is unpickled."""
+    needs("xrl convert sb3", "torch")
     from xrl_core.convert.sb3 import NotConvertible, convert
 
     try:
@@ -249,6 +251,7 @@ def convert_dqn(
     out: Path = typer.Argument(..., help="Where to write the .onnx (probes beside it)."),  # noqa: B008
 ) -> None:
     """An agent of `xrl train sorting` (agent.json + weights.safetensors) into ONNX."""
+    needs("xrl convert dqn", "torch", "safetensors")
     import json
 
     from xrl_core.convert.torch_export import export_known, write
@@ -279,6 +282,8 @@ def convert_torch(
     channels_first: bool = typer.Option(False, help="The network takes (C, H, W) images."),
 ) -> None:
     """Any torch Q-network (module -> Q-values, or (Q-values, success)) into ONNX."""
+    needs("xrl convert torch", "torch", *(["safetensors"] if weights is not None
+                                          and weights.suffix == ".safetensors" else []))
     import importlib
     import sys
 

@@ -156,6 +156,7 @@ def install_handlers(app: FastAPI, routes: Sequence[APIRoute],
     names every method of the path); `union_tags`: the tags of tagged unions in the schemas,
     which 422 messages leave out of the field's path."""
     from service.registry.artifacts import ArtifactCorrupt
+    from xrl_core.extras import MissingExtra
 
     @app.exception_handler(ServiceError)
     async def _service_error(_request: Request, exc: ServiceError) -> JSONResponse:
@@ -209,3 +210,9 @@ def install_handlers(app: FastAPI, routes: Sequence[APIRoute],
     @app.exception_handler(ArtifactCorrupt)
     async def _corrupt(_request: Request, exc: ArtifactCorrupt) -> JSONResponse:
         return JSONResponse({"detail": str(exc)}, status_code=500)
+
+    @app.exception_handler(MissingExtra)
+    async def _missing_extra(_request: Request, exc: MissingExtra) -> JSONResponse:
+        # This install serves without an extra that the request's agent needs: the operator's
+        # to add, the same words as the command line's.
+        return JSONResponse({"detail": str(exc)}, status_code=501)

@@ -218,10 +218,54 @@ def mean_interval(values: Sequence[int]) -> tuple[float | None, float | None, fl
     if n < 2:
         return mean, None, None
     sd = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1))
-    from scipy import stats  # here, not at import: scipy.stats costs a worker about 64 MB
-
-    half = float(stats.t.ppf(0.975, n - 1)) * sd / math.sqrt(n)
+    half = t_quantile(0.975, n - 1) * sd / math.sqrt(n)
     return mean, max(mean - half, SCALE[0]), min(mean + half, SCALE[1])
+
+
+def t_quantile(p: float, df: int) -> float:
+    """Student's t quantile for 0.5 <= p < 1 with `df` degrees of freedom.
+
+    Here rather than SciPy's `stats.t.ppf` (the same numbers, tests/service/test_studies.py):
+    SciPy is 170 MB of the install for this one number. With y = t^2 / (df + t^2), the
+    probability of |T| <= t is I_y(1/2, df/2) (Abramowitz and Stegun 26.7.1 and 26.5.27);
+    bisection finds the y where it is 2p - 1.
+    """
+    if not 0.5 <= p < 1 or df < 1:
+        raise ValueError(f"t_quantile needs 0.5 <= p < 1 and df >= 1, got p={p}, df={df}")
+    target, low, high = 2 * p - 1, 0.0, 1.0
+    while high - low > 1e-17 * high:
+        mid = (low + high) / 2
+        if mid in (low, high):
+            break
+        low, high = (mid, high) if _beta_regularized(0.5, df / 2, mid) < target else (low, mid)
+    y = (low + high) / 2
+    return math.sqrt(df * y / (1 - y))
+
+
+def _beta_regularized(a: float, b: float, x: float) -> float:
+    """I_x(a, b), the regularized incomplete beta function, by its continued fraction
+    (Numerical Recipes, 3rd ed., 6.4: modified Lentz), on the side where it converges fast."""
+    if x <= 0 or x >= 1:
+        return 0.0 if x <= 0 else 1.0
+    if x > (a + 1) / (a + b + 2):
+        return 1 - _beta_regularized(b, a, 1 - x)
+    front = math.exp(math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b)
+                     + a * math.log(x) + b * math.log1p(-x))
+    tiny = 1e-300
+    c, d = 1.0, 1 - (a + b) * x / (a + 1)
+    d = 1 / (d if abs(d) > tiny else tiny)
+    h = d
+    for m in range(1, 100_000):
+        for num in (m * (b - m) * x / ((a + 2 * m - 1) * (a + 2 * m)),
+                    -(a + m) * (a + b + m) * x / ((a + 2 * m) * (a + 2 * m + 1))):
+            d = 1 + num * d
+            d = 1 / (d if abs(d) > tiny else tiny)
+            c = 1 + num / c
+            c = c if abs(c) > tiny else tiny
+            h *= d * c
+        if abs(d * c - 1) < 1e-16:
+            break
+    return front * h / a
 
 
 def summary(session: Session, study: Study) -> StudySummary:

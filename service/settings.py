@@ -156,6 +156,18 @@ class Settings(BaseSettings):
                              f"{', '.join(known)}")
         return uri
 
+    @field_validator("network_runtime")
+    @classmethod
+    def _runtime_installed(cls, runtime: str) -> str:
+        from xrl_core.extras import MissingExtra, require
+
+        if runtime == "torch":
+            try:
+                require("the torch runtime", "torch", "safetensors")
+            except MissingExtra as e:
+                raise ValueError(str(e)) from None
+        return runtime
+
     @property
     def keys(self) -> tuple[str, ...]:
         return tuple(k.strip() for k in self.api_keys.split(",") if k.strip())

@@ -25,6 +25,21 @@ app.add_typer(train_app, name="train")
 DQN_ALIASES = {"warmup_steps": "--warmup", "memory_size": "--memory"}
 """The sorting commands' short names for two DQNConfig fields."""
 
+SORTING_NEEDS = ("torch", "safetensors", "mujoco", "scipy")
+"""What the sorting task's DQN, its simulator and its curves import (the `train` extra)."""
+
+
+def needs(command: str, *modules: str) -> None:
+    """End `command` with one line naming the extra to install when one of `modules` (keys of
+    xrl_core.extras.EXTRAS) is missing."""
+    from xrl_core.extras import MissingExtra, require
+
+    try:
+        require(command, *modules)
+    except MissingExtra as e:
+        typer.echo(str(e), err=True)
+        raise typer.Exit(1) from None
+
 
 @reproduce_app.command("navigation")
 @config_options("config", SarsaConfig)
@@ -81,6 +96,7 @@ def train_sorting_agents(
     out: Path = typer.Option(Path("out/sorting-agents"), help="Folder, one subfolder per agent."),  # noqa: B008
 ) -> None:
     """Train DQN agents on xrl/ObjectSorting-v0; save agent.json + weights.safetensors each."""
+    needs("xrl train sorting", *SORTING_NEEDS)
     from xrl_core.experiments.progress import RichReporter
     from xrl_core.experiments.sorting import agent_folder, train_agents
 
@@ -107,6 +123,7 @@ def reproduce_sorting(
     workers: int = typer.Option(1, min=1, help="Agents trained at a time (processes)."),
 ) -> None:
     """Run (or resume) the sorting experiment; quick: --agents 2 --episodes 20."""
+    needs("xrl reproduce sorting", *SORTING_NEEDS)
     from dataclasses import replace
 
     from xrl_core.experiments.progress import RichReporter

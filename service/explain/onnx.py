@@ -100,7 +100,9 @@ def exported_version(version_id: int, number: int, weights: bytes, meta: dict[st
     """A version registered before ONNX exports: its weights exported now, in this process."""
     from service.registry.networks import exported
     from service.settings import ModelLimits
+    from xrl_core.extras import require
 
+    require("serving a network version registered before ONNX exports", "torch", "safetensors")
     log.info("exporting network version %s to ONNX (registered before exports)", version_id)
     _, _, run = exported(meta["architecture"], meta["spec"], weights, observation, n_actions,
                          ModelLimits())

@@ -141,6 +141,15 @@ def test_one_rating_has_no_interval():
     assert ratings.mean_interval([]) == (None, None, None)
 
 
+def test_the_t_quantile_is_scipys():
+    for df in [*range(1, 41), 100, 1000, 10_000, 100_000]:
+        for p in (0.5, 0.9, 0.975):
+            assert ratings.t_quantile(p, df) == pytest.approx(float(stats.t.ppf(p, df)),
+                                                              rel=1e-9, abs=1e-12), (p, df)
+    with pytest.raises(ValueError, match="df >= 1"):
+        ratings.t_quantile(0.975, 0)
+
+
 def test_ratings_on_the_panel_and_their_export(client, demo):
     body = {"agent": NAV, "version": 1, "state": "room 0", "chosen_action": "right",
             "style": "probability", "method": "introspection", "rating": 4,

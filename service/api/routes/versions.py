@@ -65,6 +65,14 @@ async def add_network_version(
     from service.registry.onnx_probes import parse_probes
 
     if architecture != ONNX:  # before the files are looked at for it; an ONNX upload never
+        from xrl_core.extras import MissingExtra, require
+
+        try:
+            require(f"architecture {architecture!r}", "torch", "safetensors")
+        except MissingExtra as e:
+            raise errors.InvalidInput("architecture", f"{e} on the server, or upload the "
+                                      "network as ONNX (architecture 'onnx', `xrl convert`)"
+                                      ) from e
         from xrl_core.agents.networks import ARCHITECTURES  # loads torch into the worker
 
         known = [ONNX, *ARCHITECTURES]
