@@ -4,19 +4,27 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: install serve test lint reproduce reproduce-sorting bench openapi clean
+.PHONY: install install-serve serve test lint reproduce reproduce-sorting bench openapi clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 
+# Everything: the tests, training, the experiments and the converters (torch, MuJoCo, SB3).
 $(VENV)/.installed: pyproject.toml | $(BIN)/activate
-	$(BIN)/pip install --quiet -e '.[dev,sb3]'
+	$(BIN)/pip install --quiet -e '.[dev]'
+	touch $@
+
+# What serving needs, and no more: no torch, no MuJoCo, no Playwright.
+$(VENV)/.installed-serve: pyproject.toml | $(BIN)/activate
+	$(BIN)/pip install --quiet -e .
 	touch $@
 
 install: $(VENV)/.installed
 
-serve: install
+install-serve: $(VENV)/.installed-serve
+
+serve: install-serve
 	$(BIN)/xrl serve --demo
 
 # The whole suite on SQLite, then the service and deployment tests again on a real

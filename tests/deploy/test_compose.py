@@ -82,10 +82,12 @@ def test_secrets_come_from_the_environment():
     assert "XRL_API_KEYS=" not in dockerfile and "PASSWORD" not in dockerfile
 
 
-def test_dockerfile_is_slim_non_root_with_pinned_cpu_torch():
+def test_dockerfile_is_slim_non_root_and_installs_no_extras():
     dockerfile = (ROOT / "Dockerfile").read_text()
     assert dockerfile.startswith("#") and "FROM python:3.11-slim" in dockerfile
-    assert "torch==2.13.0" in dockerfile and "whl/cpu" in dockerfile
+    # The package alone: serving needs no extra (tests/packaging/test_slim_install.py).
+    installs = [line for line in dockerfile.splitlines() if "pip install" in line]
+    assert installs == ["RUN pip install -e . && chown -R xrl /app"]
     users = [line.split()[1] for line in dockerfile.splitlines() if line.startswith("USER ")]
     assert users and users[-1] not in ("root", "0")
     copied = {word for line in dockerfile.splitlines() if line.startswith("COPY ")

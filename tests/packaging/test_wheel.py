@@ -4,7 +4,6 @@ run from it migrates a database with no checkout around it."""
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 import sys
 import zipfile
@@ -13,23 +12,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def source_tree(to: Path) -> Path:
-    """The repository's files (tracked, or new and not ignored): no build/ left from earlier."""
-    files = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard"],
-                           cwd=ROOT, check=True, capture_output=True, text=True).stdout.split()
-    for name in files:
-        if (ROOT / name).is_file():
-            (to / name).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(ROOT / name, to / name)
-    return to
-
-
-def test_a_wheel_install_migrates_without_the_repository(tmp_path):
-    src = source_tree(tmp_path / "src")
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation",
-                    "-q", "-w", str(tmp_path / "dist"), str(src)],
-                   check=True, capture_output=True, timeout=300)
-    (wheel,) = (tmp_path / "dist").glob("xrl_explain-*.whl")
+def test_a_wheel_install_migrates_without_the_repository(tmp_path, wheel):
     names = zipfile.ZipFile(wheel).namelist()
     migrations = sorted(n for n in names if n.startswith("service/migrations/"))
     expected = sorted(f"service/migrations/{p.relative_to(ROOT / 'migrations')}"
