@@ -21,10 +21,13 @@ import httpx
 import pytest
 from fastapi.testclient import TestClient
 from serverkit import ServerProcess
+from sqlalchemy import delete
 
 from service import db
 from service.app import create_app
 from service.demo import SORTING_FILES, ensure_demo_agents
+from service.models import Artifact
+from service.registry import crud
 from service.settings import Settings
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -124,6 +127,21 @@ def expected_answers(tmp: Path) -> list[Any]:
         return [client.post(path, json=body).json() for path, body in QUESTIONS]
 
 
+def add_legacy_version(url: str, meta: dict[str, Any]) -> int:
+    """A sorting version of the demo's weights without its ONNX export; its number."""
+    engine = db.make_engine(url)
+    with db.session_factory(engine)() as s:
+        version = crud.add_network_version(s, "sorting", meta["architecture"], meta["spec"],
+                                           (SORTING_FILES / "weights.safetensors").read_bytes(),
+                                           "registered before exports", [])
+        s.execute(delete(Artifact).where(Artifact.version_id == version.id,
+                                         Artifact.kind == "onnx"))
+        s.commit()
+        number = version.number
+    engine.dispose()
+    return number
+
+
 class SlimServer(ServerProcess):
     """`xrl serve` of the venv, outside the checkout."""
 
@@ -156,6 +174,14 @@ def test_it_serves_the_demo_agents_as_the_full_install_does(slim, tmp_path):
             "weights": ("w", (SORTING_FILES / "weights.safetensors").read_bytes(), "x")})
         assert refused.status_code == 422
         assert f"architecture 'paper-cnn' needs PyTorch: {TRAIN}" in refused.text
+        # A version registered before ONNX exports (here by the full install, its export
+        # dropped) would be exported on first load: the same words, not a traceback.
+        legacy = add_legacy_version(server.database_url, meta)
+        r = httpx.post(base + "/explain", json={"agent": "sorting", "version": legacy,
+                                                "state": PNGS[0]})
+        assert r.status_code == 501
+        assert r.json() == {"detail": "serving a network version registered before ONNX "
+                                      f"exports needs PyTorch: {TRAIN}"}
     finally:
         server.stop()
     assert "demo agents registered: navigation-deterministic, navigation-stochastic, " \
