@@ -8,16 +8,20 @@ export MUJOCO_GL ?= egl
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install --quiet --upgrade pip
 
 # Everything: the tests, training, the experiments and the converters (torch, MuJoCo, SB3).
 $(VENV)/.installed: pyproject.toml | $(BIN)/activate
+	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[dev]'
 	touch $@
 
-# What serving needs, and no more: no torch, no MuJoCo, no Playwright.
+# What serving needs, and no more: no torch, no MuJoCo, no Playwright. uv installs it: it
+# fetches in parallel and compiles no bytecode up front, which made a fresh `make serve` ready
+# in about 40 s here against about 230 s with pip.
+UV := uv==0.13.8
 $(VENV)/.installed-serve: pyproject.toml | $(BIN)/activate
-	$(BIN)/pip install --quiet -e .
+	$(BIN)/pip install --quiet $(UV)
+	$(BIN)/uv pip install --quiet --python $(BIN)/python -e .
 	touch $@
 
 install: $(VENV)/.installed
