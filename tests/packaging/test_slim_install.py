@@ -198,3 +198,11 @@ def test_a_command_that_needs_the_train_extra_says_so(slim, tmp_path, command):
     assert out.returncode == 1
     assert out.stderr == f"xrl {' '.join(command[:2])} needs PyTorch: {TRAIN}\n"
     assert not (tmp_path / "out.onnx").exists()
+
+
+def test_the_torch_runtime_needs_the_train_extra(slim, tmp_path):
+    out = subprocess.run([slim / "xrl", "serve"], cwd=tmp_path, capture_output=True, text=True,
+                         timeout=120, env=clean_env(XRL_NETWORK_RUNTIME="torch"))
+    assert out.returncode == 2
+    assert out.stderr == ("XRL_NETWORK_RUNTIME: Value error, the torch runtime needs PyTorch: "
+                          f"{TRAIN} (got 'torch')\n")
