@@ -16,8 +16,7 @@ $(VENV)/.installed: pyproject.toml | $(BIN)/activate
 	touch $@
 
 # What serving needs, and no more: no torch, no MuJoCo, no Playwright. uv installs it: it
-# fetches in parallel and compiles no bytecode up front, which made a fresh `make serve` ready
-# in about 40 s here against about 230 s with pip.
+# fetches in parallel and compiles no bytecode up front, several times faster than pip.
 UV := uv==0.13.8
 $(VENV)/.installed-serve: pyproject.toml | $(BIN)/activate
 	$(BIN)/pip install --quiet $(UV)
