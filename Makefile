@@ -4,19 +4,30 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: install serve test lint docs reproduce reproduce-sorting bench openapi clean
+.PHONY: install install-serve serve test lint docs reproduce reproduce-sorting bench openapi clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install --quiet --upgrade pip
 
+# Everything: the tests, training, the experiments and the converters (torch, MuJoCo, SB3).
 $(VENV)/.installed: pyproject.toml | $(BIN)/activate
-	$(BIN)/pip install --quiet -e '.[dev,sb3]'
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e '.[dev]'
+	touch $@
+
+# What serving needs, and no more: no torch, no MuJoCo, no Playwright. uv installs it: it
+# fetches in parallel and compiles no bytecode up front, several times faster than pip.
+UV := uv==0.13.8
+$(VENV)/.installed-serve: pyproject.toml | $(BIN)/activate
+	$(BIN)/pip install --quiet $(UV)
+	$(BIN)/uv pip install --quiet --python $(BIN)/python -e .
 	touch $@
 
 install: $(VENV)/.installed
 
-serve: install
+install-serve: $(VENV)/.installed-serve
+
+serve: install-serve
 	$(BIN)/xrl serve --demo
 
 # The whole suite on SQLite, then the service and deployment tests again on a real

@@ -278,7 +278,9 @@ def exported_version(version_id: int, number: int, weights: bytes, meta: dict[st
                      run_limits: RunLimits, deadlines: Deadlines = DEADLINES) -> OnnxVersion:
     """A version registered before ONNX exports: its weights exported now, in this process."""
     from service.registry.networks import exported
+    from xrl_core.extras import require
 
+    require("serving a network version registered before ONNX exports", "torch", "safetensors")
     log.info("exporting network version %s to ONNX (registered before exports)", version_id)
     _, _, run = exported(meta["architecture"], meta["spec"], weights, observation, n_actions,
                          limits, run_limits)
