@@ -19,7 +19,7 @@ from typing import Any
 from fastapi import APIRouter, FastAPI, Response
 from pydantic import BaseModel
 
-from service.api.deps import ReadAuth
+from service.api.deps import ReadHandlerAuth
 from service.app import create_app
 from service.schemas import ExplainRequest
 
@@ -36,7 +36,7 @@ def create() -> FastAPI:
 
 def ceiling_router(bodies: dict[str, tuple[bytes, type[BaseModel]]]) -> APIRouter:
     """POST routes answering path -> (fixed body, after validating the request as model)."""
-    router = APIRouter(dependencies=[ReadAuth], include_in_schema=False)
+    router = APIRouter(dependencies=[ReadHandlerAuth], include_in_schema=False)
     for path, (content, model) in bodies.items():
         router.add_api_route(path, fixed_endpoint(content, model), methods=["POST"])
     return router

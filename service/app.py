@@ -25,6 +25,7 @@ from service.calibration.answers import Calibration
 from service.calibration.expiry import expire_periodically
 from service.explain.batching import NetworkBatcher
 from service.explain.cache import AgentCache, AnswerCache
+from service.keys import KeyRing
 from service.live import LiveBoard, live_folder
 from service.runtime.inflight import InFlight
 from service.runtime.middleware import LimitsAndTiming
@@ -65,7 +66,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             db.upgrade(settings.database_url)
         db.check_migrated(engine, head)  # refuses to start on a database that is behind
         if settings.local_mode:
-            log.warning("xrl-explain: local mode, no API keys configured (XRL_API_KEYS): "
+            log.warning("xrl-explain: local mode, no API keys configured (XRL_API_KEYS, "
+                        "XRL_API_KEYS_FILE): "
                         "write endpoints are open, so serve on 127.0.0.1 only")
         interval = settings.statement_expiry_interval_s
         expiry = (asyncio.get_running_loop().create_task(expire_periodically(engine, interval))
@@ -94,9 +96,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.head = head
     app.state.sessions = sessions
     app.state.db = Db(sessions)
+    app.state.keys = KeyRing.of(settings.api_keys, settings.api_keys_file)
     app.state.cache = AgentCache(engine, sessions, settings.network_runtime)
     app.state.answers = AnswerCache(settings.explain_cache_size, settings.explain_cache_bytes)
     limiter = Limiter(make_storage(settings.rate_limit_storage))
+    app.state.limiter = limiter
     app.state.auth_failures = AuthFailures(settings.auth_failures_per_minute, limiter)
     app.state.in_flight = InFlight(settings.max_answer_bytes_in_flight)
     app.state.batcher = NetworkBatcher(settings.network_batch_size)
@@ -104,13 +108,14 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                                settings.live_writes_per_second,
                                parents=bool(settings.live_dir)
                                or not settings.database_url.startswith("sqlite:///"))
-    app.state.calibration = Calibration(engine, settings.statement_ttl_s)
+    app.state.calibration = Calibration(engine, settings.statement_ttl_s,
+                                        settings.max_statements_per_episode)
     for router in ROUTERS:
         app.include_router(router)
     # Outermost last: Server-Timing covers request ids, metrics and the rate limit too.
     if settings.rate_limit_per_minute > 0:
         app.add_middleware(RateLimit, per_minute=settings.rate_limit_per_minute,
-                           limiter=limiter, keys=settings.keys)
+                           limiter=limiter, keys=app.state.keys.keys)
     app.add_middleware(RequestContext)
     app.add_middleware(LimitsAndTiming, max_body_bytes=settings.max_body_bytes,
                        body_idle_timeout_s=settings.body_idle_timeout_s,

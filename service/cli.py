@@ -100,7 +100,8 @@ def serve(
     settings = service_settings()
     if settings.local_mode and host not in LOOPBACK:
         typer.echo(f"refusing to serve on {host} without API keys: set XRL_API_KEYS "
-                   "(comma-separated) or serve on 127.0.0.1 (local mode)", err=True)
+                   "(comma-separated) or XRL_API_KEYS_FILE, or serve on 127.0.0.1 (local mode)",
+                   err=True)
         raise typer.Exit(2)
     if workers > 1 and not os.environ.get("PROMETHEUS_MULTIPROC_DIR"):
         import tempfile

@@ -206,6 +206,19 @@ class Study(RecordModel):
     styles: Mapped[list[str]] = mapped_column(JSON)
 
 
+class StudyParticipant(RecordModel):
+    """A participant a study's owner invited: their name, and the SHA-256 of the token that
+    lets them (and only them) ask for and rate their trials."""
+
+    __tablename__ = "study_participants"
+    __table_args__ = (UniqueConstraint("study_id", "participant"),)
+
+    # No index of its own: the unique (study_id, participant) index serves lookups by study.
+    study_id: Mapped[int] = mapped_column(ForeignKey("studies.id", ondelete="CASCADE"))
+    participant: Mapped[str] = mapped_column(String(128))
+    token_sha256: Mapped[str] = mapped_column(String(64), unique=True)
+
+
 class Rating(RecordModel):
     """How useful one explanation was to the person who read it (1-5); null until rated."""
 

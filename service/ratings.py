@@ -8,6 +8,7 @@ style drawn at random (or from a fixed design), and never tells them which style
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 import math
@@ -15,7 +16,7 @@ import secrets
 from collections.abc import Iterable, Sequence
 from typing import Any
 
-from sqlalchemy import func, select
+from sqlalchemy import func, select, update
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
@@ -23,8 +24,7 @@ from service import errors
 from service.explain.answers import explain
 from service.explain.cache import AgentCache
 from service.explain.questions import parse_states
-from service.models import Rating, Study, utcnow
-from service.registry import crud
+from service.models import Rating, Study, StudyParticipant, utcnow
 from service.schemas import (
     RatingCreate,
     RatingPublic,
@@ -148,20 +148,62 @@ def _state(text: str) -> int | str:
 
 def rate_trial(session: Session, study: Study, trial: int, participant: str,
                rating: int) -> Rating:
+    """The participant's rating of a trial shown to them, given once (409 after)."""
     row = session.scalar(select(Rating).where(Rating.id == trial, Rating.study_id == study.id))
     if row is None or row.participant != participant:
         raise errors.NotFound(f"study {study.name!r} has no explanation {trial} shown to "
                               "this participant")
-    row.rating = rating
-    row.rated_at = utcnow()
+    # Set only while unset, in the UPDATE itself: two ratings at once keep the first.
+    done = session.execute(update(Rating).where(Rating.id == row.id, Rating.rating.is_(None))
+                           .values(rating=rating, rated_at=utcnow()))
+    if getattr(done, "rowcount", 1) != 1:
+        session.rollback()
+        raise errors.Conflict(f"explanation {trial} of study {study.name!r} is rated already; "
+                              "a participant rates each explanation once")
     session.commit()
+    session.refresh(row)
     return row
 
 
-def add_rating(session: Session, body: RatingCreate) -> Rating:
-    """A rating of an explanation of an agent that exists (404 otherwise, nothing kept); it
-    outlives the agent, as the explanation the person read does."""
-    crud.get_agent(session, body.agent)
+class TokenRefused(errors.Forbidden):
+    def __init__(self, study: str):
+        super().__init__(f"the participant token is not one study {study!r} issued")
+
+
+def invite(session: Session, study: Study, participant: str) -> str:
+    """A new participant of `study` and their token (only its SHA-256 is kept): 409 when the
+    participant was invited already."""
+    token = secrets.token_urlsafe(32)
+    session.add(StudyParticipant(study_id=study.id, participant=participant,
+                                 token_sha256=hashlib.sha256(token.encode()).hexdigest()))
+    try:
+        session.commit()
+    except IntegrityError as e:
+        session.rollback()
+        raise errors.Conflict(f"participant {participant!r} of study {study.name!r} was "
+                              "invited already") from e
+    return token
+
+
+def participant_of(session: Session, study: Study, token: str) -> str:
+    """The participant that `token` names in `study` (403 for any other token)."""
+    name = session.scalar(select(StudyParticipant.participant).where(
+        StudyParticipant.study_id == study.id,
+        StudyParticipant.token_sha256 == hashlib.sha256(token.encode()).hexdigest()))
+    if name is None:
+        raise TokenRefused(study.name)
+    return name
+
+
+def add_rating(session: Session, cache: AgentCache, body: RatingCreate) -> Rating:
+    """A rating of an explanation the service could have given: an agent, version, state and
+    action that exist (404 for the agent or version, 422 naming the field otherwise; nothing
+    kept). It outlives the agent, as the explanation the person read does."""
+    d, _ = cache.get(body.agent, body.version, None)
+    if d.discrete:
+        parse_states(d, [body.state], batch=False)
+    if body.chosen_action not in d.action_ids:
+        raise errors.UnknownAction(body.chosen_action, d.action_ids, "chosen_action")
     now = utcnow()
     row = Rating(created_at=now, study_id=None, participant=body.participant, source=body.source,
                  agent=body.agent, version=body.version, state=str(body.state),

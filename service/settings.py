@@ -50,7 +50,10 @@ class Settings(BaseSettings):
     database_url: str = Field(default_factory=default_database_url)
     """SQLAlchemy URL; a SQLite file under data/ by default (WAL mode), PostgreSQL works too."""
     api_keys: str = ""
-    """Comma-separated bearer keys for write endpoints. Empty: local mode, 127.0.0.1 only."""
+    """Comma-separated bearer keys, each with every role on every agent (service.keys).
+    No key here nor in XRL_API_KEYS_FILE: local mode, 127.0.0.1 only."""
+    api_keys_file: str = ""
+    """A TOML file of named keys scoped to roles and agents (service.keys), read at start."""
     read_requires_key: bool = False
     """Also require a key for reading and /explain (open by default)."""
     max_body_bytes: int = 16 * 1024 * 1024
@@ -138,6 +141,12 @@ class Settings(BaseSettings):
     access_log: bool = True
     """A log line per request (method, path, status, server time, request id), written by a
     thread of its own, off the event loop."""
+    max_statements_per_episode: int = Field(default=10_000, ge=1)
+    """Most statements one episode of an agent may hold (an /explain with its `episode_id`
+    past it is a 422 naming `episode_id`); checked as they are committed."""
+    max_statements_per_key_per_minute: int = Field(default=10_000, ge=1)
+    """Most statements one API key may record a minute (sliding window; 429 with Retry-After
+    past it): the rows a key can add are bounded, whatever its episode ids."""
     statement_ttl_s: float = Field(default=7 * 24 * 3600, gt=0)
     """How long a statement /explain made for an `episode_id` waits for that episode; after
     that it counts as unresolved (never as a failure)."""
@@ -157,12 +166,9 @@ class Settings(BaseSettings):
         return uri
 
     @property
-    def keys(self) -> tuple[str, ...]:
-        return tuple(k.strip() for k in self.api_keys.split(",") if k.strip())
-
-    @property
     def local_mode(self) -> bool:
-        return not self.keys
+        """No key configured: the app's KeyRing (service.keys) is empty."""
+        return not any(k.strip() for k in self.api_keys.split(",")) and not self.api_keys_file
 
     @property
     def sample_limits(self) -> SampleLimits:

@@ -18,8 +18,8 @@ BEST_CALIBRATED = "best_calibrated"
 class Calibration:
     """One per app: the statement writer and the summaries of the versions asked about."""
 
-    def __init__(self, engine: Engine, ttl_s: float):
-        self.writer = StatementWriter(engine, ttl_s)
+    def __init__(self, engine: Engine, ttl_s: float, max_per_episode: int = 10_000):
+        self.writer = StatementWriter(engine, ttl_s, max_per_episode)
         self.summaries = SummaryCache(engine)
 
     def summary(self, d: AgentDef, lv: LoadedVersion, memory_stamp: int) -> Summary:

@@ -10,17 +10,18 @@ from __future__ import annotations
 
 import asyncio
 import functools
+from collections import Counter
 from collections.abc import Sequence
 from datetime import timedelta
 from typing import Any
 
 import orjson
-from sqlalchemy import Engine
+from sqlalchemy import Connection, Engine, func, select
 from sqlalchemy.exc import IntegrityError
 from starlette.concurrency import run_in_threadpool
 
 from service import errors
-from service.models import driver_insert, driver_timestamp, utcnow
+from service.models import Statement, driver_insert, driver_timestamp, utcnow
 from service.registry.rules import METHOD_ORDER
 from service.runtime.observability import STATEMENTS, child
 
@@ -71,9 +72,10 @@ class StatementWriter:
     meanwhile) fails alone.
     """
 
-    def __init__(self, engine: Engine, ttl_s: float):
+    def __init__(self, engine: Engine, ttl_s: float, max_per_episode: int = 10_000):
         self.engine = engine
         self.ttl = timedelta(seconds=ttl_s)
+        self.max_per_episode = max_per_episode
         self._loop: asyncio.AbstractEventLoop | None = None
         self._waiting: list[tuple[asyncio.Future[None], list[dict[str, Any]]]] = []
         self._task: asyncio.Task[None] | None = None
@@ -121,6 +123,7 @@ class StatementWriter:
         now = utcnow()
         try:
             with self.engine.begin() as conn:
+                self._check_episodes(conn, rows)
                 dialect = conn.dialect
                 stamps = (driver_timestamp(dialect, now), driver_timestamp(dialect, now + self.ttl))
                 # ON CONFLICT DO NOTHING: a retried question (same episode and step) is kept
@@ -136,3 +139,23 @@ class StatementWriter:
         except IntegrityError as e:  # the version went away while it was being explained
             raise errors.Conflict("the version explained was deleted before its statement "
                                   "could be recorded; ask again") from e
+
+    def _check_episodes(self, conn: Connection, rows: list[dict[str, Any]]) -> None:
+        """Refuse rows that would take an episode past XRL_MAX_STATEMENTS_PER_EPISODE: one
+        count per agent, in the commit's transaction (two workers committing to one episode
+        at the same moment may each pass it by their own rows)."""
+        adding = Counter((r["agent_id"], r["episode_id"]) for r in rows)
+        for agent_id in {a for a, _ in adding}:
+            episodes = [e for a, e in adding if a == agent_id]
+            held: dict[str, int] = {e: n for e, n in conn.execute(
+                select(Statement.episode_id, func.count()).where(
+                    Statement.agent_id == agent_id, Statement.episode_id.in_(episodes))
+                .group_by(Statement.episode_id))}
+            for episode in episodes:
+                n = held.get(episode, 0)
+                if n + adding[(agent_id, episode)] > self.max_per_episode:
+                    raise errors.InvalidInput("episode_id", (
+                        f"episode {episode!r} holds {n} statements; "
+                        f"{adding[(agent_id, episode)]} more would pass the "
+                        f"{self.max_per_episode} one episode may hold (setting "
+                        "XRL_MAX_STATEMENTS_PER_EPISODE)"))

@@ -9,7 +9,7 @@ also serialises concurrent writers of one agent on SQLite and PostgreSQL alike.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from typing import Any
 
 import numpy as np
@@ -166,9 +166,13 @@ def read_table(session: Session, agent: Agent, number: int, kind: str) -> NDArra
     return npy_to_array(art.data, art.sha256, f"{kind} of {agent.name} v{number}")
 
 
-def list_agents(session: Session, skip: int, limit: int) -> tuple[list[Agent], int]:
-    count = session.scalar(select(func.count()).select_from(Agent)) or 0
-    agents = session.scalars(select(Agent).order_by(Agent.name).offset(skip).limit(limit)).all()
+def list_agents(session: Session, skip: int, limit: int,
+                only: Collection[str] | None = None) -> tuple[list[Agent], int]:
+    """A page of the agents by name, of those named in `only` (None: all), and their count."""
+    where = [] if only is None else [Agent.name.in_(sorted(only))]
+    count = session.scalar(select(func.count()).select_from(Agent).where(*where)) or 0
+    agents = session.scalars(select(Agent).where(*where).order_by(Agent.name)
+                             .offset(skip).limit(limit)).all()
     return list(agents), count
 
 

@@ -23,7 +23,8 @@ import mmap
 import os
 import tempfile
 import time
-from collections.abc import Iterator
+from collections import OrderedDict
+from collections.abc import Iterator, Sequence
 from typing import Any
 from urllib.parse import urlparse
 
@@ -36,6 +37,7 @@ from limits.storage.base import TimestampedSlidingWindow
 from starlette.types import ASGIApp, Receive, Scope, Send
 
 from service.db import mask_passwords
+from service.keys import ApiKey, digest
 from service.settings import async_storage
 
 log = logging.getLogger("xrl.ratelimit")
@@ -240,11 +242,12 @@ class Limiter:
             log.warning("rate limit storage failed (%s: %s); requests are not limited while "
                         "it does", type(e).__name__, mask_passwords(str(e)))
 
-    async def wait(self, item: RateLimitItem, caller: str, take: bool) -> float:
-        """0 when `caller` may make a request under `item` now (counting it, with `take`),
-        else the seconds until it may."""
+    async def wait(self, item: RateLimitItem, caller: str, take: bool, cost: int = 1) -> float:
+        """0 when `caller` may make a request under `item` now (counting it `cost` times, with
+        `take`), else the seconds until it may."""
         try:
-            allowed = await (self.strategy.hit if take else self.strategy.test)(item, caller)
+            check = self.strategy.hit if take else self.strategy.test
+            allowed = await check(item, caller, cost=cost)
             if allowed:
                 return 0.0
             stats = await self.strategy.get_window_stats(item, caller)
@@ -254,6 +257,22 @@ class Limiter:
         return max(0.001, stats.reset_time - time.time())
 
 
+    async def known(self, key: str) -> bool:
+        """Whether the marker `key` is set (a failing storage: yes, as `wait` lets through)."""
+        try:
+            return bool(await self.storage.get(key))
+        except Exception as e:  # noqa: BLE001 - whatever the store's client raises
+            self._failed(e)
+            return True
+
+    async def mark(self, key: str, expiry: float) -> None:
+        """Set the marker `key` for `expiry` seconds from its first setting."""
+        try:
+            await self.storage.incr(key, int(expiry))
+        except Exception as e:  # noqa: BLE001
+            self._failed(e)
+
+
 def client_address(scope: Scope) -> str:
     """The client's address: the peer's, or the one a trusted proxy forwarded (uvicorn puts it
     in the scope when the peer is in XRL_FORWARDED_ALLOW_IPS)."""
@@ -261,29 +280,49 @@ def client_address(scope: Scope) -> str:
     return client[0] if client else "-"
 
 
-def verified_key(headers: Any, keys: tuple[str, ...]) -> str | None:
-    """The API key of `Authorization: Bearer <key>` (the scheme in any case) when it is one of
-    `keys`, else None. Every key is compared, so timing says nothing about which matched."""
+def bearer_token(headers: Any) -> str | None:
+    """The token of `Authorization: Bearer <token>` (the scheme in any case), else None."""
     header = headers.get("authorization", "") if hasattr(headers, "get") else ""
     scheme, _, token = header.partition(" ")
     token = token.strip()
-    if scheme.lower() != "bearer" or not token or not keys:
+    return token if scheme.lower() == "bearer" and token else None
+
+
+def verified_key(headers: Any, keys: Sequence[ApiKey]) -> ApiKey | None:
+    """The key of `Authorization: Bearer <key>` when it is one of `keys`, else None. The
+    token's SHA-256 is compared with every key's, so timing says nothing about which
+    matched (nor how much of it)."""
+    token = bearer_token(headers)
+    if token is None or not keys:
         return None
+    token_digest = digest(token)
     match = None
     for k in keys:
-        if hmac.compare_digest(token.encode(), k.encode()):
+        if hmac.compare_digest(token_digest, k.digest):
             match = k
     return match
 
 
 class AuthFailures:
     """Requests with a missing or wrong key, per client address: past `per_minute` (bursts
-    of a sixth of it) an address gets 429 on anything that needs a key, a right key
-    included, until its window allows again: keys cannot be guessed at speed."""
+    of a sixth of it) an address gets 429 on anything that needs a key until its window
+    allows again, so keys cannot be guessed at speed.
+
+    A valid key that was already accepted from the address (in the last `KNOWN_S` seconds)
+    goes on working while the address is throttled: one client's bad keys do not lock out
+    another client behind the same address. Any other key, a right guess included, waits
+    like a wrong one: while throttled, a guess learns nothing."""
+
+    KNOWN_S = 600
+    """How long a key accepted from an address stays known there (refreshed while in use)."""
+    MEMO_S = 60.0
+    """How long a worker trusts its own memory of that before asking the storage again."""
+    MEMO_SIZE = 10_000
 
     def __init__(self, per_minute: float, limiter: Limiter):
         self.item = per_minute_item(per_minute)
         self.limiter = limiter
+        self._known: OrderedDict[str, float] = OrderedDict()
 
     async def blocked(self, address: str) -> float:
         """Seconds until `address` may try a key again (0: now)."""
@@ -291,6 +330,26 @@ class AuthFailures:
 
     async def failed(self, address: str) -> None:
         await self.limiter.wait(self.item, "authfail:" + address, take=True)
+
+    async def admits(self, address: str, key: ApiKey) -> float:
+        """0 when the valid `key` may be used from `address` now, else the seconds to wait."""
+        pair = f"authok:{address}:{key.id}"
+        now = time.monotonic()
+        if self._known.get(pair, 0.0) > now:
+            return 0.0
+        # The marker lives in buckets of KNOWN_S seconds, this one's and the last's: a key in
+        # use keeps it set (each admission marks the current bucket), an unused one drops out.
+        bucket = int(time.time() // self.KNOWN_S)
+        wait = await self.blocked(address)
+        if wait and not (await self.limiter.known(f"{pair}:{bucket}")
+                         or await self.limiter.known(f"{pair}:{bucket - 1}")):
+            return wait
+        self._known[pair] = now + self.MEMO_S
+        self._known.move_to_end(pair)
+        while len(self._known) > self.MEMO_SIZE:
+            self._known.popitem(last=False)
+        await self.limiter.mark(f"{pair}:{bucket}", 2 * self.KNOWN_S)
+        return 0.0
 
 
 class RateLimit:
@@ -305,7 +364,7 @@ class RateLimit:
     EXEMPT = ("/healthz", "/readyz", "/metrics")
 
     def __init__(self, app: ASGIApp, per_minute: float, limiter: Limiter,
-                 keys: tuple[str, ...] = ()):
+                 keys: Sequence[ApiKey] = ()):
         self.app = app
         self.keys = keys
         self.per_minute = per_minute
@@ -317,7 +376,7 @@ class RateLimit:
             if name == b"authorization":
                 key = verified_key({"authorization": value.decode("latin-1")}, self.keys)
                 if key is not None:
-                    return "key:" + hashlib.sha256(key.encode()).hexdigest()[:32]
+                    return "key:" + key.id
                 break
         return "addr:" + client_address(scope)
 

@@ -96,6 +96,8 @@ from service.schemas.explain import (
 )
 from service.schemas.studies import (
     Participant,
+    ParticipantCreate,
+    ParticipantPublic,
     RatingCreate,
     RatingPublic,
     RatingsPublic,
@@ -188,6 +190,8 @@ __all__ = [
     "StepIn",
     "StepPublic",
     "StoredText",
+    "ParticipantCreate",
+    "ParticipantPublic",
     "StudyCreate",
     "StudyPublic",
     "StudySummary",

@@ -146,10 +146,12 @@ def error_responses(*codes: int) -> dict[int | str, dict[str, Any]]:
     """OpenAPI entries for the error statuses a route can answer."""
     words = {
         401: "Missing or invalid API key.",
+        403: "The API key lacks the role this needs on the agent.",
         404: "Unknown agent, version or alias.",
         408: "The request body stopped arriving.",
         409: "Conflict: the name exists, or the episode_id was sent with other content.",
         413: "Request body over the size limit.",
+        429: "Too many requests (or wrong keys, or statements); retry after Retry-After s.",
         500: "A stored artifact failed its sha256 check.",
         503: "The database is unavailable; retry after Retry-After seconds.",
     }

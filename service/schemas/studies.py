@@ -9,6 +9,7 @@ from pydantic import (
     BeforeValidator,
     ConfigDict,
     Field,
+    model_validator,
 )
 
 from service.schemas.common import (
@@ -106,8 +107,43 @@ class StudyPublic(BaseModel):
     created_at: Timestamp
 
 
-class TrialCreate(Input):
+Token = Annotated[str, Field(min_length=1, max_length=128, description=(
+    "The participant token the study's owner was given for this participant "
+    "(POST /v1/studies/{study}/participants): it names the participant."))]
+
+
+class _ParticipantRef(Input):
+    """A participant named by their token, or by name with the owner's key (local mode: by
+    name, the local user is the owner)."""
+
+    participant: Participant | None = Field(default=None, min_length=1, description=(
+        "The participant's name: only with a key with the manage role on the study's agent "
+        "(or in local mode); otherwise send `token`."))
+    token: Token | None = None
+
+    @model_validator(mode="after")
+    def _one_of(self) -> _ParticipantRef:
+        if (self.participant is None) == (self.token is None):
+            raise ValueError("give exactly one of `participant` and `token`")
+        return self
+
+
+class TrialCreate(_ParticipantRef):
+    pass
+
+
+class ParticipantCreate(Input):
     participant: Participant = Field(min_length=1)
+
+
+class ParticipantPublic(BaseModel):
+    """An invited participant; the token is shown this once (only its SHA-256 is kept)."""
+
+    study: str
+    participant: str
+    token: str = Field(description="Give it to the participant: it is their access to the "
+                                   "study's trials, as `?token=` in the study page's URL.")
+    url: str = Field(description="The study page for this participant, token included.")
 
 
 class TrialPublic(BaseModel):
@@ -124,8 +160,7 @@ class TrialPublic(BaseModel):
     counterfactuals: list[str]
 
 
-class TrialRating(Input):
-    participant: Participant = Field(min_length=1)
+class TrialRating(_ParticipantRef):
     rating: RatingValue
 
 

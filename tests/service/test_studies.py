@@ -31,14 +31,15 @@ def study(client, name="s1", **kw):
     return client.put(f"/v1/studies/{name}", json=body)
 
 
-def run_participant(client, name, participant, scores):
+def run_participant(client, name, participant, scores, token=None):
     shown = []
+    who = {"participant": participant} if token is None else {"token": token}
     for score in scores:
-        t = client.post(f"/v1/studies/{name}/trials", json={"participant": participant})
+        t = client.post(f"/v1/studies/{name}/trials", json=who)
         assert t.status_code == 200, t.text
         shown.append(t.json())
         r = client.post(f"/v1/studies/{name}/trials/{t.json()['trial']}/rating",
-                        json={"participant": participant, "rating": score})
+                        json={**who, "rating": score})
         assert r.status_code == 204, r.text
     return shown
 
@@ -163,7 +164,10 @@ def test_exports_and_summaries_need_the_write_key(settings, demo, nav_tables):
         assert c.put("/v1/studies/s1", json={"agent": NAV, "states": ROOMS}).status_code == 401
         assert c.put("/v1/studies/s1", json={"agent": NAV, "states": ROOMS},
                      headers=auth).status_code == 201
-        run_participant(c, "s1", "p1", [4])  # participants need no key (reads are open)
+        invited = c.post("/v1/studies/s1/participants", json={"participant": "p1"}, headers=auth)
+        assert invited.status_code == 201, invited.text
+        # Participants need no key: the token the owner was given for them.
+        run_participant(c, "s1", "p1", [4], token=invited.json()["token"])
         for path in ("/v1/studies/s1/ratings", "/v1/studies/s1/ratings?format=csv",
                      "/v1/studies/s1/summary", "/v1/ratings"):
             assert c.get(path).status_code == 401, path

@@ -2,10 +2,21 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import APIRouter, Path, Query, Response, status
+from fastapi import APIRouter, Path, Query, Request, Response, status
 from sqlalchemy.orm import Session
 
-from service.api.deps import AgentPath, DbDep, KeyFirstRoute, ReadAuth, SettingsDep, WriteAuth
+from service.api.deps import (
+    AgentPath,
+    DbDep,
+    KeyFirstRoute,
+    ManageAuth,
+    ManageHandlerAuth,
+    ReadAnyAuth,
+    ReadAuth,
+    SettingsDep,
+    allow,
+    caller,
+)
 from service.registry import crud, samples
 from service.schemas import (
     MAX_INT,
@@ -17,12 +28,14 @@ from service.schemas import (
 )
 
 router = APIRouter(prefix="/v1/agents", tags=["agents"], route_class=KeyFirstRoute,
-                   responses=error_responses(401, 404, 408, 409, 413, 503))
+                   responses=error_responses(401, 403, 404, 408, 409, 413, 503))
 
 
-@router.post("", status_code=status.HTTP_201_CREATED, dependencies=[WriteAuth])
-async def create_agent(body: AgentCreate, db: DbDep, settings: SettingsDep) -> AgentPublic:
+@router.post("", status_code=status.HTTP_201_CREATED, dependencies=[ManageHandlerAuth])
+async def create_agent(body: AgentCreate, db: DbDep, settings: SettingsDep,
+                       request: Request) -> AgentPublic:
     """Register an agent: its name, the task's words for explanations, and its parameters."""
+    allow(request, "manage", body.name)
     limits = settings.sample_limits
 
     def work(s: Session) -> AgentPublic:
@@ -30,12 +43,16 @@ async def create_agent(body: AgentCreate, db: DbDep, settings: SettingsDep) -> A
     return await db.run(work)
 
 
-@router.get("", dependencies=[ReadAuth])
-async def list_agents(db: DbDep, skip: int = Query(0, ge=0, le=MAX_INT),
+@router.get("", dependencies=[ReadAnyAuth])
+async def list_agents(db: DbDep, settings: SettingsDep, request: Request,
+                      skip: int = Query(0, ge=0, le=MAX_INT),
                       limit: int = Query(100, ge=1, le=1000)) -> AgentsPublic:
-    """List agents by name, a page at a time."""
+    """List agents by name, a page at a time (where reads need a key, those it may read)."""
+    key = caller(request)
+    only = key.agents if settings.read_requires_key and key is not None else None
+
     def work(s: Session) -> AgentsPublic:
-        agents, count = crud.list_agents(s, skip, limit)
+        agents, count = crud.list_agents(s, skip, limit, only)
         return AgentsPublic(data=crud.agents_public(s, agents), count=count)
     return await db.run(work)
 
@@ -48,7 +65,7 @@ async def get_agent(name: AgentPath, db: DbDep) -> AgentPublic:
     return await db.run(work)
 
 
-@router.patch("/{name}", dependencies=[WriteAuth])
+@router.patch("/{name}", dependencies=[ManageAuth])
 async def update_agent(name: AgentPath, body: AgentUpdate, db: DbDep) -> AgentPublic:
     """Change an agent's words and parameters (only the fields sent); answers follow at once."""
     def work(s: Session) -> AgentPublic:
@@ -56,7 +73,7 @@ async def update_agent(name: AgentPath, body: AgentUpdate, db: DbDep) -> AgentPu
     return await db.run(work)
 
 
-@router.delete("/{name}", status_code=status.HTTP_204_NO_CONTENT, dependencies=[WriteAuth])
+@router.delete("/{name}", status_code=status.HTTP_204_NO_CONTENT, dependencies=[ManageAuth])
 async def delete_agent(name: AgentPath, db: DbDep) -> None:
     """Delete an agent with all its versions, aliases and episodes."""
     await db.run(crud.delete_agent, name)

@@ -20,7 +20,7 @@ from service.schemas import (
 
 router = APIRouter(prefix="/v1/agents/{name}", tags=["calibration"], route_class=KeyFirstRoute,
                    dependencies=[ReadAuth],
-                   responses=error_responses(401, 404, 503))
+                   responses=error_responses(401, 403, 404, 503))
 
 VersionQuery = Annotated[int | None, Query(ge=1, le=MAX_INT, description="Default "
                                            "`production`, else `latest`.")]

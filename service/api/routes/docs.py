@@ -7,10 +7,10 @@ from fastapi import APIRouter, Request
 from fastapi.openapi.docs import get_swagger_ui_html, get_swagger_ui_oauth2_redirect_html
 from fastapi.responses import HTMLResponse, JSONResponse
 
-from service.api.deps import KeyFirstRoute, ReadAuth
+from service.api.deps import KeyFirstRoute, ReadAnyAuth
 
 OPENAPI_URL = "/openapi.json"
-router = APIRouter(include_in_schema=False, route_class=KeyFirstRoute, dependencies=[ReadAuth])
+router = APIRouter(include_in_schema=False, route_class=KeyFirstRoute, dependencies=[ReadAnyAuth])
 
 
 @router.get(OPENAPI_URL)

@@ -5,7 +5,7 @@ from typing import Any
 from fastapi import APIRouter, Query
 from sqlalchemy.orm import Session
 
-from service.api.deps import AgentPath, DbDep, KeyFirstRoute, ReadAuth, WriteAuth
+from service.api.deps import AgentPath, DbDep, KeyFirstRoute, ReadAuth, RobotAuth
 from service.registry import crud, episodes
 from service.runtime.observability import EPISODES, child
 from service.schemas import (
@@ -22,12 +22,13 @@ from service.schemas import (
 
 router = APIRouter(prefix="/v1/agents/{name}/episodes", tags=["episodes"],
                    route_class=KeyFirstRoute,
-                   responses=error_responses(401, 404, 408, 409, 413, 503))
+                   responses=error_responses(401, 403, 404, 408, 409, 413, 503))
 
 
-@router.post("", dependencies=[WriteAuth])
+@router.post("", dependencies=[RobotAuth])
 async def report_episodes(name: AgentPath, body: EpisodesBody, db: DbDep) -> EpisodesResult:
-    """Report one or many finished episodes; they update memory counts (idempotent by id)."""
+    """Report one or many finished episodes; they update memory counts (idempotent by id).
+    A key with the robot role on the agent."""
     reported = body.episodes if isinstance(body, EpisodesIn) else [body]
     results = await db.run(episodes.record_episodes, name, reported)
     recorded = sum(r["status"] == "recorded" for r in results)

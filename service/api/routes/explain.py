@@ -1,14 +1,17 @@
 from __future__ import annotations
 
+import functools
+import math
 import time
 from collections.abc import Sequence
 from typing import Annotated
 
 from fastapi import APIRouter, Body, Request, Response
+from limits import RateLimitItem, RateLimitItemPerMinute
 from starlette.concurrency import run_in_threadpool
 
 from service import errors
-from service.api.deps import CacheDep, KeyFirstRoute, ReadAuth, SettingsDep
+from service.api.deps import CacheDep, KeyFirstRoute, ReadHandlerAuth, SettingsDep, allow, may
 from service.calibration.answers import Calibration, batch_steps
 from service.explain import answers
 from service.explain.batching import NetworkBatcher
@@ -20,10 +23,12 @@ from service.explain.questions import (
     ask,
     check_batch_size,
 )
+from service.keys import LOCAL
 from service.live import batch_last
 from service.registry.rules import lead_method
 from service.runtime.inflight import InFlight
 from service.runtime.observability import ANSWERS, EXPLAIN_SECONDS, child
+from service.runtime.ratelimit import Limiter
 from service.schemas import (
     EXPLAIN_EXAMPLES,
     ExplainBatchRequest,
@@ -34,9 +39,9 @@ from service.schemas import (
 )
 from service.settings import Settings
 
-router = APIRouter(prefix="/explain", tags=["explain"], dependencies=[ReadAuth],
+router = APIRouter(prefix="/explain", tags=["explain"], dependencies=[ReadHandlerAuth],
                    route_class=KeyFirstRoute,
-                   responses=error_responses(401, 404, 408, 409, 413, 500, 503))
+                   responses=error_responses(401, 403, 404, 408, 409, 413, 429, 500, 503))
 
 
 @router.post("", response_model=ExplainResponse)
@@ -44,8 +49,10 @@ async def explain(body: Annotated[ExplainRequest, Body(openapi_examples=EXPLAIN_
                   request: Request) -> Response:
     """Why the agent chose (or would choose) an action in a state, in one English sentence."""
     state = request.app.state
+    await authorize(request, body.agent, body.episode_id, 1)
     content = await answer(state.cache, state.answers, state.batcher, body, state.calibration)
-    state.live.record(body.agent, content)  # for /agents/{name}/live
+    if may(request, "robot", body.agent):  # for /agents/{name}/live: the robots' questions
+        state.live.record(body.agent, content)
     return Response(content, media_type="application/json")
 
 
@@ -57,6 +64,7 @@ async def explain_batch(body: ExplainBatchRequest, cache: CacheDep, settings: Se
         raise errors.BadShape("states", f"has {len(body.states)} states; at most "
                                         f"{settings.max_batch_states} per call (setting "
                                         "XRL_MAX_BATCH_STATES)")
+    await authorize(request, body.agent, body.episode_id, len(body.states))
     # Reserved before it is computed, as estimated from the states and the actions compared
     # (the agent's, when it is loaded already), then set to the answer's size once made.
     in_flight: InFlight = request.app.state.in_flight
@@ -70,10 +78,41 @@ async def explain_batch(body: ExplainBatchRequest, cache: CacheDep, settings: Se
         in_flight.release(reserved)
         raise
     in_flight.release(reserved)
-    last = batch_last(content)  # the batch's last answer is the latest thing asked
-    if last is not None:
+    last = batch_last(content) if may(request, "robot", body.agent) else None
+    if last is not None:  # the batch's last answer is the latest thing a robot asked
         request.app.state.live.record(body.agent, last)
     return in_flight.response(content, in_flight.reserve(len(content), force=True))
+
+
+@functools.cache
+def _per_minute(n: int) -> RateLimitItem:
+    return RateLimitItemPerMinute(n)
+
+
+async def authorize(request: Request, agent: str, episode_id: str | None, n: int) -> None:
+    """What an /explain question needs of its key: `read` on the agent where reads need a key;
+    with an `episode_id` (it records `n` statements) `robot` on the agent, and room in the
+    key's statements of the last minute (XRL_MAX_STATEMENTS_PER_KEY_PER_MINUTE)."""
+    settings: Settings = request.app.state.settings
+    if settings.read_requires_key:
+        allow(request, "read", agent)
+    if episode_id is None:
+        return
+    key = allow(request, "robot", agent, "an episode_id (it records statements)")
+    if key is LOCAL:  # local mode: one user, no keys to tell apart
+        return
+    cap = settings.max_statements_per_key_per_minute
+    if n > cap:
+        raise errors.BadShape("states", f"has {n} states with an episode_id; at most {cap} "
+                                        "statements a minute per key (setting "
+                                        "XRL_MAX_STATEMENTS_PER_KEY_PER_MINUTE)")
+    limiter: Limiter = request.app.state.limiter
+    wait = await limiter.wait(_per_minute(cap), "statements:" + key.id, take=True, cost=n)
+    if wait:
+        retry = max(1, math.ceil(wait))
+        raise errors.TooManyRequests(
+            f"{key.describe()} has recorded the {cap} statements a minute it may "
+            f"(setting XRL_MAX_STATEMENTS_PER_KEY_PER_MINUTE); retry in {retry} s", retry)
 
 
 async def answer(cache: AgentCache, made: AnswerCache, batcher: NetworkBatcher,

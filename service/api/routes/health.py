@@ -7,7 +7,7 @@ from fastapi import APIRouter, Request
 from fastapi.responses import JSONResponse, Response
 
 from service import db
-from service.api.deps import KeyFirstRoute, ReadAuth
+from service.api.deps import KeyFirstRoute, ReadAnyAuth
 from service.runtime.observability import metrics_body
 from service.schemas import ErrorPublic, Health, Ready
 
@@ -54,7 +54,7 @@ def readyz_head(request: Request) -> Response:
     return Response(status_code=_readiness(request)[0])
 
 
-@router.get("/metrics", include_in_schema=False, dependencies=[ReadAuth])
+@router.get("/metrics", include_in_schema=False, dependencies=[ReadAnyAuth])
 def metrics() -> Response:
     """Prometheus metrics of this process, or of every worker (service.runtime.observability)."""
     body, content_type = metrics_body()

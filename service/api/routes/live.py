@@ -8,7 +8,7 @@ from service.live import LiveBoard
 from service.schemas import LivePublic, error_responses
 
 router = APIRouter(prefix="/v1/agents/{name}/live", tags=["explain"], route_class=KeyFirstRoute,
-                   responses=error_responses(401, 404))
+                   responses=error_responses(401, 403, 404))
 
 
 @router.get("", dependencies=[ReadAuth], response_model=LivePublic,

@@ -16,7 +16,7 @@ from service.schemas import MAX_INT, ArtifactTable, error_responses
 
 router = APIRouter(prefix="/v1/agents/{name}/versions/{number}/tables", tags=["versions"],
                    route_class=KeyFirstRoute,
-                   responses=error_responses(401, 404, 408, 413, 500, 503))
+                   responses=error_responses(401, 403, 404, 408, 413, 500, 503))
 
 TableKind = Literal["q_table", "p_table", "t_total", "t_success"]
 

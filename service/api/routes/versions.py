@@ -8,7 +8,7 @@ from fastapi import APIRouter, File, Form, Path, Query, UploadFile, status
 from sqlalchemy.orm import Session
 
 from service import errors
-from service.api.deps import AgentPath, DbDep, KeyFirstRoute, ReadAuth, SettingsDep, WriteAuth
+from service.api.deps import AgentPath, DbDep, KeyFirstRoute, ManageAuth, ReadAuth, SettingsDep
 from service.registry import crud
 from service.registry.advice import q_warnings
 from service.schemas import (
@@ -23,10 +23,10 @@ from service.schemas import (
 
 router = APIRouter(prefix="/v1/agents/{name}/versions", tags=["versions"],
                    route_class=KeyFirstRoute,
-                   responses=error_responses(401, 404, 408, 413, 503))
+                   responses=error_responses(401, 403, 404, 408, 413, 503))
 
 
-@router.post("", status_code=status.HTTP_201_CREATED, dependencies=[WriteAuth])
+@router.post("", status_code=status.HTTP_201_CREATED, dependencies=[ManageAuth])
 async def add_version(name: AgentPath, body: VersionCreate, db: DbDep) -> VersionPublic:
     """Add a tabular version: Q-table, optional P-table and memory counts, as JSON arrays."""
     def work(s: Session) -> VersionPublic:
@@ -37,7 +37,7 @@ async def add_version(name: AgentPath, body: VersionCreate, db: DbDep) -> Versio
     return await db.run(work)
 
 
-@router.post("/network", status_code=status.HTTP_201_CREATED, dependencies=[WriteAuth])
+@router.post("/network", status_code=status.HTTP_201_CREATED, dependencies=[ManageAuth])
 async def add_network_version(
     name: AgentPath,
     db: DbDep,
