@@ -98,6 +98,13 @@ def serve(
         os.environ["XRL_DATABASE_URL"] = database_url
         get_settings.cache_clear()
     settings = service_settings()
+    from service.keys import KeyFileError, KeyRing
+
+    try:  # every worker reads the keys again; a mistake is one line here, before any starts
+        KeyRing.of(settings.api_keys, settings.api_keys_file)
+    except KeyFileError as e:
+        typer.echo(f"not starting: {e}", err=True)
+        raise typer.Exit(2) from None
     if settings.local_mode and host not in LOOPBACK:
         typer.echo(f"refusing to serve on {host} without API keys: set XRL_API_KEYS "
                    "(comma-separated) or XRL_API_KEYS_FILE, or serve on 127.0.0.1 (local mode)",

@@ -297,3 +297,20 @@ def test_a_key_in_use_is_not_locked_out_by_bad_keys_from_its_address(settings, d
         assert asyncio.run(other.admits("testclient", admin)) == 0.0
         assert asyncio.run(other.admits("testclient", manager)) > 0
         assert asyncio.run(other.admits("192.0.2.7", manager)) == 0.0  # another address
+
+
+def test_xrl_serve_refuses_a_keys_file_with_a_mistake(monkeypatch, tmp_path):
+    from typer.testing import CliRunner
+
+    from service.cli import app as cli
+    from service.settings import get_settings
+
+    bad = tmp_path / "keys.toml"
+    bad.write_text('[keys.a]\nkey = "x"\nroles = ["root"]\n')
+    monkeypatch.setenv("XRL_API_KEYS_FILE", str(bad))
+    get_settings.cache_clear()
+    try:
+        r = CliRunner().invoke(cli, ["serve", "--host", "0.0.0.0"])
+    finally:
+        get_settings.cache_clear()
+    assert r.exit_code == 2 and "keys.a.roles" in r.output, r.output

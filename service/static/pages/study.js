@@ -1,5 +1,7 @@
-// "/study/{study}": a participant enters their id, then reads and rates one explanation
-// after another. The service picks each explanation's style; this page never learns it.
+// "/study/{study}?token=...": an invited participant (the token their study's owner was given
+// for them) reads and rates one explanation after another; without a token, a participant
+// enters their id, which the service takes only in local mode or with the owner's key. The
+// service picks each explanation's style; this page never learns it.
 // "/study/{study}?owner" shows the study's owner the mean rating per style (with the API key
 // where the service has one) and the latest ratings.
 "use strict";
@@ -16,7 +18,9 @@
   document.title = "xrl-explain: study " + study;
   document.getElementById("title").textContent = "Study: " + study;
 
-  if (new URLSearchParams(location.search).has("owner")) return owner();
+  const params = new URLSearchParams(location.search);
+  if (params.has("owner")) return owner();
+  const token = params.get("token");
 
   try {
     await api(base);
@@ -33,7 +37,8 @@
     next(id);
   });
   const again = sessionStorage.getItem(remembered);
-  if (again) next(again);
+  if (token) next(null);
+  else if (again) next(again);
 
   // One request at a time: a double click on Start, or on the rating's button, asks once.
   let loading = null;
@@ -42,10 +47,15 @@
     return loading;
   }
 
+  // Who the participant is, as the API takes it: their token, else their id.
+  function who(participant) {
+    return token ? { token } : { participant };
+  }
+
   async function load(participant) {
     let res;
     try {
-      res = await api(base + "/trials", { json: { participant } });
+      res = await api(base + "/trials", { json: who(participant) });
     } catch (err) {
       return status(msg, "Could not load the next explanation: " + err.message, "error");
     }
@@ -69,7 +79,8 @@
       trialBox.append(ul);
     }
     const form = ratingForm("rate", async (r) => {
-      await api(base + "/trials/" + t.trial + "/rating", { json: { participant, rating: r } });
+      await api(base + "/trials/" + t.trial + "/rating",
+        { json: Object.assign(who(participant), { rating: r }) });
       await next(participant);
     });
     trialBox.append(form);
