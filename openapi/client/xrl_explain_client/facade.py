@@ -69,6 +69,10 @@ class Unauthorized(XrlError):
     """401: a missing or wrong API key."""
 
 
+class Forbidden(XrlError):
+    """403: the API key lacks the role this needs on the agent (read, robot or manage)."""
+
+
 class NotFound(XrlError):
     """404: an unknown agent, version, alias or episode."""
 
@@ -95,7 +99,8 @@ class ServerError(XrlError):
     """Any other 5xx."""
 
 
-_BY_STATUS: dict[int, type[XrlError]] = {401: Unauthorized, 404: NotFound, 409: Conflict,
+_BY_STATUS: dict[int, type[XrlError]] = {401: Unauthorized, 403: Forbidden, 404: NotFound,
+                                         409: Conflict,
                                          413: PayloadTooLarge, 422: InvalidInput,
                                          429: RateLimited, 503: Unavailable}
 

@@ -63,6 +63,8 @@ from .memory_probability import MemoryProbability
 from .method_calibration import MethodCalibration
 from .method_calibration_method import MethodCalibrationMethod
 from .method_calibration_source import MethodCalibrationSource
+from .participant_create import ParticipantCreate
+from .participant_public import ParticipantPublic
 from .probabilities import Probabilities
 from .probability import Probability
 from .rating_create import RatingCreate
@@ -164,6 +166,8 @@ __all__ = (
     "MethodCalibration",
     "MethodCalibrationMethod",
     "MethodCalibrationSource",
+    "ParticipantCreate",
+    "ParticipantPublic",
     "Probabilities",
     "Probability",
     "RatingCreate",

@@ -8,6 +8,8 @@ from attrs import field as _attrs_field
 
 from ..types import UNSET, Unset
 
+from ..types import UNSET, Unset
+from typing import cast
 
 
 
@@ -22,10 +24,13 @@ T = TypeVar("T", bound="TrialCreate")
 class TrialCreate:
     """ 
         Attributes:
-            participant (str): Chosen by the study; stored as text, shown only as text.
+            participant (None | str | Unset): The participant's name: only with a key with the manage role on the study's
+                agent (or in local mode); otherwise send `token`.
+            token (None | str | Unset):
      """
 
-    participant: str
+    participant: None | str | Unset = UNSET
+    token: None | str | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
@@ -33,14 +38,27 @@ class TrialCreate:
 
 
     def to_dict(self) -> dict[str, Any]:
-        participant = self.participant
+        participant: None | str | Unset
+        if isinstance(self.participant, Unset):
+            participant = UNSET
+        else:
+            participant = self.participant
+
+        token: None | str | Unset
+        if isinstance(self.token, Unset):
+            token = UNSET
+        else:
+            token = self.token
 
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
         field_dict.update({
-            "participant": participant,
         })
+        if participant is not UNSET:
+            field_dict["participant"] = participant
+        if token is not UNSET:
+            field_dict["token"] = token
 
         return field_dict
 
@@ -49,10 +67,29 @@ class TrialCreate:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         d = dict(src_dict)
-        participant = d.pop("participant")
+        def _parse_participant(data: object) -> None | str | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(None | str | Unset, data)
+
+        participant = _parse_participant(d.pop("participant", UNSET))
+
+
+        def _parse_token(data: object) -> None | str | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(None | str | Unset, data)
+
+        token = _parse_token(d.pop("token", UNSET))
+
 
         trial_create = cls(
             participant=participant,
+            token=token,
         )
 
 

@@ -8,6 +8,8 @@ from attrs import field as _attrs_field
 
 from ..types import UNSET, Unset
 
+from ..types import UNSET, Unset
+from typing import cast
 
 
 
@@ -22,12 +24,15 @@ T = TypeVar("T", bound="TrialRating")
 class TrialRating:
     """ 
         Attributes:
-            participant (str): Chosen by the study; stored as text, shown only as text.
             rating (int): How useful the explanation was to understand the robot's behaviour: 1 (not at all) to 5 (very).
+            participant (None | str | Unset): The participant's name: only with a key with the manage role on the study's
+                agent (or in local mode); otherwise send `token`.
+            token (None | str | Unset):
      """
 
-    participant: str
     rating: int
+    participant: None | str | Unset = UNSET
+    token: None | str | Unset = UNSET
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
@@ -35,17 +40,30 @@ class TrialRating:
 
 
     def to_dict(self) -> dict[str, Any]:
-        participant = self.participant
-
         rating = self.rating
+
+        participant: None | str | Unset
+        if isinstance(self.participant, Unset):
+            participant = UNSET
+        else:
+            participant = self.participant
+
+        token: None | str | Unset
+        if isinstance(self.token, Unset):
+            token = UNSET
+        else:
+            token = self.token
 
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
         field_dict.update({
-            "participant": participant,
             "rating": rating,
         })
+        if participant is not UNSET:
+            field_dict["participant"] = participant
+        if token is not UNSET:
+            field_dict["token"] = token
 
         return field_dict
 
@@ -54,13 +72,32 @@ class TrialRating:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         d = dict(src_dict)
-        participant = d.pop("participant")
-
         rating = d.pop("rating")
 
+        def _parse_participant(data: object) -> None | str | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(None | str | Unset, data)
+
+        participant = _parse_participant(d.pop("participant", UNSET))
+
+
+        def _parse_token(data: object) -> None | str | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(None | str | Unset, data)
+
+        token = _parse_token(d.pop("token", UNSET))
+
+
         trial_rating = cls(
-            participant=participant,
             rating=rating,
+            participant=participant,
+            token=token,
         )
 
 

@@ -62,6 +62,13 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 
         return response_401
 
+    if response.status_code == 403:
+        response_403 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_403
+
     if response.status_code == 404:
         response_404 = ErrorPublic.from_dict(response.json())
 
@@ -128,7 +135,7 @@ def sync_detailed(
 ) -> Response[AgentsPublic | ErrorPublic | HTTPValidationError]:
     """ List Agents
 
-     List agents by name, a page at a time.
+     List agents by name, a page at a time (where reads need a key, those it may read).
 
     Args:
         skip (int | Unset):  Default: 0.
@@ -164,7 +171,7 @@ def sync(
 ) -> AgentsPublic | ErrorPublic | HTTPValidationError | None:
     """ List Agents
 
-     List agents by name, a page at a time.
+     List agents by name, a page at a time (where reads need a key, those it may read).
 
     Args:
         skip (int | Unset):  Default: 0.
@@ -195,7 +202,7 @@ async def asyncio_detailed(
 ) -> Response[AgentsPublic | ErrorPublic | HTTPValidationError]:
     """ List Agents
 
-     List agents by name, a page at a time.
+     List agents by name, a page at a time (where reads need a key, those it may read).
 
     Args:
         skip (int | Unset):  Default: 0.
@@ -231,7 +238,7 @@ async def asyncio(
 ) -> AgentsPublic | ErrorPublic | HTTPValidationError | None:
     """ List Agents
 
-     List agents by name, a page at a time.
+     List agents by name, a page at a time (where reads need a key, those it may read).
 
     Args:
         skip (int | Unset):  Default: 0.

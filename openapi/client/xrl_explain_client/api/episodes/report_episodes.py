@@ -64,6 +64,13 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 
         return response_401
 
+    if response.status_code == 403:
+        response_403 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_403
+
     if response.status_code == 404:
         response_404 = ErrorPublic.from_dict(response.json())
 
@@ -131,6 +138,7 @@ def sync_detailed(
     """ Report Episodes
 
      Report one or many finished episodes; they update memory counts (idempotent by id).
+    A key with the robot role on the agent.
 
     Args:
         name (str): The agent's name.
@@ -167,6 +175,7 @@ def sync(
     """ Report Episodes
 
      Report one or many finished episodes; they update memory counts (idempotent by id).
+    A key with the robot role on the agent.
 
     Args:
         name (str): The agent's name.
@@ -198,6 +207,7 @@ async def asyncio_detailed(
     """ Report Episodes
 
      Report one or many finished episodes; they update memory counts (idempotent by id).
+    A key with the robot role on the agent.
 
     Args:
         name (str): The agent's name.
@@ -234,6 +244,7 @@ async def asyncio(
     """ Report Episodes
 
      Report one or many finished episodes; they update memory counts (idempotent by id).
+    A key with the robot role on the agent.
 
     Args:
         name (str): The agent's name.

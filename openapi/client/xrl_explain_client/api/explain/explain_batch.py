@@ -57,6 +57,13 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 
         return response_401
 
+    if response.status_code == 403:
+        response_403 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_403
+
     if response.status_code == 404:
         response_404 = ErrorPublic.from_dict(response.json())
 
@@ -91,6 +98,13 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 
 
         return response_422
+
+    if response.status_code == 429:
+        response_429 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_429
 
     if response.status_code == 500:
         response_500 = ErrorPublic.from_dict(response.json())

@@ -57,6 +57,13 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 
         return response_401
 
+    if response.status_code == 403:
+        response_403 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_403
+
     if response.status_code == 404:
         response_404 = ErrorPublic.from_dict(response.json())
 
@@ -116,7 +123,8 @@ def sync_detailed(
     """ Add Rating
 
      Rate how useful an explanation read on an agent's page or live view was (1-5); the
-    agent must exist (404).
+    agent and version must exist (404), the state and action too (422). Where keys exist, a
+    key with the read role on the agent.
 
     Args:
         body (RatingCreate): A rating of an explanation read on an agent's page or its live view.
@@ -150,7 +158,8 @@ def sync(
     """ Add Rating
 
      Rate how useful an explanation read on an agent's page or live view was (1-5); the
-    agent must exist (404).
+    agent and version must exist (404), the state and action too (422). Where keys exist, a
+    key with the read role on the agent.
 
     Args:
         body (RatingCreate): A rating of an explanation read on an agent's page or its live view.
@@ -179,7 +188,8 @@ async def asyncio_detailed(
     """ Add Rating
 
      Rate how useful an explanation read on an agent's page or live view was (1-5); the
-    agent must exist (404).
+    agent and version must exist (404), the state and action too (422). Where keys exist, a
+    key with the read role on the agent.
 
     Args:
         body (RatingCreate): A rating of an explanation read on an agent's page or its live view.
@@ -213,7 +223,8 @@ async def asyncio(
     """ Add Rating
 
      Rate how useful an explanation read on an agent's page or live view was (1-5); the
-    agent must exist (404).
+    agent and version must exist (404), the state and action too (422). Where keys exist, a
+    key with the read role on the agent.
 
     Args:
         body (RatingCreate): A rating of an explanation read on an agent's page or its live view.

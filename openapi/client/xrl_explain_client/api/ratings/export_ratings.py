@@ -72,6 +72,13 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 
         return response_401
 
+    if response.status_code == 403:
+        response_403 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_403
+
     if response.status_code == 408:
         response_408 = ErrorPublic.from_dict(response.json())
 
@@ -124,7 +131,8 @@ def sync_detailed(
 ) -> Response[ErrorPublic | HTTPValidationError | RatingsPublic]:
     """ Export Ratings
 
-     Export the ratings given outside studies (JSON or CSV), optionally of one agent.
+     Export the ratings given outside studies (JSON or CSV), optionally of one agent: a key
+    with the manage role on that agent (without `agent`, on every agent).
 
     Args:
         agent (None | str | Unset): Only this agent's ratings.
@@ -160,7 +168,8 @@ def sync(
 ) -> ErrorPublic | HTTPValidationError | RatingsPublic | None:
     """ Export Ratings
 
-     Export the ratings given outside studies (JSON or CSV), optionally of one agent.
+     Export the ratings given outside studies (JSON or CSV), optionally of one agent: a key
+    with the manage role on that agent (without `agent`, on every agent).
 
     Args:
         agent (None | str | Unset): Only this agent's ratings.
@@ -191,7 +200,8 @@ async def asyncio_detailed(
 ) -> Response[ErrorPublic | HTTPValidationError | RatingsPublic]:
     """ Export Ratings
 
-     Export the ratings given outside studies (JSON or CSV), optionally of one agent.
+     Export the ratings given outside studies (JSON or CSV), optionally of one agent: a key
+    with the manage role on that agent (without `agent`, on every agent).
 
     Args:
         agent (None | str | Unset): Only this agent's ratings.
@@ -227,7 +237,8 @@ async def asyncio(
 ) -> ErrorPublic | HTTPValidationError | RatingsPublic | None:
     """ Export Ratings
 
-     Export the ratings given outside studies (JSON or CSV), optionally of one agent.
+     Export the ratings given outside studies (JSON or CSV), optionally of one agent: a key
+    with the manage role on that agent (without `agent`, on every agent).
 
     Args:
         agent (None | str | Unset): Only this agent's ratings.

@@ -55,6 +55,13 @@ def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Res
 
         return response_401
 
+    if response.status_code == 403:
+        response_403 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_403
+
     if response.status_code == 404:
         response_404 = ErrorPublic.from_dict(response.json())
 
@@ -122,7 +129,7 @@ def sync_detailed(
 ) -> Response[Any | ErrorPublic | HTTPValidationError]:
     """ Rate Trial
 
-     A participant's rating of an explanation shown to them: 1 (not useful) to 5.
+     A participant's rating of an explanation shown to them, once: 1 (not useful) to 5.
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -161,7 +168,7 @@ def sync(
 ) -> Any | ErrorPublic | HTTPValidationError | None:
     """ Rate Trial
 
-     A participant's rating of an explanation shown to them: 1 (not useful) to 5.
+     A participant's rating of an explanation shown to them, once: 1 (not useful) to 5.
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -195,7 +202,7 @@ async def asyncio_detailed(
 ) -> Response[Any | ErrorPublic | HTTPValidationError]:
     """ Rate Trial
 
-     A participant's rating of an explanation shown to them: 1 (not useful) to 5.
+     A participant's rating of an explanation shown to them, once: 1 (not useful) to 5.
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -234,7 +241,7 @@ async def asyncio(
 ) -> Any | ErrorPublic | HTTPValidationError | None:
     """ Rate Trial
 
-     A participant's rating of an explanation shown to them: 1 (not useful) to 5.
+     A participant's rating of an explanation shown to them, once: 1 (not useful) to 5.
 
     Args:
         study (str): The study's name: letters, digits, . _ -
