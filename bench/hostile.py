@@ -12,12 +12,19 @@ runs from other loopback addresses:
   request waiting on it, on PostgreSQL);
 - unauthenticated writes: 2 MB version uploads with made-up keys.
 
+`--case statements` runs the statement flood instead (issue 24, H4), the same two runs: two
+clients each send /explain/batch with 9,999 states and a fresh `episode_id` as fast as they
+are answered, one without a key (each is a write: 401), one with a key (held to
+XRL_MAX_STATEMENTS_PER_KEY_PER_MINUTE: 429 past it). Printed besides: the statements the
+flood added to the database.
+
 Printed, for each run: the legitimate clients' success rate (200s over all they sent, socket
 errors counted as failures), their p50 and p99 (each request timed by the wrk script) and the
 workers' peak RSS; with the attack, what each attack got. Targets: at least 99% of
 legitimate requests answered 200, p99 within 3x of the quiet run, no worker above 1 GB.
 
     .venv/bin/python bench/hostile.py                              # SQLite
+    .venv/bin/python bench/hostile.py --case statements            # the statement flood
     scripts/with-postgres.sh .venv/bin/python bench/hostile.py     # PostgreSQL
 
 Needs `wrk` (Debian: apt-get install wrk). On a loaded machine the p99 is noisy: run it twice.
@@ -318,7 +325,54 @@ def attack(base: str, seconds: float, out: Any) -> None:
     out.put(dict(counts))
 
 
-def run(url: str, seconds: int, tmp: Path, label: str) -> list[dict[str, Any]]:
+# --- the statement flood (issue 24, H4): writes of statements, with a key and without -------
+
+FLOOD_STATES = 9_999
+
+
+def statement_flood(base: str, seconds: float, out: Any) -> None:
+    """Two clients, one without a key and one with KEY, each sending /explain/batch with
+    FLOOD_STATES states and a fresh episode_id, back to back, for `seconds`; puts the counts
+    of what each got on `out`."""
+    stop_at = time.monotonic() + seconds
+    counts: Counter = Counter()
+    states = [s % NAV_STATES for s in range(FLOOD_STATES)]
+
+    def flood(headers: dict[str, str], kind: str) -> Any:
+        def make() -> tuple[str, dict[str, Any]]:
+            body = {"agent": "nav", "states": states, "episode_id": secrets.token_hex(8)}
+            return "/explain/batch", {"content": json.dumps(body).encode(),
+                                      "headers": {"content-type": "application/json",
+                                                  **headers}}
+        return make
+
+    jobs = [("127.0.0.8", "statements without a key", flood({}, "none")),
+            ("127.0.0.9", "statements with a key", flood(AUTH, "key"))]
+    threads = [threading.Thread(target=_post_loop, args=(base, source, stop_at, counts, kind,
+                                                         make), daemon=True)
+               for source, kind, make in jobs]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=seconds + 60)
+    out.put(dict(counts))
+
+
+def statement_rows(url: str) -> int:
+    import sqlalchemy as sa
+
+    engine = sa.create_engine(url)
+    try:
+        with engine.connect() as conn:
+            return int(conn.execute(sa.text("SELECT count(*) FROM statements")).scalar_one())
+    finally:
+        engine.dispose()
+
+
+def run(url: str, seconds: int, tmp: Path, label: str,
+        hostile: Any = None) -> list[dict[str, Any]]:
+    """The quiet run and the run under `hostile(base, seconds, queue)` (default: `attack`)."""
+    hostile = hostile or attack
     rows = []
     for attacked in (False, True):
         from service import db
@@ -335,7 +389,7 @@ def run(url: str, seconds: int, tmp: Path, label: str) -> list[dict[str, Any]]:
                 if attacked:
                     queue: Any = multiprocessing.get_context("spawn").Queue()
                     attacker = multiprocessing.get_context("spawn").Process(
-                        target=attack, args=(base, seconds + 4, queue))
+                        target=hostile, args=(base, seconds + 4, queue))
                     attacker.start()
                     time.sleep(3)  # the attack under way before the clients start
                 result = wrk(base, seconds, tmp)
@@ -346,6 +400,7 @@ def run(url: str, seconds: int, tmp: Path, label: str) -> list[dict[str, Any]]:
             log = (tmp / f"server-{int(attacked)}.log").read_text(errors="replace")
             result["log_kb"] = len(log) / 1024
             result["tracebacks"] = log.count("Traceback")
+            result["statements"] = statement_rows(url)
         finally:
             stop(proc)
         result["run"] = f"{label}, {'attack' if attacked else 'quiet'}"
@@ -357,6 +412,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=int, default=20)
     parser.add_argument("--database-url", default=os.environ.get("XRL_TEST_DATABASE_URL"))
+    parser.add_argument("--case", choices=["mixed", "statements"], default="mixed",
+                        help="the mixed attack, or the statement flood")
     args = parser.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="xrl-hostile-"))
     url = args.database_url or f"sqlite:///{tmp / 'xrl.db'}"
@@ -364,7 +421,8 @@ def main() -> None:
     print(f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, load average "
           f"{' '.join(f'{x:.1f}' for x in os.getloadavg())} on {os.cpu_count()} CPUs; "
           f"{label}, 2 workers, 32 legitimate clients, {args.seconds} s a run")
-    quiet, hostile = run(url, args.seconds, tmp, label)
+    quiet, hostile = run(url, args.seconds, tmp, label,
+                         statement_flood if args.case == "statements" else attack)
     print("| run | legitimate requests | answered 200 | p50 ms | p99 ms | workers' peak RSS |")
     print("| --- | ---: | ---: | ---: | ---: | ---: |")
     for r in (quiet, hostile):
@@ -377,6 +435,9 @@ def main() -> None:
         hostile["attack"].items())))
     print(f"server log under attack: {hostile['log_kb']:.0f} KB, {hostile['tracebacks']} "
           "tracebacks")
+    if args.case == "statements":
+        print(f"statements in the database after the flood: {hostile['statements']} (cap: "
+              "XRL_MAX_STATEMENTS_PER_KEY_PER_MINUTE a minute for the key, none without one)")
     ratio = hostile["p99"] / quiet["p99"] if quiet["p99"] else float("inf")
     met = (hostile["success"] >= 0.99 and ratio <= 3.0
            and max(quiet["peak_rss_mb"], hostile["peak_rss_mb"]) < 1024)
