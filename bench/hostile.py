@@ -336,18 +336,20 @@ def statement_flood(base: str, seconds: float, out: Any) -> None:
     of what each got on `out`."""
     stop_at = time.monotonic() + seconds
     counts: Counter = Counter()
-    states = [s % NAV_STATES for s in range(FLOOD_STATES)]
+    # Encoded once, the fresh episode id put in each time: the attacker's own CPU is the
+    # server's on one machine.
+    head = json.dumps({"agent": "nav", "states": [s % NAV_STATES for s in range(FLOOD_STATES)],
+                       "episode_id": ""}).encode()[:-2]
 
-    def flood(headers: dict[str, str], kind: str) -> Any:
+    def flood(headers: dict[str, str]) -> Any:
         def make() -> tuple[str, dict[str, Any]]:
-            body = {"agent": "nav", "states": states, "episode_id": secrets.token_hex(8)}
-            return "/explain/batch", {"content": json.dumps(body).encode(),
-                                      "headers": {"content-type": "application/json",
-                                                  **headers}}
+            body = head + secrets.token_hex(8).encode() + b'"}'
+            return "/explain/batch", {"content": body, "headers": {
+                "content-type": "application/json", **headers}}
         return make
 
-    jobs = [("127.0.0.8", "statements without a key", flood({}, "none")),
-            ("127.0.0.9", "statements with a key", flood(AUTH, "key"))]
+    jobs = [("127.0.0.8", "statements without a key", flood({})),
+            ("127.0.0.9", "statements with a key", flood(AUTH))]
     threads = [threading.Thread(target=_post_loop, args=(base, source, stop_at, counts, kind,
                                                          make), daemon=True)
                for source, kind, make in jobs]
