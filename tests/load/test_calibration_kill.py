@@ -7,7 +7,7 @@ import threading
 import time
 
 import httpx
-from loadkit import create_tabular_agent, fresh_database, start_server, stop_server
+from loadkit import AUTH, create_tabular_agent, fresh_database, start_server, stop_server
 from sqlalchemy import select
 
 from service import db
@@ -25,7 +25,8 @@ def test_every_answered_statement_survives_a_sigkill(tmp_path):
     stop = threading.Event()
 
     def robot(k: int) -> None:
-        with httpx.Client(base_url=server.url, timeout=10) as c:
+        # A robot's key: an episode_id records statements, a write.
+        with httpx.Client(base_url=server.url, timeout=10, headers=AUTH) as c:
             for step in range(100_000):
                 if stop.is_set():
                     return
