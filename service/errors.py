@@ -98,16 +98,11 @@ class TooManyRequests(ServiceError):
         return {"Retry-After": str(self.retry_after)}
 
 
-class TooManyAuthFailures(ServiceError):
-    status_code = 429
-
+class TooManyAuthFailures(TooManyRequests):
     def __init__(self, retry_after: int):
         super().__init__(f"too many requests with a missing or wrong API key from this address "
-                         f"(setting XRL_AUTH_FAILURES_PER_MINUTE); retry in {retry_after} s")
-        self.retry_after = retry_after
-
-    def headers(self) -> dict[str, str] | None:
-        return {"Retry-After": str(self.retry_after)}
+                         f"(setting XRL_AUTH_FAILURES_PER_MINUTE); retry in {retry_after} s",
+                         retry_after)
 
 
 class InvalidInput(ServiceError):

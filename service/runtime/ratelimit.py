@@ -256,7 +256,6 @@ class Limiter:
             return 0.0
         return max(0.001, stats.reset_time - time.time())
 
-
     async def known(self, key: str) -> bool:
         """Whether the marker `key` is set (a failing storage: yes, as `wait` lets through)."""
         try:
