@@ -36,10 +36,6 @@
     sessionStorage.setItem(remembered, id);
     next(id);
   });
-  const again = sessionStorage.getItem(remembered);
-  if (token) next(null);
-  else if (again) next(again);
-
   // One request at a time: a double click on Start, or on the rating's button, asks once.
   let loading = null;
   function next(participant) {
@@ -51,6 +47,11 @@
   function who(participant) {
     return token ? { token } : { participant };
   }
+
+  // After `loading` is declared (next() reads it): an invited participant starts at once.
+  const again = sessionStorage.getItem(remembered);
+  if (token) next(null);
+  else if (again) next(again);
 
   async function load(participant) {
     let res;
