@@ -314,3 +314,37 @@ def test_xrl_serve_refuses_a_keys_file_with_a_mistake(monkeypatch, tmp_path):
     finally:
         get_settings.cache_clear()
     assert r.exit_code == 2 and "keys.a.roles" in r.output, r.output
+
+
+def test_a_key_in_use_stays_admitted_by_every_worker(database_url, tmp_path):
+    """Two workers of a real `xrl serve`, sharing the failed keys' table: after bad keys from
+    the address, the key in use is admitted on new connections (either worker), a right key
+    not seen there is not."""
+    import httpx
+    from serverkit import ServerProcess
+
+    server = ServerProcess(database_url, tmp_path / "server.log", workers=2,
+                           keys=f"{ADMIN},second-key",
+                           env={"XRL_AUTH_FAILURES_PER_MINUTE": "6"})
+    try:
+        base = server.ready()
+        agent = tabular_agent("nav")
+        assert httpx.post(f"{base}/v1/agents", json=agent, headers=bearer(ADMIN),
+                          timeout=10).status_code == 201
+        def guess() -> int:  # a 401 counts (and throttles the address: bursts of one), a 429
+            return httpx.delete(f"{base}/v1/agents/nav", headers=bearer("guess"),
+                                timeout=10).status_code
+
+        assert [guess() for _ in range(3)] == [401, 429, 429]
+        r = httpx.delete(f"{base}/v1/agents/nav", headers=bearer("second-key"), timeout=10)
+        assert r.status_code == 429, r.text  # a right key not seen here: throttled too
+        # Each request on a connection of its own: the workers take turns at random.
+        for _ in range(10):
+            assert guess() in (401, 429)  # throttled right after, either way
+            r = httpx.get(f"{base}/v1/agents/nav/aliases", headers=bearer(ADMIN), timeout=10)
+            assert r.status_code == 200, r.text
+            r = httpx.put(f"{base}/v1/agents/nav/aliases/x", json={"version": 1},
+                          headers=bearer(ADMIN), timeout=10)
+            assert r.status_code == 404, r.text  # admitted (no version yet), not 429
+    finally:
+        server.stop()
