@@ -142,8 +142,8 @@ class Settings(BaseSettings):
     """A log line per request (method, path, status, server time, request id), written by a
     thread of its own, off the event loop."""
     max_statements_per_episode: int = Field(default=10_000, ge=1)
-    """Most statements one episode of an agent may hold (an /explain with its `episode_id`
-    past it is a 422 naming `episode_id`); checked as they are committed."""
+    """Most statements one episode of an agent may hold: steps run below it (each recorded
+    once), and as many without a step (counted as they are committed); past it, a 422."""
     max_statements_per_key_per_minute: int = Field(default=10_000, ge=1)
     """Most statements one API key may record a minute (sliding window; 429 with Retry-After
     past it): the rows a key can add are bounded, whatever its episode ids."""

@@ -141,21 +141,34 @@ class StatementWriter:
                                   "could be recorded; ask again") from e
 
     def _check_episodes(self, conn: Connection, rows: list[dict[str, Any]]) -> None:
-        """Refuse rows that would take an episode past XRL_MAX_STATEMENTS_PER_EPISODE: one
-        count per agent, in the commit's transaction (two workers committing to one episode
-        at the same moment may each pass it by their own rows)."""
-        adding = Counter((r["agent_id"], r["episode_id"]) for r in rows)
+        """Refuse statements without a step that would take their episode past
+        XRL_MAX_STATEMENTS_PER_EPISODE of them: one count per agent, in the commit's
+        transaction (two workers committing to one episode at the same moment may each pass
+        it by their own rows). Those with a step need no count: their steps are below the cap
+        (`check_steps`), and a step is recorded once."""
+        adding = Counter((r["agent_id"], r["episode_id"]) for r in rows if r["step"] is None)
         for agent_id in {a for a, _ in adding}:
             episodes = [e for a, e in adding if a == agent_id]
             held: dict[str, int] = {e: n for e, n in conn.execute(
                 select(Statement.episode_id, func.count()).where(
-                    Statement.agent_id == agent_id, Statement.episode_id.in_(episodes))
+                    Statement.agent_id == agent_id, Statement.episode_id.in_(episodes),
+                    Statement.step.is_(None))
                 .group_by(Statement.episode_id))}
             for episode in episodes:
                 n = held.get(episode, 0)
                 if n + adding[(agent_id, episode)] > self.max_per_episode:
                     raise errors.InvalidInput("episode_id", (
-                        f"episode {episode!r} holds {n} statements; "
+                        f"episode {episode!r} holds {n} statements without a step; "
                         f"{adding[(agent_id, episode)]} more would pass the "
                         f"{self.max_per_episode} one episode may hold (setting "
                         "XRL_MAX_STATEMENTS_PER_EPISODE)"))
+
+
+def check_steps(steps: Sequence[int | None], cap: int, field: str) -> None:
+    """Steps of an episode run from 0 to `cap` - 1 (XRL_MAX_STATEMENTS_PER_EPISODE): with one
+    statement per step, an episode holds at most `cap` of them."""
+    for i, step in enumerate(steps):
+        if step is not None and step >= cap:
+            raise errors.InvalidInput(field if field == "step" else [field, i], (
+                f"step {step} is past the {cap} statements one episode may hold (setting "
+                f"XRL_MAX_STATEMENTS_PER_EPISODE): steps run from 0 to {cap - 1}"))

@@ -103,20 +103,26 @@ def test_statements_need_a_robot_key_on_the_agent_and_are_capped(settings, demo,
         assert count(settings.database_url, Statement) == 1
         # Caps: an episode holds 5 statements at most; a key records 8 a minute at most.
         assert c.post("/explain/batch", json=batch, headers=robot).status_code == 200  # 6 used
-        r = c.post("/explain", json={**ask, "episode_id": "e1", "step": 99}, headers=robot)
+        r = c.post("/explain", json={**ask, "episode_id": "e1", "step": 5}, headers=robot)
         assert r.status_code == 422 and "XRL_MAX_STATEMENTS_PER_EPISODE" in r.text, r.text
-        assert r.json()["detail"][0]["loc"] == ["body", "episode_id"]
-        r = c.post("/explain/batch", json={**batch, "states": [0] * 9, "episode_id": "e2"},
-                   headers=robot)
+        assert r.json()["detail"][0]["loc"] == ["body", "step"]
+        r = c.post("/explain", json={**ask, "episode_id": "e1", "step": 4}, headers=robot)
+        assert r.status_code == 200  # asked again: recorded once (7 used)
+        r = c.post("/explain/batch", json={**batch, "states": [0] * 9, "steps": [0] * 9,
+                                           "episode_id": "e2"}, headers=robot)
         assert r.status_code == 422 and "XRL_MAX_STATEMENTS_PER_KEY_PER_MINUTE" in r.text
         r = c.post("/explain/batch", json={**batch, "states": [0, 1], "episode_id": "e3"},
-                   headers=robot)  # 7 counted (the refused single one too), 2 more: 9 > 8
+                   headers=robot)  # 7 used, 2 more: 9 > 8
         assert r.status_code == 429 and int(r.headers["retry-after"]) >= 1, r.text
         assert "XRL_MAX_STATEMENTS_PER_KEY_PER_MINUTE" in r.json()["detail"]
-        # Another key has its own minute; the caps hold for it too.
-        r = c.post("/explain", json={**ask, "episode_id": "e4"}, headers=bearer(ADMIN))
-        assert r.status_code == 200, r.text
-    assert count(settings.database_url, Statement) == 1 + 5 + 1
+        # Another key has its own minute. Statements without a step are counted per episode.
+        no_step = {"agent": NAV, "state": 0, "episode_id": "e4"}
+        for _ in range(5):
+            assert c.post("/explain", json=no_step, headers=bearer(ADMIN)).status_code == 200
+        r = c.post("/explain", json=no_step, headers=bearer(ADMIN))
+        assert r.status_code == 422 and r.json()["detail"][0]["loc"] == ["body", "episode_id"]
+        assert "XRL_MAX_STATEMENTS_PER_EPISODE" in r.text
+    assert count(settings.database_url, Statement) == 1 + 5 + 5
     assert count(settings.database_url, Statement, episode_id="e1") == 5
 
 

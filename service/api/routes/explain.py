@@ -13,6 +13,7 @@ from starlette.concurrency import run_in_threadpool
 from service import errors
 from service.api.deps import CacheDep, KeyFirstRoute, ReadHandlerAuth, SettingsDep, allow, may
 from service.calibration.answers import Calibration, batch_steps
+from service.calibration.statements import check_steps
 from service.explain import answers
 from service.explain.batching import NetworkBatcher
 from service.explain.cache import AgentCache, AnswerCache
@@ -49,7 +50,7 @@ async def explain(body: Annotated[ExplainRequest, Body(openapi_examples=EXPLAIN_
                   request: Request) -> Response:
     """Why the agent chose (or would choose) an action in a state, in one English sentence."""
     state = request.app.state
-    await authorize(request, body.agent, body.episode_id, 1)
+    await authorize(request, body.agent, body.episode_id, [body.step], "step")
     content = await answer(state.cache, state.answers, state.batcher, body, state.calibration)
     if may(request, "robot", body.agent):  # for /agents/{name}/live: the robots' questions
         state.live.record(body.agent, content)
@@ -64,7 +65,8 @@ async def explain_batch(body: ExplainBatchRequest, cache: CacheDep, settings: Se
         raise errors.BadShape("states", f"has {len(body.states)} states; at most "
                                         f"{settings.max_batch_states} per call (setting "
                                         "XRL_MAX_BATCH_STATES)")
-    await authorize(request, body.agent, body.episode_id, len(body.states))
+    await authorize(request, body.agent, body.episode_id,
+                    batch_steps(len(body.states), body.steps), "steps")
     # Reserved before it is computed, as estimated from the states and the actions compared
     # (the agent's, when it is loaded already), then set to the answer's size once made.
     in_flight: InFlight = request.app.state.in_flight
@@ -89,18 +91,22 @@ def _per_minute(n: int) -> RateLimitItem:
     return RateLimitItemPerMinute(n)
 
 
-async def authorize(request: Request, agent: str, episode_id: str | None, n: int) -> None:
+async def authorize(request: Request, agent: str, episode_id: str | None,
+                    steps: Sequence[int | None], field: str) -> None:
     """What an /explain question needs of its key: `read` on the agent where reads need a key;
-    with an `episode_id` (it records `n` statements) `robot` on the agent, and room in the
-    key's statements of the last minute (XRL_MAX_STATEMENTS_PER_KEY_PER_MINUTE)."""
+    with an `episode_id` (it records a statement per step) `robot` on the agent, steps below
+    XRL_MAX_STATEMENTS_PER_EPISODE, and room in the key's statements of the last minute
+    (XRL_MAX_STATEMENTS_PER_KEY_PER_MINUTE)."""
     settings: Settings = request.app.state.settings
     if settings.read_requires_key:
         allow(request, "read", agent)
     if episode_id is None:
         return
     key = allow(request, "robot", agent, "an episode_id (it records statements)")
+    check_steps(steps, settings.max_statements_per_episode, field)
     if key is LOCAL:  # local mode: one user, no keys to tell apart
         return
+    n = len(steps)
     cap = settings.max_statements_per_key_per_minute
     if n > cap:
         raise errors.BadShape("states", f"has {n} states with an episode_id; at most {cap} "
