@@ -18,6 +18,12 @@ runs from other loopback addresses:
   slow (legitimate) model in both workers, then SIGTERM, timed to the server's exit
   (`onnx_sigterm`).
 
+`--case statements` runs the statement flood instead (issue 24, H4), the same two runs: two
+clients each send /explain/batch with 9,999 states and a fresh `episode_id` as fast as they
+are answered, one without a key (each is a write: 401), one with a key (held to
+XRL_MAX_STATEMENTS_PER_KEY_PER_MINUTE: 429 past it). Printed besides: the statements the
+flood added to the database.
+
 Printed, for each run: the legitimate clients' success rate (200s over all they sent, socket
 errors counted as failures), their p50 and p99 (each request timed by the wrk script) and the
 workers' peak RSS; with the attack, what each attack got. Targets: at least 99% of
@@ -25,6 +31,7 @@ legitimate requests answered 200, p99 within 3x of the quiet run, no worker abov
 the server stopping on SIGTERM within 10 s after the ONNX cases.
 
     .venv/bin/python bench/hostile.py                              # SQLite
+    .venv/bin/python bench/hostile.py --case statements            # the statement flood
     scripts/with-postgres.sh .venv/bin/python bench/hostile.py     # PostgreSQL
 
 Needs `wrk` (Debian: apt-get install wrk). On a loaded machine the p99 is noisy: run it twice.
@@ -442,7 +449,56 @@ def onnx_sigterm(proc: subprocess.Popen[bytes], base: str) -> dict[str, Any]:
     return {"sigterm_s": stopped, "statuses": dict(statuses)}
 
 
-def run(url: str, seconds: int, tmp: Path, label: str) -> list[dict[str, Any]]:
+# --- the statement flood (issue 24, H4): writes of statements, with a key and without -------
+
+FLOOD_STATES = 9_999
+
+
+def statement_flood(base: str, seconds: float, out: Any) -> None:
+    """Two clients, one without a key and one with KEY, each sending /explain/batch with
+    FLOOD_STATES states and a fresh episode_id, back to back, for `seconds`; puts the counts
+    of what each got on `out`."""
+    stop_at = time.monotonic() + seconds
+    counts: Counter = Counter()
+    # Encoded once, the fresh episode id put in each time: the attacker's own CPU is the
+    # server's on one machine.
+    head = json.dumps({"agent": "nav", "states": [s % NAV_STATES for s in range(FLOOD_STATES)],
+                       "episode_id": ""}).encode()[:-2]
+
+    def flood(headers: dict[str, str]) -> Any:
+        def make() -> tuple[str, dict[str, Any]]:
+            body = head + secrets.token_hex(8).encode() + b'"}'
+            return "/explain/batch", {"content": body, "headers": {
+                "content-type": "application/json", **headers}}
+        return make
+
+    jobs = [("127.0.0.8", "statements without a key", flood({})),
+            ("127.0.0.9", "statements with a key", flood(AUTH))]
+    threads = [threading.Thread(target=_post_loop, args=(base, source, stop_at, counts, kind,
+                                                         make), daemon=True)
+               for source, kind, make in jobs]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=seconds + 60)
+    out.put(dict(counts))
+
+
+def statement_rows(url: str) -> int:
+    import sqlalchemy as sa
+
+    engine = sa.create_engine(url)
+    try:
+        with engine.connect() as conn:
+            return int(conn.execute(sa.text("SELECT count(*) FROM statements")).scalar_one())
+    finally:
+        engine.dispose()
+
+
+def run(url: str, seconds: int, tmp: Path, label: str,
+        hostile: Any = None) -> list[dict[str, Any]]:
+    """The quiet run and the run under `hostile(base, seconds, queue)` (default: `attack`)."""
+    hostile = hostile or attack
     rows = []
     for attacked in (False, True):
         from service import db
@@ -453,25 +509,29 @@ def run(url: str, seconds: int, tmp: Path, label: str) -> list[dict[str, Any]]:
         proc, base = start(url, tmp / f"server-{int(attacked)}.log")
         try:
             register(base)
-            onnx_uploads = register_onnx(base)
+            mixed = hostile is attack
+            onnx_uploads = register_onnx(base) if mixed else {}
             httpx.post(f"{base}/explain", json=LEGIT[0], timeout=30)
             result: dict[str, Any] = {}
             with PeakRss(proc) as rss:
                 if attacked:
                     queue: Any = multiprocessing.get_context("spawn").Queue()
                     attacker = multiprocessing.get_context("spawn").Process(
-                        target=attack, args=(base, seconds + 4, queue))
+                        target=hostile, args=(base, seconds + 4, queue))
                     attacker.start()
                     time.sleep(3)  # the attack under way before the clients start
                 result = wrk(base, seconds, tmp)
                 if attacked:
                     result["attack"] = queue.get(timeout=seconds + 120)
                     attacker.join(timeout=60)
-                    result["onnx"] = {"uploads": onnx_uploads, **onnx_sigterm(proc, base)}
+                    if mixed:
+                        result["onnx"] = {"uploads": onnx_uploads,
+                                          **onnx_sigterm(proc, base)}
             result["peak_rss_mb"] = rss.peak / 2**20
             log = (tmp / f"server-{int(attacked)}.log").read_text(errors="replace")
             result["log_kb"] = len(log) / 1024
             result["tracebacks"] = log.count("Traceback")
+            result["statements"] = statement_rows(url)
         finally:
             stop(proc)
         result["run"] = f"{label}, {'attack' if attacked else 'quiet'}"
@@ -484,17 +544,22 @@ def main() -> None:
     parser.add_argument("--seconds", type=int, default=20)
     parser.add_argument("--database-url", default=os.environ.get("XRL_TEST_DATABASE_URL"))
     add_docs_flag(parser)
+    parser.add_argument("--case", choices=["mixed", "statements"], default="mixed",
+                        help="the mixed attack (with the ONNX cases), or the statement flood")
     args = parser.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="xrl-hostile-"))
     url = args.database_url or f"sqlite:///{tmp / 'xrl.db'}"
     label = "PostgreSQL" if url.startswith("postgresql") else "SQLite"
-    # One section per database: the two are run separately (see the module's docstring).
-    report = Report(f"hostile-{label.lower()}", f"Hostile traffic, {label} (`bench/hostile.py`)",
-                    docs=args.docs)
+    # One section per database and case: each is run separately (see the module's docstring).
+    flood = args.case == "statements"
+    report = Report(f"hostile-{label.lower()}{'-statements' if flood else ''}",
+                    f"{'Statement flood' if flood else 'Hostile traffic'}, {label} "
+                    f"(`bench/hostile.py --case {args.case}`)", docs=args.docs)
     report.note(f"load average {' '.join(f'{x:.1f}' for x in os.getloadavg())} on "
                 f"{os.cpu_count()} CPUs; {label}, 2 workers, 32 legitimate clients, "
                 f"{args.seconds} s a run")
-    quiet, hostile = run(url, args.seconds, tmp, label)
+    quiet, hostile = run(url, args.seconds, tmp, label,
+                         statement_flood if flood else attack)
     report.table("run", "legitimate requests", "answered 200", "p50 ms", "p99 ms",
                  "workers' peak RSS")
     for r in (quiet, hostile):
@@ -507,16 +572,25 @@ def main() -> None:
         hostile["attack"].items())))
     report.note(f"server log under attack: {hostile['log_kb']:.0f} KB, {hostile['tracebacks']} "
                 "tracebacks")
+    ratio = hostile["p99"] / quiet["p99"] if quiet["p99"] else float("inf")
+    met = (hostile["success"] >= 0.99 and ratio <= 3.0
+           and max(quiet["peak_rss_mb"], hostile["peak_rss_mb"]) < 1024)
+    if flood:
+        report.note(f"statements in the database after the flood: {hostile['statements']} (cap: "
+                    "XRL_MAX_STATEMENTS_PER_KEY_PER_MINUTE a minute for the key, none without "
+                    "one)")
+        report.note(f"targets (>= 99% answered 200, p99 within 3x of quiet, no worker above "
+                    f"1 GB): {hostile['success']:.2%}, p99 x{ratio:.2f}, "
+                    f"{hostile['peak_rss_mb']:.0f} MB: {'met' if met else 'NOT met'}")
+        report.save()
+        return
     onnx = hostile["onnx"]
     report.note("hostile ONNX uploads (each must be 422): " + ", ".join(
         f"{k} {v}" for k, v in onnx["uploads"].items()))
     report.note(f"SIGTERM after the ONNX cases, with long passes in both workers: stopped in "
                 f"{onnx['sigterm_s']:.1f} s; " + ", ".join(
                     f"{k}: {v}" for k, v in sorted(onnx["statuses"].items())))
-    ratio = hostile["p99"] / quiet["p99"] if quiet["p99"] else float("inf")
-    met = (hostile["success"] >= 0.99 and ratio <= 3.0
-           and max(quiet["peak_rss_mb"], hostile["peak_rss_mb"]) < 1024
-           and onnx["sigterm_s"] <= 10 and set(onnx["uploads"].values()) == {422})
+    met = met and onnx["sigterm_s"] <= 10 and set(onnx["uploads"].values()) == {422}
     report.note(f"targets (>= 99% answered 200, p99 within 3x of quiet, no worker above 1 GB, "
                 f"SIGTERM within 10 s, hostile models refused): {hostile['success']:.2%}, p99 "
                 f"x{ratio:.2f}, {hostile['peak_rss_mb']:.0f} MB, {onnx['sigterm_s']:.1f} s: "

@@ -90,16 +90,28 @@ class Unauthorized(ServiceError):
         return {"WWW-Authenticate": "Bearer"}
 
 
-class TooManyAuthFailures(ServiceError):
+class Forbidden(ServiceError):
+    """A valid key without the role the request needs on its agent."""
+
+    status_code = 403
+
+
+class TooManyRequests(ServiceError):
     status_code = 429
 
-    def __init__(self, retry_after: int):
-        super().__init__(f"too many requests with a missing or wrong API key from this address "
-                         f"(setting XRL_AUTH_FAILURES_PER_MINUTE); retry in {retry_after} s")
+    def __init__(self, message: str, retry_after: int):
+        super().__init__(message)
         self.retry_after = retry_after
 
     def headers(self) -> dict[str, str] | None:
         return {"Retry-After": str(self.retry_after)}
+
+
+class TooManyAuthFailures(TooManyRequests):
+    def __init__(self, retry_after: int):
+        super().__init__(f"too many requests with a missing or wrong API key from this address "
+                         f"(setting XRL_AUTH_FAILURES_PER_MINUTE); retry in {retry_after} s",
+                         retry_after)
 
 
 class InvalidInput(ServiceError):
