@@ -108,8 +108,22 @@ class JsonFormatter(logging.Formatter):
         return _masked(json.dumps(entry, separators=(",", ":")))
 
 
+_ESCAPES = {c: f"\\x{c:02x}" for c in (*range(0x20), *range(0x7f, 0xa0))}
+_ESCAPES.update({0x2028: "\\u2028", 0x2029: "\\u2029", ord("\\"): "\\\\",
+                 ord('"'): '\\"'})
+
+
+def printable(text: str) -> str:
+    """`text` with every control character (C0, DEL, C1, the Unicode line and paragraph
+    separators) written as an escape, and backslashes and double quotes escaped too: what a
+    client sends (a path with `%0a`, ESC or NUL in it, decoded) cannot start a line of its own
+    in the text log, move a terminal's cursor, or end the quoted request early."""
+    return text.translate(_ESCAPES)
+
+
 class TextFormatter(logging.Formatter):
-    """One line per record; an access-log line says the request in a few words."""
+    """One line per record; an access-log line says the request in a few words, every part a
+    client chose escaped (`printable`). JSON lines need nothing more: json.dumps escapes."""
 
     def __init__(self) -> None:
         super().__init__("%(asctime)s %(levelname)s %(name)s: %(message)s")
@@ -117,8 +131,10 @@ class TextFormatter(logging.Formatter):
     def format(self, record: logging.LogRecord) -> str:
         if record.name == "xrl.access" and hasattr(record, "status"):
             r = record.__dict__
-            record.msg = (f'{r.get("client") or "-"} "{r["method"]} {r["path"]}" {r["status"]} '
-                          f'{r["duration_ms"]} ms {r.get("request_id", "")}')
+            record.msg = (f'{printable(str(r.get("client") or "-"))} '
+                          f'"{printable(str(r["method"]))} {printable(str(r["path"]))}" '
+                          f'{r["status"]} {r["duration_ms"]} ms '
+                          f'{printable(str(r.get("request_id", "")))}')
             record.args = None
             return super().format(record)
         return _masked(super().format(record))  # no database password reaches a log

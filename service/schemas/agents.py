@@ -191,7 +191,8 @@ class AgentCreate(AgentBase):
 
 
 class AgentPublic(AgentBase):
-    model_config = ConfigDict(from_attributes=True)
+    # An answer, not a request: fields added to it later must not break older clients.
+    model_config = ConfigDict(from_attributes=True, extra="ignore")
 
     name: str
     created_at: Timestamp
@@ -271,8 +272,6 @@ class ActionWords(Input):
 class AgentUpdate(Input):
     """The fields of PATCH /v1/agents/{name}: only those sent change (null clears
     `temperature` and `r_min`). The name, observation, actions' ids and gamma stay."""
-
-    model_config = ConfigDict(strict=True, extra="forbid")
 
     description: StoredText | None = Field(default=None, max_length=10_000)
     goal: StoredText | None = Field(default=None, min_length=1, max_length=200)

@@ -118,9 +118,12 @@ State = Int | str | list[Any]
 
 
 class Input(BaseModel):
-    """Request bodies are read strictly, as their JSON Schema says: no "3" for 3, no true for 1."""
+    """Request bodies are read strictly, as their JSON Schema says: no "3" for 3, no true for 1,
+    and no field the schema does not name: a misspelt one (`method` for `methods`) is a 422
+    naming it, not a different answer. Subclasses that set their own `model_config` keep
+    both (pydantic merges a subclass's config into its parent's)."""
 
-    model_config = ConfigDict(strict=True)
+    model_config = ConfigDict(strict=True, extra="forbid")
 
 
 UNION_TAGS = frozenset({"EpisodesIn", "EpisodeIn", "StateId", "StateLabel"})

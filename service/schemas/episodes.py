@@ -25,7 +25,7 @@ from service.schemas.common import (
 class StepIn(TypedDict):
     # A dict, not a model: an episode has many steps, and pydantic makes a dict in well under
     # half a model's time (0.2 against 0.5 us).
-    __pydantic_config__ = ConfigDict(strict=True)  # type: ignore[misc]
+    __pydantic_config__ = ConfigDict(strict=True, extra="forbid")  # type: ignore[misc]
     state: Annotated[Int | Annotated[str, Field(max_length=200)],
                      Field(description="State id or label.")]
     action: Annotated[str, Field(max_length=64, description="Action id.")]
