@@ -30,6 +30,7 @@ from service.runtime.inflight import InFlight
 from service.runtime.middleware import LimitsAndTiming
 from service.runtime.observability import RequestContext
 from service.runtime.ratelimit import AuthFailures, Limiter, RateLimit, make_storage
+from service.runtime.sameorigin import SameOrigin
 from service.schemas import UNION_TAGS
 from service.settings import Settings, get_settings
 
@@ -111,10 +112,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     if settings.rate_limit_per_minute > 0:
         app.add_middleware(RateLimit, per_minute=settings.rate_limit_per_minute,
                            limiter=limiter, keys=settings.keys)
+    app.add_middleware(SameOrigin, hosts=settings.host_names, origins=settings.origins)
     app.add_middleware(RequestContext)
     app.add_middleware(LimitsAndTiming, max_body_bytes=settings.max_body_bytes,
                        body_idle_timeout_s=settings.body_idle_timeout_s,
-                       max_explain_body_bytes=settings.max_explain_body_bytes)
+                       max_explain_body_bytes=settings.max_explain_body_bytes,
+                       body_timeout_s=settings.body_timeout_s)
     app.mount("/static", StaticFiles(directory=STATIC), name="static")
     errors.install_handlers(app, ROUTES, UNION_TAGS)
     return app

@@ -150,6 +150,9 @@ class MethodUnavailable(InvalidInput):
     type = "method_unavailable"
 
 
+UNKNOWN_FIELD = "unknown field: the request's schema has no such field (misspelt?)"
+
+
 def install_handlers(app: FastAPI, routes: Sequence[APIRoute],
                      union_tags: frozenset[str] = frozenset()) -> None:
     """Every error the app answers, in one shape per kind. `routes`: the API's routes (a 405
@@ -168,7 +171,8 @@ def install_handlers(app: FastAPI, routes: Sequence[APIRoute],
         for e in exc.errors():
             loc = [x for x in e.get("loc", ()) if x != "body" and x not in union_tags] or ["body"]
             where = ".".join(str(x) for x in loc)
-            detail.append({"loc": list(e.get("loc", ())), "msg": f"{where}: {e.get('msg')}",
+            msg = (UNKNOWN_FIELD if e.get("type") == "extra_forbidden" else e.get("msg"))
+            detail.append({"loc": list(e.get("loc", ())), "msg": f"{where}: {msg}",
                            "type": e.get("type", "invalid")})
         return JSONResponse({"detail": detail}, status_code=422)
 

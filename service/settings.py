@@ -145,6 +145,34 @@ class Settings(BaseSettings):
     """How often each worker folds the expired statements into their versions' unresolved
     counts and deletes their rows (0: never; `xrl db expire-statements` does it on demand)."""
 
+    # What a web page or a slow client could send (service.runtime.sameorigin, protocol).
+    allowed_hosts: str = ""
+    """Comma-separated host names the Host header may name besides localhost, 127.0.0.1, ::1
+    and the address the server was reached at (`*`: any). Empty: in local mode only those,
+    so a web page cannot reach the server through a DNS name rebound to 127.0.0.1; with API
+    keys any host (the keys guard the writes), unless names are set here."""
+    allowed_origins: str = ""
+    """Comma-separated origins (`https://robots.example:8443`) besides the server's own whose
+    web pages may send POST, PUT, PATCH and DELETE; any other `Origin`, or
+    `Sec-Fetch-Site: cross-site`, is refused with 403. Robots send no Origin and are not
+    affected."""
+    body_timeout_s: float = Field(default=60.0, gt=0)
+    """A request's whole body must arrive within this many seconds of its headers, however
+    steadily it trickles in; else 408 and the connection is closed."""
+
+    @property
+    def host_names(self) -> frozenset[str] | None:
+        """The names the Host header may carry besides the loopback ones; None: any."""
+        names = frozenset(h.strip().lower() for h in self.allowed_hosts.split(",") if h.strip())
+        if "*" in names or (not names and not self.local_mode):
+            return None
+        return names
+
+    @property
+    def origins(self) -> frozenset[str]:
+        return frozenset(o.strip().lower().rstrip("/") for o in self.allowed_origins.split(",")
+                         if o.strip())
+
     @field_validator("rate_limit_storage")
     @classmethod
     def _known_storage(cls, uri: str) -> str:

@@ -1,4 +1,5 @@
-"""ASGI middleware: body size limit and idle timeout (before any parsing), Server-Timing."""
+"""ASGI middleware: body size limit, idle timeout and total deadline (before any parsing),
+Server-Timing, and the headers every answer carries."""
 
 from __future__ import annotations
 
@@ -26,30 +27,36 @@ class _TooLarge(HTTPException):
 
 
 class _SlowBody(HTTPException):
-    def __init__(self, idle: float):
-        super().__init__(status_code=408, headers={"Connection": "close"},
-                         detail=f"the request body stopped arriving for {idle:g} s "
-                                "(setting XRL_BODY_IDLE_TIMEOUT_S)")
+    def __init__(self, detail: str):
+        super().__init__(status_code=408, headers={"Connection": "close"}, detail=detail)
+
+
+ALWAYS = ((b"x-content-type-options", b"nosniff"), (b"x-frame-options", b"DENY"))
+"""On every answer: no browser guesses a JSON answer (which can echo a client's text) to be
+HTML or script, and no page of another site frames ours (the rating buttons)."""
 
 
 class LimitsAndTiming:
-    """Refuse bodies over `max_body_bytes` with 413 and stalled ones with 408; report server
-    time as `Server-Timing`.
+    """Refuse bodies over `max_body_bytes` with 413, and with 408 those that stall or that
+    have not all arrived `body_timeout_s` after the request did; report server time as
+    `Server-Timing`, and add the headers of `ALWAYS`.
 
     /explain's bodies have their own, smaller limit (`max_explain_body_bytes`): they are
     parsed on the event loop, and anyone may send them. The limit is checked on
     Content-Length first and then on the bytes actually received,
     so a chunked upload cannot get round it; a client that stops sending its body cannot
-    hold a worker longer than `body_idle_timeout_s`. Server time runs from the request's
+    hold a worker longer than `body_idle_timeout_s`, nor one that sends a byte now and then
+    longer than `body_timeout_s`. Server time runs from the request's
     arrival to the response's start: routing, parsing, the work, and serialising the body.
     """
 
     def __init__(self, app: ASGIApp, max_body_bytes: int, body_idle_timeout_s: float = 10.0,
-                 max_explain_body_bytes: int | None = None):
+                 max_explain_body_bytes: int | None = None, body_timeout_s: float = 60.0):
         self.app = app
         self.limit = max_body_bytes
         self.explain_limit = min(max_body_bytes, max_explain_body_bytes or max_body_bytes)
         self.idle = body_idle_timeout_s
+        self.total = body_timeout_s
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
@@ -72,17 +79,24 @@ class LimitsAndTiming:
         received = 0
         started = False
         body_done = False
-        idle = self.idle
+        idle, total = self.idle, self.total
+        loop = asyncio.get_running_loop()
+        deadline = loop.time() + total
 
         async def limited_receive() -> Message:
             nonlocal received, body_done
             if body_done:  # later calls wait for a disconnect: no deadline on those
                 return await receive()
+            wait = min(idle, deadline - loop.time())
             try:
-                async with asyncio.timeout(idle):
+                async with asyncio.timeout(max(wait, 0.0)):
                     message = await receive()
             except TimeoutError:
-                raise _SlowBody(idle) from None
+                if wait < idle:
+                    raise _SlowBody(f"the request body did not all arrive within {total:g} s "
+                                    "(setting XRL_BODY_TIMEOUT_S)") from None
+                raise _SlowBody(f"the request body stopped arriving for {idle:g} s "
+                                "(setting XRL_BODY_IDLE_TIMEOUT_S)") from None
             if message["type"] == "http.request":
                 received += len(message.get("body", b""))
                 if received > limit:
@@ -97,6 +111,7 @@ class LimitsAndTiming:
                 ms = (time.perf_counter() - start) * 1000.0
                 headers = list(message.get("headers", []))
                 headers.append((b"server-timing", f"app;dur={ms:.3f}".encode()))
+                headers.extend(ALWAYS)
                 message = {**message, "headers": headers}
             await send(message)
 
@@ -110,6 +125,6 @@ class LimitsAndTiming:
         body = json.dumps({"detail": _message(limit, setting)}).encode()
         headers: list[Any] = [(b"content-type", b"application/json"),
                               (b"content-length", str(len(body)).encode()),
-                              (b"connection", b"close")]
+                              (b"connection", b"close"), *ALWAYS]
         await send({"type": "http.response.start", "status": 413, "headers": headers})
         await send({"type": "http.response.body", "body": body})
