@@ -47,8 +47,19 @@ class UnknownStudy(errors.NotFound):
 
 
 class StudyExists(errors.Conflict):
-    def __init__(self, name: str):
-        super().__init__(f"a study named {name!r} already exists")
+    def __init__(self, name: str, existing: str | None = None):
+        if existing is None or existing == name:
+            super().__init__(f"a study named {name!r} already exists")
+        else:
+            super().__init__(f"a study named {existing!r} already exists, and {name!r} differs "
+                             "from it only in case or in its trailing . _ -: pick a name people "
+                             "cannot mistake for it")
+
+
+def folded(name: str) -> str:
+    """A study's name as people read it: `pilot`, `Pilot` and `pilot.` are one study to a
+    participant typing or being sent its address, so no two studies may share this."""
+    return name.lower().rstrip("._-")
 
 
 def create_study(session: Session, cache: AgentCache, name: str,
@@ -58,8 +69,12 @@ def create_study(session: Session, cache: AgentCache, name: str,
         raise errors.InvalidInput("agent", f"agent {body.agent!r} has image observations; a "
                                   "study shows states of an agent with discrete states")
     parse_states(d, list(body.states), batch=True)  # each state must exist
-    if session.scalar(select(Study.id).where(Study.name == name)) is not None:
-        raise StudyExists(name)
+    # Studies are few (a name a research question): comparing every name costs nothing. Two
+    # creates of near-duplicate names at the same moment can both pass; of the same name, the
+    # unique constraint below still refuses one.
+    for existing in session.scalars(select(Study.name)):
+        if folded(existing) == folded(name):
+            raise StudyExists(name, existing)
     study = Study(name=name, description=body.description, agent=body.agent,
                   states=list(body.states), design=body.design, styles=list(body.styles))
     session.add(study)

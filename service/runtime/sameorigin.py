@@ -126,7 +126,7 @@ class SameOrigin:
         # The address the client connected to (an IP literal under uvicorn): a name no DNS
         # answer can rebind.
         server = scope.get("server")
-        return bool(server) and name == str(server[0]).lower()
+        return server is not None and name == str(server[0]).lower()
 
 
 async def _refuse(send: Send, status: int, detail: str) -> None:

@@ -5,7 +5,8 @@ from typing import Annotated
 from fastapi import APIRouter, Path, Query, Response, status
 from sqlalchemy.orm import Session
 
-from service.api.deps import AgentPath, DbDep, KeyFirstRoute, ReadAuth, SettingsDep, WriteAuth
+from service.api.bodies import OffLoopBodyRoute
+from service.api.deps import AgentPath, DbDep, ReadAuth, SettingsDep, WriteAuth
 from service.registry import crud, samples
 from service.schemas import (
     MAX_INT,
@@ -16,7 +17,7 @@ from service.schemas import (
     error_responses,
 )
 
-router = APIRouter(prefix="/v1/agents", tags=["agents"], route_class=KeyFirstRoute,
+router = APIRouter(prefix="/v1/agents", tags=["agents"], route_class=OffLoopBodyRoute,
                    responses=error_responses(401, 404, 408, 409, 413, 503))
 
 

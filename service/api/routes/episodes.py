@@ -5,7 +5,8 @@ from typing import Any
 from fastapi import APIRouter, Query
 from sqlalchemy.orm import Session
 
-from service.api.deps import AgentPath, DbDep, KeyFirstRoute, ReadAuth, WriteAuth
+from service.api.bodies import OffLoopBodyRoute
+from service.api.deps import AgentPath, DbDep, ReadAuth, WriteAuth
 from service.registry import crud, episodes
 from service.runtime.observability import EPISODES, child
 from service.schemas import (
@@ -21,7 +22,7 @@ from service.schemas import (
 )
 
 router = APIRouter(prefix="/v1/agents/{name}/episodes", tags=["episodes"],
-                   route_class=KeyFirstRoute,
+                   route_class=OffLoopBodyRoute,
                    responses=error_responses(401, 404, 408, 409, 413, 503))
 
 

@@ -8,7 +8,8 @@ from fastapi import APIRouter, File, Form, Path, Query, UploadFile, status
 from sqlalchemy.orm import Session
 
 from service import errors
-from service.api.deps import AgentPath, DbDep, KeyFirstRoute, ReadAuth, SettingsDep, WriteAuth
+from service.api.bodies import OffLoopBodyRoute
+from service.api.deps import AgentPath, DbDep, ReadAuth, SettingsDep, WriteAuth
 from service.registry import crud
 from service.registry.advice import q_warnings
 from service.schemas import (
@@ -22,7 +23,7 @@ from service.schemas import (
 )
 
 router = APIRouter(prefix="/v1/agents/{name}/versions", tags=["versions"],
-                   route_class=KeyFirstRoute,
+                   route_class=OffLoopBodyRoute,
                    responses=error_responses(401, 404, 408, 413, 503))
 
 
