@@ -10,9 +10,14 @@ accepted takes a file descriptor until the process has none left. Here:
 - a connection whose client takes nothing of a response for `send_timeout` seconds (its
   socket's buffers full) is aborted (XRL_SEND_TIMEOUT_S): a client that asks and never
   reads cannot hold an answer in the worker's memory;
-- past `max_connections` open connections in the worker (XRL_MAX_CONNECTIONS), or
-  `max_per_address` from one client address (XRL_MAX_CONNECTIONS_PER_ADDRESS), a new
-  connection gets a 503 and is closed at once, so the worker always has descriptors left.
+- past `max_per_address` connections from one client address
+  (XRL_MAX_CONNECTIONS_PER_ADDRESS), a new connection gets a 503 and is closed at once;
+- past `max_connections` open connections in the worker (XRL_MAX_CONNECTIONS), a new
+  connection closes the one that has waited longest for a request's headers
+  (`HeaderWaiters`): slow-header clients on several addresses, which together fill the
+  worker, give way to whoever comes next, and a client that sends its request at once is
+  served. Only when no connection is waiting (all are busy with requests) does the new one
+  get the 503. Either way the worker always has descriptors left.
 
 `configured(...)` makes the class `uvicorn.Config(http=...)` takes.
 """
@@ -30,8 +35,30 @@ from service.runtime.observability import CONNECTIONS_REFUSED, child
 
 _BUSY_BODY = b'{"detail": "the server has too many open connections; retry shortly"}'
 BUSY = (b"HTTP/1.1 503 Service Unavailable\r\ncontent-type: application/json\r\n"
-        b"connection: close\r\nretry-after: 1\r\ncontent-length: "
+        b"connection: close\r\nretry-after: 1\r\nx-content-type-options: nosniff\r\n"
+        b"content-length: "
         + str(len(_BUSY_BODY)).encode() + b"\r\n\r\n" + _BUSY_BODY)
+
+
+class HeaderWaiters:
+    """The connections of one worker waiting for a request's headers, in the order they
+    began to wait (opened, or finished their last response): the oldest is the one to close
+    when the worker is full. A client that sends its request at once waits milliseconds, one
+    that trickles its headers waits up to XRL_HEADER_TIMEOUT_S, so it is the trickler that
+    goes, from whichever address."""
+
+    def __init__(self) -> None:
+        self._waiting: dict[Any, None] = {}  # a dict keeps the order of insertion
+
+    def waiting(self, connection: Any) -> None:
+        self._waiting.pop(connection, None)
+        self._waiting[connection] = None
+
+    def done(self, connection: Any) -> None:
+        self._waiting.pop(connection, None)
+
+    def oldest(self) -> Any | None:
+        return next(iter(self._waiting), None)
 
 
 class GuardedH11Protocol(H11Protocol):
@@ -42,6 +69,7 @@ class GuardedH11Protocol(H11Protocol):
     header_timeout = 10.0
     send_timeout = 60.0
     _per_address: Counter[str] = Counter()
+    _waiters = HeaderWaiters()
 
     def connection_made(self, transport: asyncio.Transport) -> None:  # type: ignore[override]
         super().connection_made(transport)
@@ -49,16 +77,25 @@ class GuardedH11Protocol(H11Protocol):
         self._send_timer: asyncio.TimerHandle | None = None
         self._address = self.client[0] if self.client else "-"
         self._counted = False
-        if len(self.connections) > self.max_connections:
-            self._refuse("worker")
-            return
         if self.max_per_address:
             if self._per_address[self._address] >= self.max_per_address:
                 self._refuse("address")
                 return
             self._per_address[self._address] += 1
             self._counted = True
+        if len(self.connections) > self.max_connections:
+            oldest = self._waiters.oldest()
+            if oldest is None:
+                self._refuse("worker")
+                return
+            oldest._give_way()
         self._arm_header_timer()
+
+    def _give_way(self) -> None:
+        """Close this connection, still waiting for its headers, for a newer one (with the
+        503 a refused one gets: a client that was only slow retries)."""
+        self._cancel_header_timer()
+        self._refuse("evicted")
 
     def _refuse(self, why: str) -> None:
         child(CONNECTIONS_REFUSED, why).inc()
@@ -98,6 +135,7 @@ class GuardedH11Protocol(H11Protocol):
 
     def connection_lost(self, exc: Exception | None) -> None:
         self._cancel_header_timer()
+        self._waiters.done(self)
         self._cancel_send_timer()
         if getattr(self, "_counted", False):
             self._counted = False
@@ -109,8 +147,10 @@ class GuardedH11Protocol(H11Protocol):
     def _arm_header_timer(self) -> None:
         self._cancel_header_timer()
         self._header_timer = self.loop.call_later(self.header_timeout, self._headers_late)
+        self._waiters.waiting(self)
 
     def _cancel_header_timer(self) -> None:
+        self._waiters.done(self)
         timer = getattr(self, "_header_timer", None)
         if timer is not None:
             timer.cancel()
@@ -125,11 +165,12 @@ class GuardedH11Protocol(H11Protocol):
 
 def configured(max_connections: int, max_per_address: int, header_timeout: float,
                send_timeout: float = 60.0) -> type[GuardedH11Protocol]:
-    """The protocol class with these limits (and its own count of connections per address)."""
+    """The protocol class with these limits (and its own count of connections per address,
+    and of those waiting for headers)."""
     attrs: dict[str, Any] = {"max_connections": max_connections,
                              "max_per_address": max_per_address,
                              "header_timeout": header_timeout, "send_timeout": send_timeout,
-                             "_per_address": Counter()}
+                             "_per_address": Counter(), "_waiters": HeaderWaiters()}
     return type("ConfiguredH11Protocol", (GuardedH11Protocol,), attrs)
 
 
@@ -154,7 +195,9 @@ def uvicorn_options(settings: Any) -> dict[str, Any]:
     return {
         "http": configured(settings.max_connections, settings.max_connections_per_address,
                            settings.header_timeout_s, settings.send_timeout_s),
-        "limit_concurrency": settings.max_connections,
+        # One above our cap: uvicorn answers 503 to every request once this many connections
+        # are open, and ours (closing a slow-header connection for a new one) must act first.
+        "limit_concurrency": settings.max_connections + 1,
         "timeout_keep_alive": settings.keep_alive_timeout_s,
         "h11_max_incomplete_event_size": 16 * 1024,  # request line and headers at most
         "proxy_headers": bool(allow),

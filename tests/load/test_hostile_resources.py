@@ -203,11 +203,12 @@ def test_a_flood_of_connections_cannot_use_up_the_descriptors(tmp_path):
     try:
         for i in range(100):
             held.append(_connect(server, f"127.0.1.{i % 50 + 1}"))
-        answers = [_closed_within(s, 1.0) for s in held[40:]]
+        # Each past the cap closes the one that has waited longest for its headers (503).
+        answers = [_closed_within(s, 1.0) for s in held[:60]]
         assert sum(1 for a in answers if a is not None and a.startswith(b"HTTP/1.1 503")) >= 50
         worker = worker_processes(server)[0]
         assert worker.num_fds() < 200
-        for s in held[:40]:  # the header timeout frees the slots ...
+        for s in held[60:]:  # the header timeout frees the slots ...
             assert _closed_within(s, 20) is not None
         assert httpx.get(f"{server.url}/healthz", timeout=30).status_code == 200  # ... for all
     finally:

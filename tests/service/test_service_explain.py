@@ -336,7 +336,8 @@ def test_a_stalled_body_gets_408(settings):
              "method": "POST", "scheme": "http", "path": "/explain", "raw_path": b"/explain",
              "query_string": b"", "root_path": "", "server": ("127.0.0.1", 8000),
              "client": ("127.0.0.1", 5000),
-             "headers": [(b"content-type", b"application/json"), (b"host", b"x")]}
+             "headers": [(b"content-type", b"application/json"),
+                         (b"host", b"127.0.0.1:8000")]}
 
     async def main():
         await asyncio.wait_for(app(scope, receive, send), timeout=10)
