@@ -22,9 +22,9 @@ HEADERS = {
     "Content-Security-Policy": "default-src 'self'; script-src 'self'; style-src 'self'; "
                                "img-src 'self' data:; connect-src 'self'; object-src 'none'; "
                                "base-uri 'none'; form-action 'self'; frame-ancestors 'none'",
-    "X-Content-Type-Options": "nosniff",
     "Referrer-Policy": "same-origin",
 }
+"""Beside the headers every answer carries (service.runtime.middleware.ALWAYS: nosniff)."""
 
 router = APIRouter(include_in_schema=False)
 
