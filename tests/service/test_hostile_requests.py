@@ -4,9 +4,9 @@ names (L5), and large bodies parsed off the event loop (L6)."""
 
 from __future__ import annotations
 
+import asyncio
 import json
 import logging
-import threading
 from typing import Any
 
 import onnx_models as om
@@ -237,29 +237,56 @@ def test_study_names_people_could_mistake_are_refused(client, demo):
 
 # --- L6: large bodies are parsed off the event loop -----------------------------------------
 
-def test_bodies_are_decoded_and_validated_off_the_event_loop(client, demo, monkeypatch):
-    threads: list[str] = []
-    decode = bodies.decode
+def test_the_event_loop_runs_while_a_large_body_is_parsed(settings):
+    # 9 MB of steps whose last one is invalid: a 422 once the whole body is decoded and
+    # validated, with no database work in between that would give the loop a turn anyway.
+    steps: list[dict[str, Any]] = [{"state": i % 7, "action": "left"} for i in range(300_000)]
+    steps.append({"state": 0})
+    body = json.dumps({"episode_id": "big", "steps": steps, "success": True}).encode()
+    app = create_app(settings.model_copy(update={"max_body_bytes": 16 * 1024 * 1024}))
+    scope = {"type": "http", "asgi": {"version": "3.0"}, "http_version": "1.1",
+             "method": "POST", "scheme": "http", "path": f"/v1/agents/{NAV}/episodes",
+             "raw_path": f"/v1/agents/{NAV}/episodes".encode(), "query_string": b"",
+             "root_path": "", "server": ("127.0.0.1", 8000), "client": ("127.0.0.1", 5000),
+             "headers": [(b"content-type", b"application/json"), (b"host", b"127.0.0.1")]}
+    sent: list[dict[str, Any]] = []
 
-    def spied(raw: bytes) -> Any:
-        threads.append(threading.current_thread().name)
-        return decode(raw)
+    async def main() -> int:
+        given, answered = asyncio.Event(), asyncio.Event()
+        turns = 0
 
-    monkeypatch.setattr(bodies, "decode", spied)
-    loop_thread: list[str] = []
+        async def receive() -> dict[str, Any]:
+            given.set()  # the whole body, at once: from here on it is parsing
+            return {"type": "http.request", "body": body, "more_body": False}
 
-    @client.app.get("/test-loop-thread")
-    async def where() -> str:  # an async route runs on the event loop's thread
-        loop_thread.append(threading.current_thread().name)
-        return "ok"
+        async def send(message: dict[str, Any]) -> None:
+            answered.set()
+            sent.append(message)
 
-    client.get("/test-loop-thread")
+        async def others() -> None:  # what the worker's other clients need: loop turns
+            nonlocal turns
+            await given.wait()
+            while not answered.is_set():
+                turns += 1
+                await asyncio.sleep(0.001)
+
+        other = asyncio.create_task(others())
+        await app(scope, receive, send)
+        await other
+        return turns
+
+    turns = asyncio.run(main())
+    assert sent[0]["status"] == 422
+    assert b"steps.300000.action: Field required" in sent[1]["body"]
+    # On the loop, decoding and validating would hold it from `given` to the answer: 0 turns.
+    assert turns >= 10, turns
+
+
+def test_bodies_parsed_off_the_loop_are_answered_as_fastapi_answers(client, demo):
     steps = [{"state": i % 7, "action": "left"} for i in range(20_000)]
     r = client.post(f"/v1/agents/{NAV}/episodes",
                     json={"episode_id": "big", "steps": steps, "success": True})
     assert r.status_code == 200, r.text
-    assert len(threads) == 1 and threads[0] != loop_thread[0], (threads, loop_thread)
-    # Its answers are FastAPI's own: the same 422s, and bad JSON as FastAPI words it.
     r = client.post(f"/v1/agents/{NAV}/episodes",
                     json={"episode_id": "e", "steps": [{"state": "0"}], "success": True})
     assert r.status_code == 422
@@ -269,6 +296,8 @@ def test_bodies_are_decoded_and_validated_off_the_event_loop(client, demo, monke
     assert r.status_code == 422 and r.json()["detail"][0]["type"] == "json_invalid"
     r = client.post(f"/v1/agents/{NAV}/episodes", content=b"[" * 100_000,
                     headers={"content-type": "application/json"})
+    assert r.status_code == 422 and r.json()["detail"][0]["type"] == "body_unparsable", r.text
+    r = client.post(f"/v1/agents/{NAV}/episodes", content=b"{}")  # no Content-Type
     assert r.status_code == 422, r.text
     assert len(client.get(f"/v1/agents/{NAV}/episodes").json()["data"]) == 1
 
