@@ -68,7 +68,6 @@ class AgentCreate:
     hedge_ece: float | None | Unset = 0.15
     calibration_min_n: int | Unset = 30
     samples: list[SampleCreate] | Unset = UNSET
-    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
 
@@ -143,7 +142,7 @@ class AgentCreate:
 
 
         field_dict: dict[str, Any] = {}
-        field_dict.update(self.additional_properties)
+
         field_dict.update({
             "goal": goal,
             "actions": actions,
@@ -300,22 +299,5 @@ class AgentCreate:
             samples=samples,
         )
 
-
-        agent_create.additional_properties = d
         return agent_create
 
-    @property
-    def additional_keys(self) -> list[str]:
-        return list(self.additional_properties.keys())
-
-    def __getitem__(self, key: str) -> Any:
-        return self.additional_properties[key]
-
-    def __setitem__(self, key: str, value: Any) -> None:
-        self.additional_properties[key] = value
-
-    def __delitem__(self, key: str) -> None:
-        del self.additional_properties[key]
-
-    def __contains__(self, key: str) -> bool:
-        return key in self.additional_properties

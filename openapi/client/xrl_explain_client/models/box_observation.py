@@ -34,7 +34,6 @@ class BoxObservation:
     shape: list[int]
     type_: Literal['box'] = 'box'
     dtype: BoxObservationDtype | Unset = BoxObservationDtype.FLOAT32
-    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
 
@@ -54,7 +53,7 @@ class BoxObservation:
 
 
         field_dict: dict[str, Any] = {}
-        field_dict.update(self.additional_properties)
+
         field_dict.update({
             "type": type_,
             "shape": shape,
@@ -92,22 +91,5 @@ class BoxObservation:
             dtype=dtype,
         )
 
-
-        box_observation.additional_properties = d
         return box_observation
 
-    @property
-    def additional_keys(self) -> list[str]:
-        return list(self.additional_properties.keys())
-
-    def __getitem__(self, key: str) -> Any:
-        return self.additional_properties[key]
-
-    def __setitem__(self, key: str, value: Any) -> None:
-        self.additional_properties[key] = value
-
-    def __delitem__(self, key: str) -> None:
-        del self.additional_properties[key]
-
-    def __contains__(self, key: str) -> bool:
-        return key in self.additional_properties

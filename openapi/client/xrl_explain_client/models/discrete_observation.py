@@ -39,7 +39,6 @@ class DiscreteObservation:
     labels: list[str] | None | Unset = UNSET
     goal_states: list[int | str] | None | Unset = UNSET
     failure_states: list[int | str] | None | Unset = UNSET
-    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
 
@@ -90,7 +89,7 @@ class DiscreteObservation:
 
 
         field_dict: dict[str, Any] = {}
-        field_dict.update(self.additional_properties)
+
         field_dict.update({
             "type": type_,
             "n": n,
@@ -193,22 +192,5 @@ class DiscreteObservation:
             failure_states=failure_states,
         )
 
-
-        discrete_observation.additional_properties = d
         return discrete_observation
 
-    @property
-    def additional_keys(self) -> list[str]:
-        return list(self.additional_properties.keys())
-
-    def __getitem__(self, key: str) -> Any:
-        return self.additional_properties[key]
-
-    def __setitem__(self, key: str, value: Any) -> None:
-        self.additional_properties[key] = value
-
-    def __delitem__(self, key: str) -> None:
-        del self.additional_properties[key]
-
-    def __contains__(self, key: str) -> bool:
-        return key in self.additional_properties

@@ -37,7 +37,6 @@ class EpisodeIn:
     steps: list[StepIn]
     success: bool
     version: int | None | Unset = UNSET
-    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
 
@@ -64,7 +63,7 @@ class EpisodeIn:
 
 
         field_dict: dict[str, Any] = {}
-        field_dict.update(self.additional_properties)
+
         field_dict.update({
             "episode_id": episode_id,
             "steps": steps,
@@ -112,22 +111,5 @@ class EpisodeIn:
             version=version,
         )
 
-
-        episode_in.additional_properties = d
         return episode_in
 
-    @property
-    def additional_keys(self) -> list[str]:
-        return list(self.additional_properties.keys())
-
-    def __getitem__(self, key: str) -> Any:
-        return self.additional_properties[key]
-
-    def __setitem__(self, key: str, value: Any) -> None:
-        self.additional_properties[key] = value
-
-    def __delitem__(self, key: str) -> None:
-        del self.additional_properties[key]
-
-    def __contains__(self, key: str) -> bool:
-        return key in self.additional_properties

@@ -52,7 +52,6 @@ class ExplainBatchRequest:
     chosen_actions: list[str] | None | Unset = UNSET
     episode_id: None | str | Unset = UNSET
     steps: list[int] | None | Unset = UNSET
-    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
 
@@ -142,7 +141,7 @@ class ExplainBatchRequest:
 
 
         field_dict: dict[str, Any] = {}
-        field_dict.update(self.additional_properties)
+
         field_dict.update({
             "agent": agent,
             "states": states,
@@ -324,22 +323,5 @@ class ExplainBatchRequest:
             steps=steps,
         )
 
-
-        explain_batch_request.additional_properties = d
         return explain_batch_request
 
-    @property
-    def additional_keys(self) -> list[str]:
-        return list(self.additional_properties.keys())
-
-    def __getitem__(self, key: str) -> Any:
-        return self.additional_properties[key]
-
-    def __setitem__(self, key: str, value: Any) -> None:
-        self.additional_properties[key] = value
-
-    def __delitem__(self, key: str) -> None:
-        del self.additional_properties[key]
-
-    def __contains__(self, key: str) -> bool:
-        return key in self.additional_properties

@@ -53,7 +53,6 @@ class ExplainRequest:
     chosen_action: None | str | Unset = UNSET
     episode_id: None | str | Unset = UNSET
     step: int | None | Unset = UNSET
-    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
 
@@ -130,7 +129,7 @@ class ExplainRequest:
 
 
         field_dict: dict[str, Any] = {}
-        field_dict.update(self.additional_properties)
+
         field_dict.update({
             "agent": agent,
             "state": state,
@@ -291,22 +290,5 @@ class ExplainRequest:
             step=step,
         )
 
-
-        explain_request.additional_properties = d
         return explain_request
 
-    @property
-    def additional_keys(self) -> list[str]:
-        return list(self.additional_properties.keys())
-
-    def __getitem__(self, key: str) -> Any:
-        return self.additional_properties[key]
-
-    def __setitem__(self, key: str, value: Any) -> None:
-        self.additional_properties[key] = value
-
-    def __delitem__(self, key: str) -> None:
-        del self.additional_properties[key]
-
-    def __contains__(self, key: str) -> bool:
-        return key in self.additional_properties

@@ -50,7 +50,6 @@ class RatingCreate:
     rating: int
     participant: str | Unset = ''
     source: RatingCreateSource | Unset = RatingCreateSource.PANEL
-    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
 
@@ -83,7 +82,7 @@ class RatingCreate:
 
 
         field_dict: dict[str, Any] = {}
-        field_dict.update(self.additional_properties)
+
         field_dict.update({
             "agent": agent,
             "version": version,
@@ -157,22 +156,5 @@ class RatingCreate:
             source=source,
         )
 
-
-        rating_create.additional_properties = d
         return rating_create
 
-    @property
-    def additional_keys(self) -> list[str]:
-        return list(self.additional_properties.keys())
-
-    def __getitem__(self, key: str) -> Any:
-        return self.additional_properties[key]
-
-    def __setitem__(self, key: str, value: Any) -> None:
-        self.additional_properties[key] = value
-
-    def __delitem__(self, key: str) -> None:
-        del self.additional_properties[key]
-
-    def __contains__(self, key: str) -> bool:
-        return key in self.additional_properties

@@ -39,7 +39,6 @@ class StudyCreate:
     design: StudyCreateDesign | Unset = StudyCreateDesign.RANDOM
     styles: list[StudyCreateStylesItem] | Unset = UNSET
     description: str | Unset = ''
-    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
 
@@ -74,7 +73,7 @@ class StudyCreate:
 
 
         field_dict: dict[str, Any] = {}
-        field_dict.update(self.additional_properties)
+
         field_dict.update({
             "agent": agent,
             "states": states,
@@ -138,22 +137,5 @@ class StudyCreate:
             description=description,
         )
 
-
-        study_create.additional_properties = d
         return study_create
 
-    @property
-    def additional_keys(self) -> list[str]:
-        return list(self.additional_properties.keys())
-
-    def __getitem__(self, key: str) -> Any:
-        return self.additional_properties[key]
-
-    def __setitem__(self, key: str, value: Any) -> None:
-        self.additional_properties[key] = value
-
-    def __delitem__(self, key: str) -> None:
-        del self.additional_properties[key]
-
-    def __contains__(self, key: str) -> bool:
-        return key in self.additional_properties

@@ -39,7 +39,6 @@ class VersionCreate:
     t_total: list[list[int]] | None | Unset = UNSET
     t_success: list[list[int]] | None | Unset = UNSET
     aliases: list[str] | Unset = UNSET
-    additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
 
@@ -110,7 +109,7 @@ class VersionCreate:
 
 
         field_dict: dict[str, Any] = {}
-        field_dict.update(self.additional_properties)
+
         field_dict.update({
             "q_table": q_table,
         })
@@ -223,22 +222,5 @@ class VersionCreate:
             aliases=aliases,
         )
 
-
-        version_create.additional_properties = d
         return version_create
 
-    @property
-    def additional_keys(self) -> list[str]:
-        return list(self.additional_properties.keys())
-
-    def __getitem__(self, key: str) -> Any:
-        return self.additional_properties[key]
-
-    def __setitem__(self, key: str, value: Any) -> None:
-        self.additional_properties[key] = value
-
-    def __delitem__(self, key: str) -> None:
-        del self.additional_properties[key]
-
-    def __contains__(self, key: str) -> bool:
-        return key in self.additional_properties
