@@ -12,6 +12,11 @@ runs from other loopback addresses:
   request waiting on it, on PostgreSQL);
 - unauthenticated writes: 2 MB version uploads with made-up keys.
 
+`--attack slow-headers` runs, instead of that mix, issue 24's L7: slow headers from five
+loopback addresses (127.0.0.2-127.0.0.6), 250 connections each, every one trickling its
+headers a byte a second and opened again as soon as the server closes it, which together hold
+more connections than a worker may have (`slow_headers_from_many_addresses`).
+
 Printed, for each run: the legitimate clients' success rate (200s over all they sent, socket
 errors counted as failures), their p50 and p99 (each request timed by the wrk script) and the
 workers' peak RSS; with the attack, what each attack got. Targets: at least 99% of
@@ -231,7 +236,7 @@ def _slow_loop(base: str, source: str, stop_at: float, counts: Counter, n: int,
     host, port = base.removeprefix("http://").split(":")
     kind = "slow headers" if trickle else "idle connections"
     conns: list[socket.socket] = []
-    line = b"GET /healthz HTTP/1.1\r\nHost: x\r\nX-Slow: " + b"y" * 10_000
+    line = b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: " + b"y" * 10_000
     sent: dict[int, int] = {}
     while time.monotonic() < stop_at:
         while len(conns) < n:
@@ -318,7 +323,32 @@ def attack(base: str, seconds: float, out: Any) -> None:
     out.put(dict(counts))
 
 
-def run(url: str, seconds: int, tmp: Path, label: str) -> list[dict[str, Any]]:
+# --- issue 24, L7: slow headers from several addresses at once -----------------------------
+
+SLOW_SOURCES = [f"127.0.0.{i}" for i in range(2, 7)]
+
+
+def slow_headers_from_many_addresses(base: str, seconds: float, out: Any,
+                                     per_address: int = 250) -> None:
+    """`per_address` slow-header connections from each of SLOW_SOURCES for `seconds`, each
+    opened again when the server lets it go; puts the counts of what they got on `out`."""
+    stop_at = time.monotonic() + seconds
+    counts: Counter = Counter()
+    threads = [threading.Thread(target=_slow_loop, args=(base, source, stop_at, counts,
+                                                          per_address, True), daemon=True)
+               for source in SLOW_SOURCES]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=seconds + 60)
+    out.put(dict(counts))
+
+
+ATTACKS = {"mixed": attack, "slow-headers": slow_headers_from_many_addresses}
+
+
+def run(url: str, seconds: int, tmp: Path, label: str,
+        attack_fn: Any = attack) -> list[dict[str, Any]]:
     rows = []
     for attacked in (False, True):
         from service import db
@@ -335,7 +365,7 @@ def run(url: str, seconds: int, tmp: Path, label: str) -> list[dict[str, Any]]:
                 if attacked:
                     queue: Any = multiprocessing.get_context("spawn").Queue()
                     attacker = multiprocessing.get_context("spawn").Process(
-                        target=attack, args=(base, seconds + 4, queue))
+                        target=attack_fn, args=(base, seconds + 4, queue))
                     attacker.start()
                     time.sleep(3)  # the attack under way before the clients start
                 result = wrk(base, seconds, tmp)
@@ -357,14 +387,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=int, default=20)
     parser.add_argument("--database-url", default=os.environ.get("XRL_TEST_DATABASE_URL"))
+    parser.add_argument("--attack", choices=sorted(ATTACKS), default="mixed",
+                        help="the mixed attack, or issue 24's slow headers from 5 addresses")
     args = parser.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="xrl-hostile-"))
     url = args.database_url or f"sqlite:///{tmp / 'xrl.db'}"
     label = "PostgreSQL" if url.startswith("postgresql") else "SQLite"
     print(f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, load average "
           f"{' '.join(f'{x:.1f}' for x in os.getloadavg())} on {os.cpu_count()} CPUs; "
-          f"{label}, 2 workers, 32 legitimate clients, {args.seconds} s a run")
-    quiet, hostile = run(url, args.seconds, tmp, label)
+          f"{label}, 2 workers, 32 legitimate clients, {args.seconds} s a run, attack "
+          f"{args.attack}")
+    quiet, hostile = run(url, args.seconds, tmp, label, ATTACKS[args.attack])
     print("| run | legitimate requests | answered 200 | p50 ms | p99 ms | workers' peak RSS |")
     print("| --- | ---: | ---: | ---: | ---: | ---: |")
     for r in (quiet, hostile):
