@@ -300,7 +300,9 @@ def test_check_batch_size_counts_observations_and_answers():
 def test_no_redirect_is_built_from_the_host_header(client):
     r = client.get("/v1/agents/", headers={"host": "evil.example"}, follow_redirects=False)
     assert "evil.example" not in r.headers.get("location", "")
-    assert r.status_code == 404
+    assert r.status_code == 400  # local mode answers no other name (issue 24, M6)
+    r = client.get("/v1/agents/", headers={"host": "localhost:1"}, follow_redirects=False)
+    assert "location" not in r.headers and r.status_code == 404
 
 
 def test_probes_answer_head(client):
