@@ -13,9 +13,11 @@ runs from other loopback addresses:
 - unauthenticated writes: 2 MB version uploads with made-up keys.
 
 `--attack slow-headers` runs, instead of that mix, issue 24's L7: slow headers from five
-loopback addresses (127.0.0.2-127.0.0.6), 250 connections each, every one trickling its
-headers a byte a second and opened again as soon as the server closes it, which together hold
-more connections than a worker may have (`slow_headers_from_many_addresses`).
+loopback addresses (127.0.0.2-127.0.0.6), 500 connections each (within the per-address cap
+of 256 per worker), every one trickling its headers a byte a second and opened again as soon
+as the server closes it: 2,500 together, more than the two workers may hold (2 x
+XRL_MAX_CONNECTIONS), so the legitimate clients' connections arrive at full workers
+(`slow_headers_from_many_addresses`).
 
 Printed, for each run: the legitimate clients' success rate (200s over all they sent, socket
 errors counted as failures), their p50 and p99 (each request timed by the wrk script) and the
@@ -329,7 +331,7 @@ SLOW_SOURCES = [f"127.0.0.{i}" for i in range(2, 7)]
 
 
 def slow_headers_from_many_addresses(base: str, seconds: float, out: Any,
-                                     per_address: int = 250) -> None:
+                                     per_address: int = 500) -> None:
     """`per_address` slow-header connections from each of SLOW_SOURCES for `seconds`, each
     opened again when the server lets it go; puts the counts of what they got on `out`."""
     stop_at = time.monotonic() + seconds
