@@ -24,6 +24,13 @@ are answered, one without a key (each is a write: 401), one with a key (held to
 XRL_MAX_STATEMENTS_PER_KEY_PER_MINUTE: 429 past it). Printed besides: the statements the
 flood added to the database.
 
+`--case slow-headers` runs, instead of that mix, issue 24's L7: slow headers from five
+loopback addresses (127.0.0.2-127.0.0.6), 500 connections each (within the per-address cap
+of 256 per worker), every one trickling its headers a byte a second and opened again as soon
+as the server closes it: 2,500 together, more than the two workers may hold (2 x
+XRL_MAX_CONNECTIONS), so the legitimate clients' connections arrive at full workers
+(`slow_headers_from_many_addresses`).
+
 Printed, for each run: the legitimate clients' success rate (200s over all they sent, socket
 errors counted as failures), their p50 and p99 (each request timed by the wrk script) and the
 workers' peak RSS; with the attack, what each attack got. Targets: at least 99% of
@@ -247,7 +254,7 @@ def _slow_loop(base: str, source: str, stop_at: float, counts: Counter, n: int,
     host, port = base.removeprefix("http://").split(":")
     kind = "slow headers" if trickle else "idle connections"
     conns: list[socket.socket] = []
-    line = b"GET /healthz HTTP/1.1\r\nHost: x\r\nX-Slow: " + b"y" * 10_000
+    line = b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: " + b"y" * 10_000
     sent: dict[int, int] = {}
     while time.monotonic() < stop_at:
         while len(conns) < n:
@@ -484,6 +491,27 @@ def statement_flood(base: str, seconds: float, out: Any) -> None:
     out.put(dict(counts))
 
 
+# --- issue 24, L7: slow headers from several addresses at once -----------------------------
+
+SLOW_SOURCES = [f"127.0.0.{i}" for i in range(2, 7)]
+
+
+def slow_headers_from_many_addresses(base: str, seconds: float, out: Any,
+                                     per_address: int = 500) -> None:
+    """`per_address` slow-header connections from each of SLOW_SOURCES for `seconds`, each
+    opened again when the server lets it go; puts the counts of what they got on `out`."""
+    stop_at = time.monotonic() + seconds
+    counts: Counter = Counter()
+    threads = [threading.Thread(target=_slow_loop, args=(base, source, stop_at, counts,
+                                                          per_address, True), daemon=True)
+               for source in SLOW_SOURCES]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=seconds + 60)
+    out.put(dict(counts))
+
+
 def statement_rows(url: str) -> int:
     import sqlalchemy as sa
 
@@ -493,6 +521,11 @@ def statement_rows(url: str) -> int:
             return int(conn.execute(sa.text("SELECT count(*) FROM statements")).scalar_one())
     finally:
         engine.dispose()
+
+
+CASES = {"mixed": attack, "statements": statement_flood,
+         "slow-headers": slow_headers_from_many_addresses}
+"""What --case runs in the attacked run."""
 
 
 def run(url: str, seconds: int, tmp: Path, label: str,
@@ -544,22 +577,22 @@ def main() -> None:
     parser.add_argument("--seconds", type=int, default=20)
     parser.add_argument("--database-url", default=os.environ.get("XRL_TEST_DATABASE_URL"))
     add_docs_flag(parser)
-    parser.add_argument("--case", choices=["mixed", "statements"], default="mixed",
-                        help="the mixed attack (with the ONNX cases), or the statement flood")
+    parser.add_argument("--case", choices=sorted(CASES), default="mixed",
+                        help="the mixed attack (with the ONNX cases), the statement flood, or "
+                             "slow headers from 5 addresses")
     args = parser.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="xrl-hostile-"))
     url = args.database_url or f"sqlite:///{tmp / 'xrl.db'}"
     label = "PostgreSQL" if url.startswith("postgresql") else "SQLite"
     # One section per database and case: each is run separately (see the module's docstring).
     flood = args.case == "statements"
-    report = Report(f"hostile-{label.lower()}{'-statements' if flood else ''}",
-                    f"{'Statement flood' if flood else 'Hostile traffic'}, {label} "
-                    f"(`bench/hostile.py --case {args.case}`)", docs=args.docs)
+    report = Report(f"hostile-{label.lower()}{'' if args.case == 'mixed' else '-' + args.case}",
+                    f"Hostile traffic, {label} (`bench/hostile.py --case {args.case}`)",
+                    docs=args.docs)
     report.note(f"load average {' '.join(f'{x:.1f}' for x in os.getloadavg())} on "
                 f"{os.cpu_count()} CPUs; {label}, 2 workers, 32 legitimate clients, "
                 f"{args.seconds} s a run")
-    quiet, hostile = run(url, args.seconds, tmp, label,
-                         statement_flood if flood else attack)
+    quiet, hostile = run(url, args.seconds, tmp, label, CASES[args.case])
     report.table("run", "legitimate requests", "answered 200", "p50 ms", "p99 ms",
                  "workers' peak RSS")
     for r in (quiet, hostile):
@@ -579,6 +612,7 @@ def main() -> None:
         report.note(f"statements in the database after the flood: {hostile['statements']} (cap: "
                     "XRL_MAX_STATEMENTS_PER_KEY_PER_MINUTE a minute for the key, none without "
                     "one)")
+    if args.case != "mixed":  # the ONNX cases and SIGTERM run with the mixed attack only
         report.note(f"targets (>= 99% answered 200, p99 within 3x of quiet, no worker above "
                     f"1 GB): {hostile['success']:.2%}, p99 x{ratio:.2f}, "
                     f"{hostile['peak_rss_mb']:.0f} MB: {'met' if met else 'NOT met'}")

@@ -5,10 +5,10 @@ from typing import Annotated
 from fastapi import APIRouter, Path, Query, Request, Response, status
 from sqlalchemy.orm import Session
 
+from service.api.bodies import OffLoopBodyRoute
 from service.api.deps import (
     AgentPath,
     DbDep,
-    KeyFirstRoute,
     ManageAuth,
     ManageHandlerAuth,
     ReadAnyAuth,
@@ -27,7 +27,7 @@ from service.schemas import (
     error_responses,
 )
 
-router = APIRouter(prefix="/v1/agents", tags=["agents"], route_class=KeyFirstRoute,
+router = APIRouter(prefix="/v1/agents", tags=["agents"], route_class=OffLoopBodyRoute,
                    responses=error_responses(401, 403, 404, 408, 409, 413, 503))
 
 
