@@ -5,7 +5,8 @@
 #
 # Uses $XRL_TEST_POSTGRES_URL when set. Otherwise starts a throwaway cluster (initdb + pg_ctl)
 # on a free local port from the server binaries in /usr/lib/postgresql/*/bin, and removes it
-# afterwards. With neither, it says so and exits 0 (CI installs the binaries first: .ci/run).
+# afterwards. With neither, it says so and exits 0, or 1 under CI=true, where the PostgreSQL
+# pass must run (.ci/run installs the binaries first).
 set -euo pipefail
 
 if [ -n "${XRL_TEST_POSTGRES_URL:-}" ]; then
@@ -14,6 +15,11 @@ fi
 
 pg_bin=$(ls -d /usr/lib/postgresql/*/bin 2>/dev/null | sort -V | tail -n 1 || true)
 if [ -z "$pg_bin" ] || [ ! -x "$pg_bin/initdb" ]; then
+  case "${CI:-}" in
+    true|TRUE|True|1|yes)
+      echo "with-postgres: CI=true and no PostgreSQL server binaries (initdb in /usr/lib/postgresql/*/bin): apt-get install postgresql" >&2
+      exit 1 ;;
+  esac
   echo "with-postgres: no PostgreSQL server binaries (apt-get install postgresql); the suite ran on SQLite only" >&2
   exit 0
 fi

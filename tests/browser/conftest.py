@@ -2,7 +2,8 @@
 
 Chromium comes from Debian's packages (`apt-get install chromium`; .ci/run installs it),
 driven by Playwright from PyPI with `executable_path`, since `playwright install` cannot
-download a browser here. Without that binary the tests are skipped, saying why.
+download a browser here. Without that binary the tests are skipped, saying why (under
+CI=true they fail: tests/syskit.py).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from typing import Any
 
 import pytest
 from serverkit import ServerProcess
+from syskit import need_binary
 
 ROOT = Path(__file__).resolve().parents[2]
 CHROMIUM = os.environ.get("XRL_CHROMIUM", "/usr/bin/chromium")
@@ -52,12 +54,11 @@ def served(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Served]:
 def browser() -> Iterator[Any]:
     """Chromium for one module: Playwright's sync API holds an event loop on this thread
     while it runs, which other tests' `asyncio.run` must not find."""
-    if not Path(CHROMIUM).exists():
-        pytest.skip(f"no Chromium at {CHROMIUM}: apt-get install chromium (see .ci/run)")
+    chromium = need_binary(CHROMIUM, apt="chromium")
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        b = p.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
         yield b
         b.close()
 

@@ -5,7 +5,8 @@ addresses changed, started with the compose file's own command, in front of a re
 
 Clients come from different loopback addresses (127.0.0.2, 127.0.0.3, ...: all of 127/8 is
 the loopback device), so the proxy tells them apart, and the service sees each one's address
-only through the proxy's X-Forwarded-For. Without nginx the tests are skipped, saying why.
+only through the proxy's X-Forwarded-For. Without nginx the tests are skipped, saying why
+(under CI=true they fail: tests/syskit.py).
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ import pytest
 import yaml
 from dbkit import empty_database
 from serverkit import free_port
+from syskit import need_binary
 
 from service.settings import Settings
 
@@ -41,9 +43,11 @@ KEYS = ("proxy-key-a", "proxy-key-b")
 PROXY_WORDS = "the limit of the proxy"  # the proxy's own 413 (deploy/nginx.conf)
 TOO_MANY = "too many requests or connections from this address"  # its own 429
 
-pytestmark = pytest.mark.skipif(not os.access(NGINX, os.X_OK),
-                                reason=f"no nginx at {NGINX}: apt-get install nginx-light "
-                                       "(see .ci/run)")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def nginx() -> str:
+    return need_binary(NGINX, apt="nginx-light")
 
 
 

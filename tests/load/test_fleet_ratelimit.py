@@ -3,12 +3,12 @@
 Redis that goes away lets requests through rather than failing them.
 
 Debian's redis-server (`apt-get install redis-server`; .ci/run installs it) runs on a free
-port with no persistence. Without it the tests are skipped, saying why."""
+port with no persistence. Without it the test that needs it is skipped, saying why (under
+CI=true it fails: tests/syskit.py)."""
 
 from __future__ import annotations
 
 import os
-import shutil
 import socket
 import subprocess
 import time
@@ -19,18 +19,16 @@ import httpx
 import pytest
 from loadkit import AUTH, fresh_database, start_server, stop_server
 from serverkit import free_port
+from syskit import need_binary
 
-REDIS = os.environ.get("XRL_REDIS_SERVER", shutil.which("redis-server") or
-                       "/usr/bin/redis-server")
-pytestmark = pytest.mark.skipif(not os.path.exists(REDIS),
-                                reason=f"no redis-server at {REDIS}: apt-get install "
-                                       "redis-server (or set XRL_REDIS_SERVER)")
+REDIS = os.environ.get("XRL_REDIS_SERVER", "redis-server")
 
 
 @pytest.fixture
 def redis_url(tmp_path: Path) -> Iterator[str]:
+    redis = need_binary(REDIS, apt="redis-server")  # or set XRL_REDIS_SERVER
     port = free_port()
-    proc = subprocess.Popen([REDIS, "--port", str(port), "--bind", "127.0.0.1", "--save", "",
+    proc = subprocess.Popen([redis, "--port", str(port), "--bind", "127.0.0.1", "--save", "",
                              "--appendonly", "no", "--dir", str(tmp_path)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
     deadline = time.monotonic() + 20

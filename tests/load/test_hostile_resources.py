@@ -158,6 +158,14 @@ def _closed_within(s: socket.socket, seconds: float) -> bytes | None:
     return got
 
 
+def _sent_so_far(s: socket.socket) -> bytes:
+    """The first bytes the server has sent on `s` so far, left unread there."""
+    try:
+        return s.recv(16, socket.MSG_PEEK | socket.MSG_DONTWAIT)
+    except BlockingIOError:
+        return b""
+
+
 def test_slow_and_idle_connections_are_closed_and_others_are_served(one_worker):
     url = one_worker.url
     slow = []
@@ -262,11 +270,18 @@ def test_clients_that_never_read_their_answers_cannot_fill_a_worker(tmp_path, ma
                 s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
                 s.sendall(request)
                 readers.append(s)
-            time.sleep(3)
-            # The budget turned the rest away: 503, cheap to read.
+            # The first two answers (30 MB) take the budget (40 MB): the others are turned
+            # away at once, before anything is computed, with a 503 cheap to read ...
+            deadline = time.monotonic() + 60
+            while not any(_sent_so_far(s).startswith(b"HTTP/1.1 503") for s in readers):
+                assert time.monotonic() < deadline, "no reader was turned away"
+                time.sleep(0.05)
+            # ... and so is anyone else, while the two are still held (for the send timeout).
             busy = httpx.post(f"{server.url}/explain/batch", content=body, timeout=60,
                               headers={"content-type": "application/json"})
-            assert busy.status_code in (200, 503), busy.status_code
+            assert busy.status_code == 503, busy.status_code
+            assert "XRL_MAX_ANSWER_BYTES_IN_FLIGHT" in busy.text
+            assert busy.headers["retry-after"] == "1"
             # The send timeout (5 s) aborts the connections that take nothing, which gives
             # their answers' memory (and the budget) back.
             deadline = time.monotonic() + 60

@@ -1,23 +1,21 @@
 """Fixtures of the service tests: a freshly migrated database per test, the app, demo agents.
 
-`XRL_TEST_DATABASE_URL` points the suite at another database (e.g. PostgreSQL); each test
-then migrates it down to nothing and up to head again, so every test starts empty.
+`XRL_TEST_DATABASE_URL` points the suite at another database server (e.g. PostgreSQL); each
+test then gets a database of its own there, a copy of one migrated to head (tests/dbkit.py).
 """
 
 from __future__ import annotations
 
-import os
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
-from dbkit import empty_database
+from dbkit import drop_database, empty_database
 from fastapi.testclient import TestClient
 from serverkit import demo_server
 
-from service import db
 from service.app import create_app
 from service.demo import DEMO_AGENTS, register_navigation
 from service.settings import Settings
@@ -25,8 +23,10 @@ from xrl_core.experiments.navigation import train_navigation
 
 
 @pytest.fixture
-def database_url(tmp_path: Path) -> str:
-    return empty_database(tmp_path)
+def database_url(tmp_path: Path) -> Iterator[str]:
+    url = empty_database(tmp_path)
+    yield url
+    drop_database(url)
 
 
 @pytest.fixture
@@ -60,14 +60,13 @@ def demo(app: Any, client: TestClient, nav_tables: dict[str, Any]) -> dict[str, 
     return nav_tables
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def live_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
-    """`xrl serve --demo` in a subprocess on a free port: the real thing, over HTTP."""
+    """`xrl serve --demo` in a subprocess on a free port: the real thing, over HTTP, on an
+    empty database that it migrates. One for the session (tests/conftest.py runs its tests
+    on one worker): a test that adds to it (an agent, episodes) takes away what it added, or
+    asserts only on what it added, so the others see the demo as it started."""
     folder = tmp_path_factory.mktemp("live")
-    url = os.environ.get("XRL_TEST_DATABASE_URL")
-    if url:
-        db.downgrade(url, "base")
-    else:
-        url = f"sqlite:///{folder / 'xrl.db'}"
+    url = empty_database(folder, migrate=False)
     with demo_server(url, folder / "server.log") as base:
         yield base

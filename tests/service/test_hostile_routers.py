@@ -172,17 +172,25 @@ def test_a_body_without_a_key_is_refused_before_it_is_parsed(keyed, method, path
     r = keyed.request(method, path, content=HUGE_BROKEN, headers=headers)
     assert r.status_code == 401, r.text[:300]
     r = keyed.request(method, path, content=HUGE_BROKEN, headers={**headers, **KEY})
-    assert r.status_code in (404, 422), r.text[:300]  # with the key, it is read
+    assert r.status_code == 422, r.text[:300]  # with the key, it is read: not the JSON it says
+    assert locs(r) == [["body"]] and "could not be parsed" in r.text, r.text[:300]
 
 
-@pytest.mark.parametrize("path", ["/v1/studies/s", "/v1/studies/s/ratings",
-                                  "/v1/studies/s/summary", "/v1/ratings",
-                                  f"/v1/agents/{NAV}/calibration",
-                                  f"/v1/agents/{NAV}/calibration.png", f"/v1/agents/{NAV}/live",
-                                  f"/v1/agents/{NAV}/versions"])
-def test_reads_need_the_key_when_reading_does(keyed, path):
+@pytest.mark.parametrize(("path", "status", "detail"), [
+    ("/v1/studies/s", 404, "unknown study 's'"),
+    ("/v1/studies/s/ratings", 404, "unknown study 's'"),
+    ("/v1/studies/s/summary", 404, "unknown study 's'"),
+    ("/v1/ratings", 200, None),
+    (f"/v1/agents/{NAV}/calibration", 404, f"unknown agent '{NAV}'"),
+    (f"/v1/agents/{NAV}/calibration.png", 404, f"unknown agent '{NAV}'"),
+    (f"/v1/agents/{NAV}/live", 404, f"no explanation of agent '{NAV}' has been asked for yet"),
+    (f"/v1/agents/{NAV}/versions", 404, f"unknown agent '{NAV}'"),
+])
+def test_reads_need_the_key_when_reading_does(keyed, path, status, detail):
     assert keyed.get(path).status_code == 401
-    assert keyed.get(path, headers=KEY).status_code in (200, 404)
+    r = keyed.get(path, headers=KEY)  # with it, read: on this empty registry, nothing there
+    assert r.status_code == status, r.text[:300]
+    assert r.json() == ({"detail": detail} if detail else {"data": [], "count": 0})
 
 
 def test_every_route_of_these_routers_checks_the_key_first():

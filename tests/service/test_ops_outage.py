@@ -9,6 +9,7 @@ import threading
 from pathlib import Path
 
 import pytest
+from dbkit import empty_database
 from fastapi.testclient import TestClient
 from sqlalchemy.engine import make_url
 
@@ -73,10 +74,8 @@ class Proxy:
 @pytest.fixture
 def outage(tmp_path: Path):
     """(database URL for the app, cut(), restore()) on SQLite or through a PostgreSQL proxy."""
-    url = os.environ.get("XRL_TEST_DATABASE_URL")
-    if url and url.startswith("postgresql"):
-        db.downgrade(url, "base")
-        db.upgrade(url)
+    if os.environ.get("XRL_TEST_DATABASE_URL", "").startswith("postgresql"):
+        url = empty_database(tmp_path)
         u = make_url(url)
         proxy = Proxy(u.host or "127.0.0.1", u.port or 5432)
         yield (u.set(host="127.0.0.1", port=proxy.port).render_as_string(hide_password=False),

@@ -48,7 +48,14 @@ def test_the_demo_answers_at_once(sdk):
     assert out.actions[1].probabilities.memory.evidence > 0
 
 
-def test_sdk_round_trip(sdk):
+def test_sdk_round_trip(sdk, live_server):
+    try:
+        _round_trip(sdk)
+    finally:  # the session's demo server is shared: its agent list stays the demo's
+        httpx.delete(f"{live_server}/v1/agents/sdk-bot", timeout=10)
+
+
+def _round_trip(sdk):
     agent = create_agent.sync(client=sdk, body=AgentCreate(
         name="sdk-bot", goal="sorting all the objects",
         actions=[ActionSpec(id="grab", phrase="grab the object"),

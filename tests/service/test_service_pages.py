@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import time
 
 import pytest
 
@@ -138,12 +137,13 @@ def test_the_live_board_is_shared_by_workers_and_outlives_them(tmp_path):
     one, two = LiveBoard(tmp_path, per_second=5), LiveBoard(tmp_path, per_second=5)
     one.record("bot", b'{"n": 1}')  # written at once
     assert one.flush()
-    start = time.monotonic()
+    first = one._last["bot"]  # when the board wrote it (its own monotonic clock)
     for n in range(2, 7):  # a burst: one write when the interval is over, of the last
         one.record("bot", b'{"n": %d}' % n)
     assert json.loads(two.latest("bot")[1])["answer"] == {"n": 1}
     assert one.flush()
-    assert time.monotonic() - start >= 0.15 and one.writes == 2
+    assert one.writes == 2 and one.interval == 0.2
+    assert one._last["bot"] - first >= one.interval  # the second waited out the interval
     assert json.loads(two.latest("bot")[1])["answer"] == {"n": 6}
     two.record("bot", b'{"n": 7}')  # another worker answers the next question
     assert two.flush()
