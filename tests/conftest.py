@@ -21,8 +21,9 @@ import pytest
 
 DATABASE_FIXTURES = {"database_url", "live_server", "server"}
 """Fixtures (of tests/service and tests/load) that make a test database."""
-DATABASE_HELPERS = ("empty_database", "fresh_database", "XRL_TEST_DATABASE_URL")
-"""A module that names these makes test databases itself (in its own fixtures or tests)."""
+DATABASE_HELPERS = ("empty_database", "fresh_database")
+"""A module that calls these (tests/dbkit.py, tests/load/loadkit.py) makes test databases
+itself, in its own fixtures or tests."""
 SERVER_FIXTURES = {"live_server", "server", "served", "browser", "page"}
 SERVER_HELPERS = ("ServerProcess", "start_server", "demo_server", "subprocess",
                   "sync_playwright")

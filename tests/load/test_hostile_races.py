@@ -15,6 +15,10 @@ NAV = {"name": "nav", "goal": "finishing the task", "r_t": 1.0, "gamma": 0.9,
        "observation": {"type": "discrete", "n": 7},
        "actions": [{"id": a, "phrase": f"do {a}"} for a in ("left", "right", "stay")]}
 Q = [[0.1, 0.2, 0.3]] * 7
+ROUNDS = 10
+"""Times the agent is made and deleted under the others, and their answers of each kind."""
+ASKS = 300
+"""Requests of the NUL names, and of the good ones, sent meanwhile."""
 
 
 def _loop(stop: threading.Event, codes: Counter, fn) -> None:
@@ -25,6 +29,22 @@ def _loop(stop: threading.Event, codes: Counter, fn) -> None:
                     codes[code] += 1
             except httpx.HTTPError:
                 codes["transport"] += 1
+
+
+def _run_until(threads: list[threading.Thread], stop: threading.Event, enough,
+               timeout_s: float = 180) -> None:
+    """Run `threads` until `enough()` holds (polled), then stop them."""
+    for t in threads:
+        t.start()
+    deadline = time.monotonic() + timeout_s
+    try:
+        while not enough():
+            assert time.monotonic() < deadline, "the loops did not get that far"
+            time.sleep(0.05)
+    finally:
+        stop.set()
+        for t in threads:
+            t.join(timeout=120)
 
 
 def test_deleting_an_agent_while_others_use_it_never_gives_a_500(server):
@@ -58,12 +78,10 @@ def test_deleting_an_agent_while_others_use_it_never_gives_a_500(server):
     threads = [threading.Thread(target=_loop, args=(stop, churn, recreate))]
     threads += [threading.Thread(target=_loop, args=(stop, users, f))
                 for f in (explain, explain, episodes, episodes)]
-    for t in threads:
-        t.start()
-    time.sleep(10)
-    stop.set()
-    for t in threads:
-        t.join(timeout=120)
+    # Until the agent has been made and deleted ROUNDS times, with the others answered
+    # between (200) and in the gaps (404) all along.
+    _run_until(threads, stop, lambda: churn[204] >= ROUNDS and users[200] >= ROUNDS
+               and users[404] >= ROUNDS)
     everything = churn + users
     assert not {c for c in everything if isinstance(c, int) and c >= 500}, (churn, users)
     assert everything["transport"] == 0, (churn, users)
@@ -88,11 +106,6 @@ def test_nul_names_fail_only_their_own_requests(server, make_agent):
 
     threads = [threading.Thread(target=_loop, args=(stop, bad, nul)) for _ in range(4)]
     threads += [threading.Thread(target=_loop, args=(stop, good, legit)) for _ in range(8)]
-    for t in threads:
-        t.start()
-    time.sleep(6)
-    stop.set()
-    for t in threads:
-        t.join(timeout=120)
+    _run_until(threads, stop, lambda: bad.total() >= ASKS and good.total() >= ASKS)
     assert set(bad) == {422}, bad
     assert set(good) == {200} and good[200] > 0, good
