@@ -165,8 +165,10 @@ def test_a_name_the_database_refuses_fails_only_its_own_stamp_read(app, client, 
     from sqlalchemy.exc import DataError
 
     coalesced = app.state.cache.coalesced
-    if coalesced is None:
-        pytest.skip("the coalesced stamp query is PostgreSQL's")
+    if app.state.engine.dialect.name != "postgresql":
+        assert coalesced is None  # the coalesced stamp query is PostgreSQL's: nothing to test
+        return
+    assert coalesced is not None
 
     async def together():
         return await asyncio.gather(coalesced.get("navigation-deterministic"),
