@@ -71,6 +71,7 @@ def test_updates_move_q_and_p_towards_their_targets():
     assert p_after[0, 0] > p_before[0, 0] + 0.1
 
 
+@pytest.mark.slow
 def test_short_training_run_end_to_end(tmp_path):
     env = ObjectSortingEnv(max_steps=TINY.max_steps)
     agent = DQNAgent(TINY, seed=3)

@@ -45,6 +45,7 @@ def test_batched_equals_single():
                                                              pis[i]))
 
 
+@pytest.mark.slow
 def test_exact_matches_monte_carlo_rollouts_in_the_environment():
     m = model(0.1)
     rng = np.random.default_rng(3)

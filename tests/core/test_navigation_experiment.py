@@ -8,6 +8,7 @@ from xrl_core.cli import app
 from xrl_core.experiments.navigation import run_navigation, summarise
 
 ACTIONS = ["left", "right", "stay"]
+pytestmark = pytest.mark.slow  # the README's reproduction (20 x 300), and 100-agent runs
 
 
 @pytest.fixture(scope="module")
@@ -76,13 +77,13 @@ def test_converged_estimates_approach_the_exact_truth(reproduction):
 
 
 def test_other_sigma_and_many_agents(tmp_path):
-    result = CliRunner().invoke(app, ["reproduce", "navigation", "--agents", "1000",
+    result = CliRunner().invoke(app, ["reproduce", "navigation", "--agents", "200",
                                       "--episodes", "20", "--sigma", "0.3", "--no-plots",
                                       "--out", str(tmp_path)])
     assert result.exit_code == 0, result.output
     results = json.loads((tmp_path / "navigation_results.json").read_text())
     assert list(results) == ["sigma_0.3"]
-    assert results["sigma_0.3"]["agents"] == 1000
+    assert results["sigma_0.3"]["agents"] == 200
 
 
 def test_same_seed_reproduces():

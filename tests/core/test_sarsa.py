@@ -56,6 +56,7 @@ def test_memory_counts_every_step_and_successes():
     assert ag.memory.t_success.sum() == success_steps
 
 
+@pytest.mark.slow
 def test_agents_learn_the_task():
     ag = make(100, sigma=0.1, seed=5)
     results = [ag.run_episode() for _ in range(300)]

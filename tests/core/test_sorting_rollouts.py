@@ -68,6 +68,7 @@ def test_a_wrong_first_drop_never_succeeds(env):
     assert res.rate == 0.0 and res.low == 0.0 and res.high < 0.6
 
 
+@pytest.mark.slow
 def test_a_coin_flip_between_the_tables_succeeds_half_the_time(env):
     state = five_sorted(env, seed=12)
 
@@ -84,6 +85,7 @@ def test_a_coin_flip_between_the_tables_succeeds_half_the_time(env):
     assert rollout_success(env, state, DROP, expert(env), 1, np.random.default_rng(0)).rate == 1
 
 
+@pytest.mark.slow
 def test_calibration_scores_and_smoothing():
     perfect = calibration(np.array([0.0, 1.0, 0.5]), np.array([0.0, 1.0, 0.5]))
     assert perfect["mse"] == 0.0 and perfect["ece"] == 0.0
@@ -108,6 +110,7 @@ class Counting(Reporter):
         self.skipped += skipped
 
 
+@pytest.mark.slow
 def test_a_tiny_reproduction_runs_and_resumes(tmp_path):
     settings = SortingSettings(checkpoint_every=2, eval_states=1, rollouts=1,
                                dqn=DQNConfig(warmup_steps=40, batch_size=8, max_steps=20,

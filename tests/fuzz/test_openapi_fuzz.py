@@ -24,6 +24,7 @@ from service.demo import ensure_demo_agents
 from service.settings import Settings
 
 ROOT = Path(__file__).resolve().parents[2]
+pytestmark = pytest.mark.slow  # every operation of the API, 30 examples each
 
 
 _live: dict[str, Any] = {}
