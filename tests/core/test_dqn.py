@@ -57,6 +57,7 @@ def test_td_targets_by_hand():
     assert y_p[0] == 0.0 and y_p[1] > 0.0
 
 
+@pytest.mark.slow
 def test_updates_move_q_and_p_towards_their_targets():
     agent = DQNAgent(DQNConfig(batch_size=8, lr=0.003, threads=1), seed=0)
     rng = np.random.default_rng(0)

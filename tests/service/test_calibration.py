@@ -186,6 +186,7 @@ def test_a_batch_carries_the_calibration_and_hedge_of_explain(client, monkeypatc
     assert plain["method"] == "learning" and "too optimistic" not in str(plain)
 
 
+@pytest.mark.slow
 def test_the_service_measures_what_the_exact_truth_says(client, demo):
     """Simulated robots run the agent's own policy, each asks /explain once per episode (at a
     random step, with its episode id) and reports the outcome. Per method and bin, the mean

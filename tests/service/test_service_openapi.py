@@ -3,6 +3,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "openapi"))
 
@@ -17,6 +19,7 @@ def test_openapi_json_is_current():
         "openapi/openapi.json is stale: run .venv/bin/python openapi/generate.py")
 
 
+@pytest.mark.slow
 def test_generated_sdk_is_current():
     with tempfile.TemporaryDirectory() as tmp:
         spec = Path(tmp) / "openapi.json"
