@@ -66,7 +66,7 @@ def browser() -> Iterator[Any]:
 @pytest.fixture
 def page(browser: Any) -> Iterator[Any]:
     context = browser.new_context(viewport={"width": 1000, "height": 900})
-    context.set_default_timeout(8000)
+    context.set_default_timeout(30_000)  # a wait, not a timing: generous on a busy machine
     pg = context.new_page()
     errors: list[str] = []
     pg.on("pageerror", lambda e: errors.append(str(e)))

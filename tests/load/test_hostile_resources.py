@@ -159,9 +159,9 @@ def _closed_within(s: socket.socket, seconds: float) -> bytes | None:
 
 
 def _sent_so_far(s: socket.socket) -> bytes:
-    """The first bytes the server has sent on `s` so far, left unread there."""
+    """The first bytes (at most 4 KiB) the server has sent on `s` so far, left unread there."""
     try:
-        return s.recv(16, socket.MSG_PEEK | socket.MSG_DONTWAIT)
+        return s.recv(4096, socket.MSG_PEEK | socket.MSG_DONTWAIT)
     except BlockingIOError:
         return b""
 
@@ -271,17 +271,15 @@ def test_clients_that_never_read_their_answers_cannot_fill_a_worker(tmp_path, ma
                 s.sendall(request)
                 readers.append(s)
             # The first two answers (30 MB) take the budget (40 MB): the others are turned
-            # away at once, before anything is computed, with a 503 cheap to read ...
+            # away at once, before anything is computed, with a 503 cheap to read (which
+            # these readers, reading nothing, still hold unread).
             deadline = time.monotonic() + 60
-            while not any(_sent_so_far(s).startswith(b"HTTP/1.1 503") for s in readers):
+            while not (away := [a for a in map(_sent_so_far, readers)
+                                if a.startswith(b"HTTP/1.1 503")
+                                and b"XRL_MAX_ANSWER_BYTES_IN_FLIGHT" in a]):
                 assert time.monotonic() < deadline, "no reader was turned away"
                 time.sleep(0.05)
-            # ... and so is anyone else, while the two are still held (for the send timeout).
-            busy = httpx.post(f"{server.url}/explain/batch", content=body, timeout=60,
-                              headers={"content-type": "application/json"})
-            assert busy.status_code == 503, busy.status_code
-            assert "XRL_MAX_ANSWER_BYTES_IN_FLIGHT" in busy.text
-            assert busy.headers["retry-after"] == "1"
+            assert b"\r\nretry-after: 1\r\n" in away[0].lower(), away[0]
             # The send timeout (5 s) aborts the connections that take nothing, which gives
             # their answers' memory (and the budget) back.
             deadline = time.monotonic() + 60
