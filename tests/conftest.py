@@ -7,10 +7,10 @@ hand, so a new test is marked as it is written):
 - `server`: the test starts processes of its own (an `xrl serve`, a browser, a proxy, a
   build). `make check` leaves these out, and the `slow` ones (marked by hand).
 
-With `-n 2 --dist loadgroup` (the Makefile) a module's tests stay on one worker, so its module
-fixtures are made once, and every test of a server the session shares (`live_server`,
-`served`) runs on the same worker, so that server starts once. Groups with a `slow` test go
-first, so that no long module is left to run alone at the end.
+With `-n 2 --dist loadfile` (pyproject.toml) a module's tests stay on one worker, so its
+module fixtures are made once; a session fixture (`live_server`) is made once per worker that
+needs it. Modules with a `slow` test go first, so that no long one is left to run alone at the
+end.
 """
 
 from __future__ import annotations
@@ -27,8 +27,6 @@ itself, in its own fixtures or tests."""
 SERVER_FIXTURES = {"live_server", "server", "served", "browser", "page"}
 SERVER_HELPERS = ("ServerProcess", "start_server", "demo_server", "subprocess",
                   "sync_playwright")
-SHARED_SERVERS = ("live_server", "served")
-"""Session fixtures: the tests using one run on one worker, which starts it once."""
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -48,27 +46,22 @@ def _source(module: object, cache: dict[str, str]) -> str:
     return cache[name]
 
 
-@pytest.hookimpl(tryfirst=True)  # before xdist reads the groups
+_sources: dict[str, str] = {}
+
+
+def pytest_itemcollected(item: pytest.Item) -> None:
+    """Mark each test as it is collected, before any hook reads the marks."""
+    fixtures = set(getattr(item, "fixturenames", ()))
+    source = _source(getattr(item, "module", None), _sources)
+    if fixtures & DATABASE_FIXTURES or any(h in source for h in DATABASE_HELPERS):
+        item.add_marker(pytest.mark.database)
+    if fixtures & SERVER_FIXTURES or any(h in source for h in SERVER_HELPERS):
+        item.add_marker(pytest.mark.server)
+
+
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    sources: dict[str, str] = {}
-    for item in items:
-        fixtures = set(getattr(item, "fixturenames", ()))
-        source = _source(getattr(item, "module", None), sources)
-        if fixtures & DATABASE_FIXTURES or any(h in source for h in DATABASE_HELPERS):
-            item.add_marker(pytest.mark.database)
-        if fixtures & SERVER_FIXTURES or any(h in source for h in SERVER_HELPERS):
-            item.add_marker(pytest.mark.server)
-        if item.get_closest_marker("xdist_group") is None:
-            shared = [f for f in SHARED_SERVERS if f in fixtures]
-            group = shared[0] if shared else item.nodeid.split("::")[0]
-            item.add_marker(pytest.mark.xdist_group(group))
-    slow_groups = {_group(item) for item in items if item.get_closest_marker("slow")}
-    items.sort(key=lambda item: _group(item) not in slow_groups)  # stable: order kept within
-
-
-def _group(item: pytest.Item) -> str:
-    mark = item.get_closest_marker("xdist_group")
-    return str(mark.args[0]) if mark and mark.args else ""
+    slow = {item.path for item in items if item.get_closest_marker("slow")}
+    items.sort(key=lambda item: item.path not in slow)  # stable: the order within is kept
 
 
 def pytest_sessionfinish(session: pytest.Session) -> None:

@@ -63,8 +63,8 @@ def demo(app: Any, client: TestClient, nav_tables: dict[str, Any]) -> dict[str, 
 @pytest.fixture(scope="session")
 def live_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     """`xrl serve --demo` in a subprocess on a free port: the real thing, over HTTP, on an
-    empty database that it migrates. One for the session (tests/conftest.py runs its tests
-    on one worker): a test that adds to it (an agent, episodes) takes away what it added, or
+    empty database that it migrates. One for the session (of each xdist worker): a test that
+    adds to it (an agent, episodes) takes away what it added, or
     asserts only on what it added, so the others see the demo as it started."""
     folder = tmp_path_factory.mktemp("live")
     url = empty_database(folder, migrate=False)
