@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: install install-serve serve test lint docs reproduce reproduce-sorting bench openapi clean
+.PHONY: install install-serve serve check test lint docs reproduce reproduce-sorting bench openapi clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
@@ -30,22 +30,33 @@ install-serve: $(VENV)/.installed-serve
 serve: install-serve
 	$(BIN)/xrl serve --demo
 
-# The whole suite on SQLite, then the service and deployment tests again on a real
-# PostgreSQL server (a throwaway cluster, where the server binaries are installed).
-test: install
-	$(BIN)/ruff check .
-	$(MAKE) --no-print-directory docs
-	$(BIN)/mypy
-	$(BIN)/pytest
-	scripts/with-postgres.sh $(BIN)/pytest tests/service tests/deploy tests/load tests/fuzz
+# Tests run on both cores (pytest-xdist; tests/conftest.py says how they are spread).
+PYTEST_WORKERS ?= 2
+PYTEST = $(BIN)/pytest -n $(PYTEST_WORKERS)
+
+# The edit loop, about a minute: lint, and the tests that start no process of their own
+# (no server, browser, proxy or build) and are not marked slow.
+check: lint
+	$(PYTEST) -m "not server and not slow"
+
+# The whole suite on SQLite, then every test that uses the test database again on a real
+# PostgreSQL server (a throwaway cluster; under CI=true it fails without the binaries).
+test: lint docs
+	$(PYTEST)
+	scripts/with-postgres.sh $(PYTEST) -m database
 
 # The documentation site (mkdocs.yml): --strict fails on a link to a missing page or anchor.
 docs: install
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
 
+# ruff and mypy on the packages; the SDK's facade, its robot wrapper and the robot example
+# as a user's `mypy --strict` sees them (cached in .mypy_cache/sdk).
+SDK_TYPED = xrl_explain_client/facade.py xrl_explain_client/robot.py ../../examples/robot_client.py
 lint: install
 	$(BIN)/ruff check .
 	$(BIN)/mypy
+	cd openapi/client && $(abspath $(BIN))/mypy --strict --follow-imports=silent \
+		--cache-dir $(CURDIR)/.mypy_cache/sdk $(SDK_TYPED)
 
 reproduce: install
 	$(BIN)/xrl reproduce navigation --agents 20 --episodes 300 --seed 0 --repeats 10 --out out/navigation
