@@ -115,8 +115,12 @@ def test_the_readmes_two_commands_are_the_makefiles_targets():
     assert commands == ["make serve", "make test"]
     dry = {}
     for command in commands:
+        # As a newcomer types it: not as a sub-make of `make test`, whose MAKEFLAGS and
+        # MAKELEVEL would add make's "Entering directory" lines to the dry run.
+        env = {k: v for k, v in os.environ.items()
+               if k not in ("MAKEFLAGS", "MAKELEVEL", "MFLAGS")}
         run = subprocess.run([*command.split(), "-n"], cwd=ROOT, capture_output=True, text=True,
-                             timeout=60)
+                             timeout=60, env=env)
         assert run.returncode == 0, f"{command}: {run.stderr}"
         dry[command] = run.stdout.splitlines()
     # "starts the service on SQLite with demo agents (127.0.0.1:8000)"
