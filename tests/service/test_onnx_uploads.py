@@ -183,3 +183,10 @@ def test_image_models_take_the_agents_layout_or_say_channels_first(client: Any) 
     assert r.status_code == 201, r.text
     out = client.post("/explain", json={"agent": "img", "state": img.tolist()}).json()
     assert [a["q_value"] for a in out["actions"]] == pytest.approx(expected.tolist(), abs=1e-5)
+
+
+def test_an_unknown_field_of_the_upload_form_is_a_422_that_names_it(vec: Any) -> None:
+    r = upload(vec, om.linear(), alias="production")  # `aliases`, misspelt
+    assert r.status_code == 422, r.text
+    assert "alias: unknown field" in messages(r), r.text
+    assert vec.get("/v1/agents/vec/versions").json()["count"] == 0

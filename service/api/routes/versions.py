@@ -4,7 +4,7 @@ import json
 import re
 from typing import Annotated, Any
 
-from fastapi import APIRouter, File, Form, Path, Query, UploadFile, status
+from fastapi import APIRouter, File, Form, Path, Query, Request, UploadFile, status
 from sqlalchemy.orm import Session
 
 from service import errors
@@ -38,11 +38,17 @@ async def add_version(name: AgentPath, body: VersionCreate, db: DbDep) -> Versio
     return await db.run(work)
 
 
+NETWORK_FORM_FIELDS = frozenset(
+    {"architecture", "model", "weights", "spec", "probes", "description", "aliases"})
+"""The fields of add_network_version's form, as its parameters name them."""
+
+
 @router.post("/network", status_code=status.HTTP_201_CREATED, dependencies=[ManageAuth])
 async def add_network_version(
     name: AgentPath,
     db: DbDep,
     settings: SettingsDep,
+    request: Request,
     architecture: Annotated[str, Form(min_length=1, max_length=64, description=(
         "`onnx` (any Q-network, the file in `model`), or `paper-cnn` or `mlp` (the weights "
         "in `weights`)."))],
@@ -64,6 +70,13 @@ async def add_network_version(
     """Add a Q-network version: an ONNX model, or a known architecture and its weights."""
     from service.registry.networks import ONNX
     from service.registry.onnx_probes import parse_probes
+
+    # A form ignores fields it does not declare, as a model without extra="forbid" does: a
+    # misspelt `alias` would register the version without its alias. (FastAPI has parsed the
+    # form already; this reads its cached copy.)
+    unknown = sorted(set((await request.form()).keys()) - NETWORK_FORM_FIELDS)
+    if unknown:
+        raise errors.InvalidInput(unknown[0], errors.UNKNOWN_FIELD)
 
     if architecture != ONNX:  # before the files are looked at for it; an ONNX upload never
         from xrl_core.extras import MissingExtra, require
