@@ -20,6 +20,22 @@ def tabular_agent(name: str = "nav", n: int = 7, **kw: Any) -> dict[str, Any]:
     return body
 
 
+def vector_agent(name: str = "vec") -> dict[str, Any]:
+    """An agent of four-number observations and two actions, for the ONNX tests."""
+    return {"name": name, "goal": "balancing the pole",
+            "actions": [{"id": "left", "phrase": "push left"},
+                        {"id": "right", "phrase": "push right"}],
+            "observation": {"type": "box", "shape": [4], "dtype": "float32"},
+            "r_t": 1.0, "gamma": 0.9}
+
+
+def upload(client: Any, data: bytes, name: str = "vec", **form: str) -> Any:
+    """An ONNX model uploaded as a new version of `name`, with `form`'s fields besides."""
+    return client.post(f"/v1/agents/{name}/versions/network",
+                       data={"architecture": "onnx", **form},
+                       files={"model": ("m.onnx", data, "application/octet-stream")})
+
+
 def tables(tables: dict[str, np.ndarray], **kw: Any) -> dict[str, Any]:
     body: dict[str, Any] = {k: v.tolist() for k, v in tables.items()}
     body.update(kw)

@@ -13,7 +13,7 @@ import onnx_models as om
 import pytest
 from fastapi.testclient import TestClient
 from serverkit import ServerProcess
-from service_helpers import locs, messages, tabular_agent
+from service_helpers import locs, messages, tabular_agent, vector_agent
 
 from service.api import bodies
 from service.app import create_app
@@ -23,14 +23,6 @@ from service.settings import Settings
 
 NAV = "navigation-deterministic"
 ATTACKER = "http://attacker.example"
-
-
-def vector_agent(name: str = "vec") -> dict[str, Any]:
-    return {"name": name, "goal": "balancing the pole",
-            "actions": [{"id": "left", "phrase": "push left"},
-                        {"id": "right", "phrase": "push right"}],
-            "observation": {"type": "box", "shape": [4], "dtype": "float32"},
-            "r_t": 1.0, "gamma": 0.9}
 
 
 def upload(client: Any, headers: dict[str, str] | None = None) -> Any:

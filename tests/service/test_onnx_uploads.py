@@ -9,24 +9,10 @@ from typing import Any
 import numpy as np
 import onnx_models as om
 import pytest
-from service_helpers import messages
+from service_helpers import messages, upload, vector_agent
 
 from service.app import create_app
 from service.settings import Settings
-
-
-def vector_agent(name: str = "vec") -> dict[str, Any]:
-    return {"name": name, "goal": "balancing the pole",
-            "actions": [{"id": "left", "phrase": "push left"},
-                        {"id": "right", "phrase": "push right"}],
-            "observation": {"type": "box", "shape": [4], "dtype": "float32"},
-            "r_t": 1.0, "gamma": 0.9}
-
-
-def upload(client: Any, data: bytes, name: str = "vec", **form: str) -> Any:
-    return client.post(f"/v1/agents/{name}/versions/network",
-                       data={"architecture": "onnx", **form},
-                       files={"model": ("m.onnx", data, "application/octet-stream")})
 
 
 @pytest.fixture
