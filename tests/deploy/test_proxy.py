@@ -154,7 +154,7 @@ def api(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Running]:
     env = {**os.environ, **{k: str(v) for k, v in SERVICES["api"]["environment"].items()
                             if "${" not in str(v)},
            "XRL_DATABASE_URL": url, "XRL_API_KEYS": ",".join(KEYS),
-           "XRL_FORWARDED_ALLOW_IPS": "127.0.0.1", "XRL_RATE_LIMIT_PER_MINUTE": "6",
+           "XRL_FORWARDED_ALLOW_IPS": "127.0.0.1", "XRL_RATE_LIMIT_PER_MINUTE": "0.006",
            "XRL_RATE_LIMIT_DIR": str(folder),
            "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
     log = folder / "api.log"
@@ -254,8 +254,8 @@ def test_requests_pass_and_the_service_sees_the_forwarded_address(api, proxy):
 
 
 def test_the_rate_limit_buckets_on_the_forwarded_address(proxy):
-    # One request per caller every 10 s: a second from 127.0.0.2 is refused by the service,
-    # while 127.0.0.3, through the same proxy connection pool, is not.
+    # One request per caller every 10,000 s (longer than any run): a second from 127.0.0.2 is
+    # refused by the service, while 127.0.0.3, through the same proxy connection pool, is not.
     url = f"{proxy.url}/v1/agents"
     with client_from("127.0.0.2") as c:
         assert c.get(url).status_code == 200

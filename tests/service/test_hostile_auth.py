@@ -279,7 +279,9 @@ def test_only_robot_keys_on_the_agent_drive_its_live_view(scoped):
 def test_a_key_in_use_is_not_locked_out_by_bad_keys_from_its_address(settings, demo, tmp_path):
     app = create_app(settings.model_copy(update={
         "api_keys": ADMIN, "api_keys_file": keys_file(tmp_path),
-        "auth_failures_per_minute": 6.0}))  # one bad key per 10 s
+        # One bad key per 10,000 s: `limits` counts in windows aligned to the clock, and a
+        # window's end lets one more through, so a short window makes this test flaky.
+        "auth_failures_per_minute": 0.006}))
     alias = f"/v1/agents/{NAV}/aliases/staging"
     with TestClient(app) as c:
         assert c.put(alias, json={"version": 1}, headers=bearer(ADMIN)).status_code == 200
@@ -299,7 +301,7 @@ def test_a_key_in_use_is_not_locked_out_by_bad_keys_from_its_address(settings, d
         keys = app.state.keys.keys  # type: ignore[attr-defined]
         admin = next(k for k in keys if k.name == "XRL_API_KEYS[0]")
         manager = next(k for k in keys if k.name == "nav-manager")
-        other = AuthFailures(6.0, app.state.limiter)  # type: ignore[attr-defined]
+        other = AuthFailures(0.006, app.state.limiter)  # type: ignore[attr-defined]
         assert asyncio.run(other.admits("testclient", admin)) == 0.0
         assert asyncio.run(other.admits("testclient", manager)) > 0
         assert asyncio.run(other.admits("192.0.2.7", manager)) == 0.0  # another address
@@ -331,13 +333,13 @@ def test_a_key_in_use_stays_admitted_by_every_worker(database_url, tmp_path):
 
     server = ServerProcess(database_url, tmp_path / "server.log", workers=2,
                            keys=f"{ADMIN},second-key",
-                           env={"XRL_AUTH_FAILURES_PER_MINUTE": "6"})
+                           env={"XRL_AUTH_FAILURES_PER_MINUTE": "0.006"})
     try:
         base = server.ready()
         agent = tabular_agent("nav")
         assert httpx.post(f"{base}/v1/agents", json=agent, headers=bearer(ADMIN),
                           timeout=10).status_code == 201
-        def guess() -> int:  # a 401 counts (and throttles the address: bursts of one), a 429
+        def guess() -> int:  # a 401 counts (and throttles the address for 10,000 s), a 429
             return httpx.delete(f"{base}/v1/agents/nav", headers=bearer("guess"),
                                 timeout=10).status_code
 
