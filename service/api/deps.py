@@ -15,7 +15,7 @@ from starlette.responses import Response
 from service import errors
 from service.explain.cache import AgentCache
 from service.keys import LOCAL, ApiKey, KeyRing, Role
-from service.runtime.ratelimit import AuthFailures, bearer_token, client_address, verified_key
+from service.runtime.ratelimit import AuthFailures, bearer_token, client_address, verified_key_of
 from service.schemas import NAME_PATTERN
 from service.settings import Settings
 
@@ -77,13 +77,15 @@ async def check_key(request: Request, required: bool = True) -> ApiKey | None:
     """Who sends the request: its verified key, LOCAL in local mode, or None (no key, where
     `required` is false). A wrong key is a 401 wherever it is sent, a missing one where a key
     is `required`; both count against the address (XRL_AUTH_FAILURES_PER_MINUTE). Checked
-    once per request (KeyFirstRoute, before the body), kept in `request.state.key`."""
+    once per request (KeyFirstRoute, before the body), kept in `request.state.key`; the key
+    itself is verified once per request (`verified_key_of`: the rate limit, when on, has
+    verified it already)."""
     ring = _key_ring(request)
     if not ring:
         return LOCAL  # local mode: the server only listens on loopback addresses
     failures: AuthFailures | None = getattr(request.app.state, "auth_failures", None)
     address = client_address(request.scope)
-    key = verified_key(request.headers, ring.keys)
+    key = verified_key_of(request.scope, ring.keys)
     if key is not None:
         if failures is not None and (wait := await failures.admits(address, key)):
             raise errors.TooManyAuthFailures(max(1, math.ceil(wait)))

@@ -302,6 +302,26 @@ def verified_key(headers: Any, keys: Sequence[ApiKey]) -> ApiKey | None:
     return match
 
 
+KEY_STATE = "xrl.verified_key"
+"""Where `verified_key_of` keeps a request's verified key, in the scope's state."""
+
+
+def verified_key_of(scope: Scope, keys: Sequence[ApiKey]) -> ApiKey | None:
+    """`verified_key` of the request's headers, worked out once per request: the first caller
+    (the rate limit, before routing; else the route's key check, before the body) keeps it in
+    the scope's state, and every later one reads it there."""
+    state = scope.setdefault("state", {})
+    if KEY_STATE not in state:
+        header = None
+        for name, value in scope["headers"]:
+            if name == b"authorization":
+                header = value.decode("latin-1")
+                break
+        state[KEY_STATE] = verified_key({"authorization": header or ""}, keys)
+    key: ApiKey | None = state[KEY_STATE]
+    return key
+
+
 class AuthFailures:
     """Requests with a missing or wrong key, per client address: past `per_minute` (bursts
     of a sixth of it) an address gets 429 on anything that needs a key until its window
@@ -371,13 +391,8 @@ class RateLimit:
         self.limiter = limiter
 
     def caller(self, scope: Scope) -> str:
-        for name, value in scope["headers"]:
-            if name == b"authorization":
-                key = verified_key({"authorization": value.decode("latin-1")}, self.keys)
-                if key is not None:
-                    return "key:" + key.id
-                break
-        return "addr:" + client_address(scope)
+        key = verified_key_of(scope, self.keys)
+        return "key:" + key.id if key is not None else "addr:" + client_address(scope)
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http" or scope["path"] in self.EXEMPT:

@@ -133,3 +133,32 @@ def test_callers_over_the_limit_get_429_with_retry_after(settings):
 
 def test_no_limit_by_default(client):
     assert all(client.get("/v1/agents").status_code == 200 for _ in range(50))
+
+
+def test_a_key_is_verified_once_per_request(settings, monkeypatch):
+    # The rate limit (before routing) and the route's key check (before the body) both need
+    # the caller's key: it is hashed and compared with every key once, whoever asks first.
+    from service.runtime import ratelimit
+
+    calls = []
+    real = ratelimit.verified_key
+
+    def counted(headers, keys):
+        calls.append(1)
+        return real(headers, keys)
+
+    monkeypatch.setattr(ratelimit, "verified_key", counted)
+    for per_minute in (0.0, 600.0):  # the rate limit off, and on
+        app = create_app(settings.model_copy(update={"rate_limit_per_minute": per_minute,
+                                                     "api_keys": "key-a"}))
+        with TestClient(app) as client:
+            for headers, status in (({"Authorization": "Bearer key-a"}, 200),
+                                    ({"Authorization": "Bearer wrong"}, 401), ({}, 200)):
+                calls.clear()
+                r = client.get("/v1/agents", headers=headers)
+                assert r.status_code == status, r.text
+                assert len(calls) == 1, (per_minute, headers, len(calls))
+            calls.clear()  # a write refused for its key before its body is read
+            r = client.post("/v1/agents", content=b"{not json", headers={
+                "Authorization": "Bearer wrong", "Content-Type": "application/json"})
+            assert r.status_code == 401 and len(calls) == 1, (r.status_code, len(calls))
