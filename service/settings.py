@@ -146,6 +146,9 @@ class Settings(BaseSettings):
     header_timeout_s: float = Field(default=10.0, gt=0)
     """A connection whose request line and headers have not all arrived this long after it
     opened (or after its last response) is closed: slow-header clients cannot pile up."""
+    http_protocol: Literal["httptools", "h11"] = "httptools"
+    """uvicorn's HTTP/1.1 parser under the connection limits (service.runtime.protocol):
+    httptools (C), or h11 (pure Python, about half as fast; bench/http_load.py compares)."""
     keep_alive_timeout_s: float = Field(default=5.0, gt=0)
     """An idle keep-alive connection is closed after this long (uvicorn's timeout_keep_alive)."""
     log_format: str = "text"
