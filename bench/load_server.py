@@ -6,6 +6,10 @@ the same size as the real answer: the cost of HTTP, the framework and the reques
 validation, without the explanation. `POST /bench/fixed` returns XRL_BENCH_FIXED_BODY (a real
 /explain answer saved by the benchmark), `POST /bench/fixed-sorting` XRL_BENCH_FIXED_SORTING_BODY
 (the answer about a camera image of the sorting DQN).
+
+`bare` is the floor under all of it: a Starlette app of one route returning a fixed body,
+without our middleware, framework routing or access log, for bench/http_load.py to run on the
+same server and settings as `create`.
 """
 
 from __future__ import annotations
@@ -32,6 +36,22 @@ def create() -> FastAPI:
               if os.environ.get(variable)}
     app.include_router(ceiling_router({p: (b, ExplainRequest) for p, b in bodies.items()}))
     return app
+
+
+BARE_BODY = b'{"status":"alive"}'
+"""What /healthz answers, byte for byte."""
+
+
+def bare() -> Any:
+    """A bare Starlette app: GET /healthz returns BARE_BODY (see the module)."""
+    from starlette.applications import Starlette
+    from starlette.requests import Request
+    from starlette.routing import Route
+
+    async def healthz(request: Request) -> Response:
+        return Response(BARE_BODY, media_type="application/json")
+
+    return Starlette(routes=[Route("/healthz", healthz), Route("/readyz", healthz)])
 
 
 def ceiling_router(bodies: dict[str, tuple[bytes, type[BaseModel]]]) -> APIRouter:

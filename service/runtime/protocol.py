@@ -5,7 +5,7 @@ past `limit_concurrency`, but a connection that never finishes its request line 
 is held for ever (each byte that arrives cancels the keep-alive timer), its headers may grow
 without bound on the httptools parser, and every connection accepted takes a file descriptor
 until the process has none left. `GuardedProtocol` is an asyncio protocol that holds
-uvicorn's (`Config(http=...)` takes its class, `guarded_protocol` makes it) and passes every
+uvicorn's (`Config(http=...)` takes its class: `SettingsProtocol`) and passes every
 event on to it, unchanged; it subclasses nothing of uvicorn's and reads none of its
 attributes. It watches the bytes with a parser of its own (httptools', in C: the request's
 head is parsed twice, a microsecond) and:
@@ -266,12 +266,21 @@ class GuardedProtocol(asyncio.Protocol):
             self.transport.abort()  # close() would wait for the buffer to drain: never
 
 
-def guarded_protocol(guards: Guards, http: str = "httptools") -> type[GuardedProtocol]:
-    """The protocol class for `uvicorn.Config(http=...)`: uvicorn's protocol `http` (a name
-    uvicorn knows) inside the limits of `guards`, one worker's."""
-    inner = import_from_string(HTTP_PROTOCOLS[http])
-    return type("GuardedHttpProtocol", (GuardedProtocol,),
-                {"guards": guards, "inner_class": inner})
+class SettingsProtocol(GuardedProtocol):
+    """GuardedProtocol with the limits and the parser of this process's settings
+    (service.settings.get_settings), made on its first connection: a class uvicorn's own
+    worker processes can be handed (by name) and each sets up for itself."""
+
+    def __init__(self, *args: Any, **kwargs: Any):
+        cls = type(self)
+        if "guards" not in cls.__dict__:
+            from service.settings import get_settings
+
+            settings = get_settings()
+            cls.guards = Guards(settings.max_connections, settings.max_connections_per_address,
+                                settings.header_timeout_s, settings.send_timeout_s)
+            cls.inner_class = import_from_string(HTTP_PROTOCOLS[settings.http_protocol])
+        super().__init__(*args, **kwargs)
 
 
 def raise_file_limit(needed: int) -> None:
@@ -289,14 +298,12 @@ def raise_file_limit(needed: int) -> None:
 
 def uvicorn_options(settings: Any) -> dict[str, Any]:
     """The keyword arguments of uvicorn.Config / uvicorn.run that carry the service's
-    connection limits (service.settings.Settings), on uvicorn's httptools protocol
-    (XRL_HTTP_PROTOCOL=h11: its pure-Python one, for comparison) and uvloop."""
+    connection limits (the settings', `settings` being get_settings()), on uvicorn's httptools
+    protocol (XRL_HTTP_PROTOCOL=h11: its pure-Python one, for comparison) and uvloop."""
     raise_file_limit(2 * settings.max_connections + 256)
     allow = [a.strip() for a in settings.forwarded_allow_ips.split(",") if a.strip()]
-    guards = Guards(settings.max_connections, settings.max_connections_per_address,
-                    settings.header_timeout_s, settings.send_timeout_s)
     return {
-        "http": guarded_protocol(guards, settings.http_protocol),
+        "http": SettingsProtocol,
         "loop": "uvloop",
         # One above our cap: uvicorn answers 503 to every request once this many connections
         # are open, and ours (closing a slow-header connection for a new one) must act first.

@@ -152,10 +152,13 @@ def can_reuse_port() -> bool:
 
 def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "text",
           log_level: str = "info", access_log: bool = True,
-          app_dir: str | Path | None = None, shared_dir: str = "") -> int:
+          app_dir: str | Path | None = None, shared_dir: str = "",
+          one_socket: bool = False) -> int:
     """Serve the app factory `app` ("module:function") on host:port with `workers` processes
     until SIGTERM or SIGINT; returns the exit status. One worker runs in this process.
-    `shared_dir`: where the workers' table of rate-limit counters goes (XRL_RATE_LIMIT_DIR)."""
+    `shared_dir`: where the workers' table of rate-limit counters goes (XRL_RATE_LIMIT_DIR).
+    `one_socket`: uvicorn's own workers on one shared socket instead, as where the platform
+    lacks SO_REUSEPORT (bench/http_load.py measures the two side by side)."""
     configure_logging(log_format, log_level, access_log)
     one_torch_thread()
     if workers == 1:
@@ -164,7 +167,7 @@ def serve(app: str, host: str, port: int, workers: int = 1, log_format: str = "t
                                       log_level=log_level, access_log=False,
                                       **_limits())).run()
         return 0
-    if not can_reuse_port():  # uvicorn's workers make the app themselves (nothing frozen)
+    if one_socket or not can_reuse_port():  # uvicorn's workers make the app (nothing frozen)
         uvicorn.run(app, factory=True, host=host, port=port, workers=workers, log_config=None,
                     log_level=log_level, access_log=False,
                     app_dir=str(app_dir) if app_dir else "", **_limits())
