@@ -9,8 +9,9 @@ per-action probabilities as an FP64 output, P = clip((1 - sigma)(0.5 log10(Q / R
 computed afresh for each request from the state's Q-row.
 
 MLServer pins an older FastAPI than ours, so it lives in a virtualenv of its own, made on first
-use at `.venv-mlserver/` (gitignored) with the pinned REQUIREMENTS (no torch). Its settings are
-its defaults but for the ports and `metrics_endpoint: null`: the Prometheus middleware it
+use at `.venv-mlserver/` (gitignored; XRL_MLSERVER_VENV names another folder) with the pinned
+REQUIREMENTS (no torch). Its settings are its defaults but for the ports and
+`metrics_endpoint: null`: the Prometheus middleware it
 otherwise puts on every request is off. `parallel_workers` is its default, 1: the REST
 server's process hands each request to one inference worker process (MLServer's "inference
 pool"); bench/http_load.py also runs it with 0, the model on the REST server's event loop in a
@@ -37,7 +38,8 @@ import httpx
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-VENV = ROOT / ".venv-mlserver"
+VENV = Path(os.environ.get("XRL_MLSERVER_VENV", "") or ROOT / ".venv-mlserver")
+"""Where MLServer's virtualenv is made (XRL_MLSERVER_VENV: elsewhere, e.g. /tmp/mlserver-venv)."""
 MLSERVER_VERSION = "1.7.1"
 # pip cannot resolve mlserver's loose OpenTelemetry ranges on its own (ResolutionImpossible
 # after backtracking), so the OpenTelemetry packages are pinned to one release train.

@@ -9,14 +9,12 @@ from __future__ import annotations
 import atexit
 import contextvars
 import functools
-import json
 import logging
 import logging.handlers
 import os
 import queue
 import re
 import sys
-import threading
 import time
 import uuid
 from typing import Any
@@ -30,6 +28,7 @@ from prometheus_client import (
     generate_latest,
     multiprocess,
 )
+from pythonjsonlogger.json import JsonFormatter as LibraryJsonFormatter
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 _VALID_ID = re.compile(r"^[A-Za-z0-9._:-]{1,128}$")
@@ -87,25 +86,32 @@ def child(metric: Any, *labels: str) -> Any:
     return metric.labels(*labels)
 
 
-class JsonFormatter(logging.Formatter):
-    """One JSON object per line, with the request id of the request being served."""
+_RECORD_FIELDS = ("method", "path", "route", "status", "duration_ms", "client")
 
-    def format(self, record: logging.LogRecord) -> str:
-        entry: dict[str, Any] = {
-            "ts": time.strftime("%Y-%m-%dT%H:%M:%S", time.gmtime(record.created))
-            + f".{int(record.msecs):03d}Z",
-            "level": record.levelname.lower(),
-            "logger": record.name,
-            "msg": record.getMessage(),
-            "request_id": getattr(record, "request_id", None) or request_id.get(),
-            "pid": record.process or _ids.pid,  # which worker process
-        }
-        for key in ("method", "path", "route", "status", "duration_ms", "client"):
-            if hasattr(record, key):
-                entry[key] = getattr(record, key)
-        if record.exc_info:
-            entry["exc"] = self.formatException(record.exc_info)
-        return _masked(json.dumps(entry, separators=(",", ":")))
+
+class JsonFormatter(LibraryJsonFormatter):
+    """One JSON object per line (python-json-logger's formatter, the standard library's json:
+    every control and non-ASCII character escaped), with the request id of the request being
+    served and, for the access log, the request's fields."""
+
+    def add_fields(self, log_data: dict[str, Any], record: logging.LogRecord,
+                   message_dict: dict[str, Any]) -> None:
+        log_data["ts"] = (time.strftime("%Y-%m-%dT%H:%M:%S", time.gmtime(record.created))
+                          + f".{int(record.msecs):03d}Z")
+        log_data["level"] = record.levelname.lower()
+        log_data["logger"] = record.name
+        log_data["msg"] = record.message
+        log_data["request_id"] = getattr(record, "request_id", None) or request_id.get()
+        log_data["pid"] = record.process or _ids.pid  # which worker process
+        fields = record.__dict__
+        for key in _RECORD_FIELDS:
+            if key in fields:
+                log_data[key] = fields[key]
+        if "exc_info" in message_dict:
+            log_data["exc"] = message_dict["exc_info"]
+
+    def serialize_log_record(self, log_data: dict[str, Any]) -> str:
+        return _masked(super().serialize_log_record(log_data))
 
 
 _ESCAPES = {c: f"\\x{c:02x}" for c in (*range(0x20), *range(0x7f, 0xa0))}
@@ -123,7 +129,7 @@ def printable(text: str) -> str:
 
 class TextFormatter(logging.Formatter):
     """One line per record; an access-log line says the request in a few words, every part a
-    client chose escaped (`printable`). JSON lines need nothing more: json.dumps escapes."""
+    client chose escaped (`printable`). JSON lines need nothing more: json escapes."""
 
     def __init__(self) -> None:
         super().__init__("%(asctime)s %(levelname)s %(name)s: %(message)s")
@@ -200,8 +206,9 @@ _ids = _Ids()
 
 
 class _Enqueue(logging.handlers.QueueHandler):
-    """Hands records to the writer thread as they are, with the request id of the request
-    being served: formatting and writing happen there, not on the event loop."""
+    """Hands records to the listener's thread as they are, with the request id of the request
+    being served: formatting and writing happen there, not on the event loop (the standard
+    QueueHandler formats in `prepare`, on the caller's thread)."""
 
     def prepare(self, record: logging.LogRecord) -> logging.LogRecord:
         if not hasattr(record, "request_id"):
@@ -209,76 +216,62 @@ class _Enqueue(logging.handlers.QueueHandler):
         return record
 
 
-class LogWriter:
-    """The thread that formats and writes the log: every `interval` seconds it takes what was
-    queued and writes it in one write to whatever sys.stderr is then (a test runner swaps it).
+class _Stderr(logging.StreamHandler):
+    """Writes to whatever sys.stderr is when it writes (a test runner swaps it), as the
+    standard library's own last-resort handler does; a stderr closed or gone is ignored."""
 
-    A request costs a put on a queue that no thread waits on: it never wakes this thread, as
-    logging's QueueListener is woken for every record, and a slow terminal or pipe never
-    stalls a request. `stop` writes what is still queued."""
+    def __init__(self) -> None:
+        super().__init__()
 
-    def __init__(self, formatter: logging.Formatter, interval: float = 0.05):
-        self.queue: queue.SimpleQueue[logging.LogRecord] = queue.SimpleQueue()
-        self.formatter, self.interval = formatter, interval
-        self._stopping = threading.Event()
-        self._thread = threading.Thread(target=self._run, name="xrl-log", daemon=True)
+    @property
+    def stream(self) -> Any:
+        return sys.stderr
 
-    def start(self) -> None:
-        self._thread.start()
+    @stream.setter
+    def stream(self, _value: Any) -> None:
+        pass
 
-    def stop(self) -> None:
-        self._stopping.set()
-        if self._thread.is_alive():
-            self._thread.join(timeout=5)
-        self.flush()
-
-    def _run(self) -> None:
-        while not self._stopping.wait(self.interval):
-            self.flush()
-
-    def flush(self) -> None:
-        lines = []
-        while True:
-            try:
-                record = self.queue.get_nowait()
-            except queue.Empty:
-                break
-            try:
-                lines.append(self.formatter.format(record))
-            except Exception:  # noqa: BLE001 - a bad record must not end the log
-                lines.append(f"log record {record.msg!r} could not be formatted")
-        if lines:
-            try:
-                sys.stderr.write("\n".join(lines) + "\n")
-                sys.stderr.flush()
-            except (OSError, ValueError):  # stderr closed or gone: nothing left to tell
-                pass
+    def handleError(self, record: logging.LogRecord) -> None:
+        pass  # nothing left to tell
 
 
-_writer: LogWriter | None = None
+_listener: logging.handlers.QueueListener | None = None
+
+
+def _stop_listener() -> None:
+    """Stop the listener, once it wrote what is still queued."""
+    global _listener
+    if _listener is not None:
+        _listener.stop()
+        _listener = None
+
+
+atexit.register(_stop_listener)  # what is still queued is written before the process ends
 
 
 def configure_logging(fmt: str = "json", level: str = "info", access_log: bool = True) -> None:
     """Send the service's, uvicorn's and SQLAlchemy's logs through one handler: JSON lines with
-    request ids, or text, written by a thread of their own (`LogWriter`). Every worker process
+    request ids, or text, formatted and written by the standard library's QueueListener on a
+    thread of its own (a QueueHandler puts each record on its queue). Every worker process
     calls it (service.runtime.serving): a spawned process starts with no logging set up.
 
     The access log is ours (one line per request from `RequestContext`, with its request id),
     in both formats; uvicorn's is off. `access_log=False` (XRL_ACCESS_LOG) leaves it out.
     Records leave out what no line shows (the caller's frame, thread and process names), as
     the logging HOWTO's "Optimization" section describes; the pid is this process's."""
-    global _writer
-    if _writer is not None:
-        _writer.stop()
+    global _listener
+    _stop_listener()
     logging._srcfile = None  # no frame walk per record
     logging.logThreads = False
     logging.logProcesses = False
     logging.logMultiprocessing = False
-    _writer = LogWriter(JsonFormatter() if fmt == "json" else TextFormatter())
-    _writer.start()
-    atexit.register(_writer.stop)  # what is still queued is written before the process ends
+    records: queue.SimpleQueue[logging.LogRecord] = queue.SimpleQueue()
+    out = _Stderr()
+    out.setFormatter(JsonFormatter() if fmt == "json" else TextFormatter())
+    _listener = logging.handlers.QueueListener(records, out)
+    _listener.start()
     root = logging.getLogger()
-    enqueue = _Enqueue(_writer.queue)
+    enqueue = _Enqueue(records)
     enqueue.addFilter(FloodGate())
     root.handlers = [enqueue]
     root.setLevel(level.upper())
