@@ -245,11 +245,15 @@ class _Listener(logging.handlers.QueueListener):
 
     interval = 0.05
 
+    def __init__(self, records: queue.SimpleQueue[logging.LogRecord],
+                 handler: logging.Handler):
+        super().__init__(records, handler)
+        self.records = records
+
     def dequeue(self, block: bool) -> logging.LogRecord:
         while True:
             try:
-                record: logging.LogRecord = self.queue.get_nowait()
-                return record
+                return self.records.get_nowait()
             except queue.Empty:
                 if not block:
                     raise
