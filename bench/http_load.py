@@ -651,8 +651,9 @@ def main() -> None:
         report.note(f"pause probe, idle machine, {args.probe:g} s of a busy loop: stopped "
                     f"{over_20} times for over 20 ms (longest {longest * 1000:.0f} ms), "
                     f"{paused:.1%} of the time in pauses over 1 ms")
-    report.note(f"{args.workers} workers, {args.connections} connections, medians of "
-                f"{args.rounds} alternating runs of {args.duration} s")
+    if not args.stack:  # the stack's section says its own
+        report.note(f"{args.workers} workers, {args.connections} connections, medians of "
+                    f"{args.rounds} alternating runs of {args.duration} s")
     camera = camera_bodies(16)  # 16 camera images, each explained afresh (no answer cache)
     try:
         if args.stack:

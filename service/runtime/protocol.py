@@ -154,7 +154,9 @@ class GuardedProtocol(asyncio.Protocol):
             try:
                 self.parser.feed_data(data)
             except httptools.HttpParserUpgrade:
-                self.parser = None
+                # Served as plain HTTP (no WebSockets: ws="none"); what follows is watched as
+                # a new request, so an Upgrade header cannot switch the limits off.
+                self.parser = httptools.HttpRequestParser(self)
             except httptools.HttpParserError:
                 self.parser = None  # uvicorn's parser answers it (400)
             if self.in_head and inside and not self.head_ended:
@@ -305,6 +307,7 @@ def uvicorn_options(settings: Any) -> dict[str, Any]:
     return {
         "http": SettingsProtocol,
         "loop": "uvloop",
+        "ws": "none",  # no WebSocket routes: an upgrade would hand the connection elsewhere
         # One above our cap: uvicorn answers 503 to every request once this many connections
         # are open, and ours (closing a slow-header connection for a new one) must act first.
         "limit_concurrency": settings.max_connections + 1,
