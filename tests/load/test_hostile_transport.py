@@ -150,3 +150,59 @@ def test_a_cross_site_upload_is_refused_over_http(tmp_path):
         assert httpx.get(f"{url}/v1/agents", timeout=10).json()["count"] == 0
     finally:
         server.stop()
+
+
+def _answer(s: socket.socket) -> bytes:
+    """What the server sends until it closes the connection (or 30 s pass)."""
+    s.settimeout(30)
+    got = b""
+    try:
+        while chunk := s.recv(4096):
+            got += chunk
+    except (ConnectionResetError, TimeoutError):
+        pass
+    return got
+
+
+def test_heads_have_a_size_limit_and_an_upgrade_does_not_lift_the_deadline(tmp_path):
+    server = start_server(fresh_database(tmp_path), tmp_path / "server.log", workers=1,
+                          extra_env={"XRL_HEADER_TIMEOUT_S": "2"})
+    try:
+        head = b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\nX-Pad: "
+        with socket.create_connection(_address(server)) as s:  # 20 KB of headers: refused
+            s.sendall(head + b"a" * 20_000 + b"\r\n\r\n")
+            assert _answer(s).startswith(b"HTTP/1.1 431"), "a 20 KB head was not refused"
+        with socket.create_connection(_address(server)) as s:  # 10 KB: within the limit
+            s.sendall(head + b"a" * 10_000 + b"\r\n\r\n")
+            assert _answer(s).startswith(b"HTTP/1.1 200")
+        # An Upgrade request is answered as plain HTTP (no WebSockets), and the next request
+        # on the connection still has its headers' deadline: trickled, it is closed.
+        with socket.create_connection(_address(server)) as s:
+            s.sendall(b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: Upgrade\r\n"
+                      b"Upgrade: websocket\r\nSec-WebSocket-Version: 13\r\n"
+                      b"Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n\r\n")
+            s.settimeout(30)
+            first = b""
+            while b'{"status":"alive"}' not in first:
+                chunk = s.recv(4096)
+                assert chunk, first
+                first += chunk
+            assert first.startswith(b"HTTP/1.1 200"), first[:100]
+            s.sendall(b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: ")
+            closed = False
+            for _ in range(60):  # a byte every 0.5 s, for up to 30 s
+                try:
+                    s.sendall(b"y")
+                    s.settimeout(0.5)
+                    if s.recv(100) == b"":
+                        closed = True
+                        break
+                except TimeoutError:
+                    continue
+                except OSError:
+                    closed = True
+                    break
+            assert closed, "a trickled head after an Upgrade request was never closed"
+        assert httpx.get(f"{server.url}/healthz", timeout=10).status_code == 200
+    finally:
+        stop_server(server)
