@@ -191,36 +191,66 @@ class Episode(RecordModel):
 
 
 class Study(RecordModel):
-    """A usefulness study (Cruz et al., 2021, 5.4): which explanations participants rate."""
+    """A user study (Cruz et al., 2021, 5.4): its definition (schemas.StudyCreate), locked
+    once its first participant starts."""
 
     __tablename__ = "studies"
 
     name: Mapped[str] = mapped_column(String(64), unique=True)
-    description: Mapped[str] = mapped_column(Text, default="")
     agent: Mapped[str] = mapped_column(String(64))
-    """The agent's name: the study outlives the agent's versions."""
-    states: Mapped[list[Any]] = mapped_column(JSON)
-    """The states shown, ids or labels, in the order participants meet them."""
-    design: Mapped[str] = mapped_column(String(16), default="random")
-    """"random": a style drawn per explanation; "fixed": `styles` in order, cycled."""
-    styles: Mapped[list[str]] = mapped_column(JSON)
+    """The agent's name (also in the definition): keys' roles are checked on it."""
+    definition: Mapped[dict[str, Any]] = mapped_column(JSON)
+    """The StudyCreate it was made from, all defaults filled in."""
+    version: Mapped[int] = mapped_column(Integer, default=1)
+    """1, and one more for each change of the definition before it was locked."""
+    seed: Mapped[int] = mapped_column(Integer)
+    """Of the assignment's randomisation: the same seed, the same assignment."""
+    locked_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True)
 
 
 class StudyParticipant(RecordModel):
-    """A participant a study's owner invited: their name, and the SHA-256 of the token that
-    lets them (and only them) ask for and rate their trials."""
+    """A study's participant: a pseudonymous code, the SHA-256 of the token that lets them
+    (and only them) take part, and where they are in the study."""
 
     __tablename__ = "study_participants"
-    __table_args__ = (UniqueConstraint("study_id", "participant"),)
+    __table_args__ = (UniqueConstraint("study_id", "participant"),
+                      UniqueConstraint("study_id", "slot"))
 
     # No index of its own: the unique (study_id, participant) index serves lookups by study.
     study_id: Mapped[int] = mapped_column(ForeignKey("studies.id", ondelete="CASCADE"))
     participant: Mapped[str] = mapped_column(String(128))
     token_sha256: Mapped[str] = mapped_column(String(64), unique=True)
+    slot: Mapped[int | None] = mapped_column(Integer, nullable=True)
+    """The place in the assignment (0, 1, ...), taken when they start: the lowest free one,
+    so that a withdrawn participant's place goes to the next one and the balance holds."""
+    sequence: Mapped[list[str] | None] = mapped_column(JSON, nullable=True)
+    """The conditions they meet, in order (between: one)."""
+    started_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True)
+    """When they consented (or, without a consent page, asked for their first trial)."""
+    finished_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True),
+                                                         nullable=True)
+
+
+class StudyResponse(RecordModel):
+    """One answer of one participant to one item: a trial's (number >= 1) or the
+    questionnaire's (number 0). Its created_at is when it was given."""
+
+    __tablename__ = "study_responses"
+    __table_args__ = (UniqueConstraint("study_id", "participant", "number", "item"),)
+
+    study_id: Mapped[int] = mapped_column(ForeignKey("studies.id", ondelete="CASCADE"))
+    participant: Mapped[str] = mapped_column(String(128))
+    number: Mapped[int] = mapped_column(Integer)
+    trial_id: Mapped[int | None] = mapped_column(
+        ForeignKey("ratings.id", ondelete="CASCADE"), nullable=True, index=True)
+    item: Mapped[str] = mapped_column(String(64))
+    response: Mapped[str] = mapped_column(String(64))
+    score: Mapped[float] = mapped_column(Float)
 
 
 class Rating(RecordModel):
-    """How useful one explanation was to the person who read it (1-5); null until rated."""
+    """An explanation someone read: outside studies, with how useful it was (1-5); in a
+    study, a trial shown (its answers are StudyResponse rows)."""
 
     __tablename__ = "ratings"
     __table_args__ = (UniqueConstraint("study_id", "participant", "number"),)
@@ -238,7 +268,13 @@ class Rating(RecordModel):
     style: Mapped[str] = mapped_column(String(16))
     method: Mapped[str] = mapped_column(String(16))
     explanation: Mapped[str] = mapped_column(Text)
+    """The sentence shown (empty: a condition that shows none)."""
+    counterfactuals: Mapped[list[str] | None] = mapped_column(JSON, nullable=True)
+    """In a study: the counterfactuals shown (an empty list: none)."""
+    condition: Mapped[str | None] = mapped_column(String(64), nullable=True)
+    """In a study: the condition the trial was shown in."""
     rating: Mapped[int | None] = mapped_column(Integer, nullable=True)
+    """Outside studies only."""
     rated_at: Mapped[datetime | None] = mapped_column(DateTime(timezone=True), nullable=True)
     number: Mapped[int | None] = mapped_column(Integer, nullable=True)
     """In a study, the trial's place in its participant's sequence (1, 2, ...): unique, so

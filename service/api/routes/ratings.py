@@ -46,7 +46,7 @@ async def export_ratings(db: DbDep, request: Request, agent: AgentQuery = None,
     allow(request, "manage", agent)
 
     def work(s: Session) -> Response:
-        rows = [ratings.rating_public(r, None) for r in ratings.ratings_of(s, None, agent)]
+        rows = [ratings.rating_public(r, None) for r in ratings.ratings_of(s, agent)]
         if format == "csv":
             return Response(ratings.to_csv(rows), media_type="text/csv")
         return Response(RatingsPublic(data=rows, count=len(rows)).model_dump_json(),
