@@ -50,14 +50,14 @@ responses = sa.table("study_responses", sa.column("study_id", sa.Integer()),
 
 
 def upgrade() -> None:
-    with op.batch_alter_table("studies", schema=None) as batch_op:
-        batch_op.add_column(sa.Column("definition", sa.JSON(), nullable=True))
-        batch_op.add_column(sa.Column("version", sa.Integer(), nullable=True))
-        batch_op.add_column(sa.Column("seed", sa.Integer(), nullable=True))
-        batch_op.add_column(sa.Column("locked_at", sa.DateTime(timezone=True), nullable=True))
-    with op.batch_alter_table("ratings", schema=None) as batch_op:
-        batch_op.add_column(sa.Column("counterfactuals", sa.JSON(), nullable=True))
-        batch_op.add_column(sa.Column("condition", sa.String(length=64), nullable=True))
+    # Plain ALTER TABLE, never a batch copy of `studies` or `ratings`: on SQLite a copy drops
+    # the old table, and with foreign keys on that deletes every row referring to it.
+    op.add_column("studies", sa.Column("definition", sa.JSON(), nullable=True))
+    op.add_column("studies", sa.Column("version", sa.Integer(), nullable=True))
+    op.add_column("studies", sa.Column("seed", sa.Integer(), nullable=True))
+    op.add_column("studies", sa.Column("locked_at", sa.DateTime(timezone=True), nullable=True))
+    op.add_column("ratings", sa.Column("counterfactuals", sa.JSON(), nullable=True))
+    op.add_column("ratings", sa.Column("condition", sa.String(length=64), nullable=True))
     with op.batch_alter_table("study_participants", schema=None) as batch_op:
         batch_op.add_column(sa.Column("slot", sa.Integer(), nullable=True))
         batch_op.add_column(sa.Column("sequence", sa.JSON(), nullable=True))
@@ -125,25 +125,29 @@ def upgrade() -> None:
     conn.execute(sa.update(ratings).where(ratings.c.study_id.is_not(None))
                  .values(rating=None, rated_at=None))
 
-    with op.batch_alter_table("studies", schema=None) as batch_op:
-        batch_op.alter_column("definition", existing_type=sa.JSON(), nullable=False)
-        batch_op.alter_column("version", existing_type=sa.Integer(), nullable=False)
-        batch_op.alter_column("seed", existing_type=sa.Integer(), nullable=False)
-        batch_op.drop_column("states")
-        batch_op.drop_column("design")
-        batch_op.drop_column("styles")
-        batch_op.drop_column("description")
+    for column in ("states", "design", "styles", "description"):
+        op.drop_column("studies", column)  # SQLite 3.35+ drops a column in place
+    not_null("studies", [("definition", sa.JSON()), ("version", sa.Integer()),
+                         ("seed", sa.Integer())])
+
+
+def not_null(table: str, columns: list[tuple[str, Any]]) -> None:
+    """NOT NULL where the database can say it in place; SQLite cannot without copying the
+    table (see above): there the columns stay nullable, and the models always fill them."""
+    if op.get_bind().dialect.name == "sqlite":
+        return
+    for name, type_ in columns:
+        op.alter_column(table, name, existing_type=type_, nullable=False)
 
 
 def downgrade() -> None:
     """Back to the old kind: a design of this revision (between, within) becomes `fixed` over
     its conditions' styles that the old kind knew; usefulness responses become ratings again,
     other items' responses and questionnaires are dropped."""
-    with op.batch_alter_table("studies", schema=None) as batch_op:
-        batch_op.add_column(sa.Column("states", sa.JSON(), nullable=True))
-        batch_op.add_column(sa.Column("design", sa.String(length=16), nullable=True))
-        batch_op.add_column(sa.Column("styles", sa.JSON(), nullable=True))
-        batch_op.add_column(sa.Column("description", sa.Text(), nullable=True))
+    op.add_column("studies", sa.Column("states", sa.JSON(), nullable=True))
+    op.add_column("studies", sa.Column("design", sa.String(length=16), nullable=True))
+    op.add_column("studies", sa.Column("styles", sa.JSON(), nullable=True))
+    op.add_column("studies", sa.Column("description", sa.Text(), nullable=True))
     conn = op.get_bind()
     for id_, definition in conn.execute(sa.select(studies.c.id, studies.c.definition)).all():
         styles = [c["style"] for c in definition["conditions"]
@@ -161,15 +165,10 @@ def downgrade() -> None:
     # The old kind knew two styles: a trial shown without an explanation counts as probability.
     conn.execute(sa.update(ratings).where(ratings.c.style.not_in(["probability", "q_value"]))
                  .values(style="probability"))
-    with op.batch_alter_table("studies", schema=None) as batch_op:
-        batch_op.alter_column("states", existing_type=sa.JSON(), nullable=False)
-        batch_op.alter_column("design", existing_type=sa.String(length=16), nullable=False)
-        batch_op.alter_column("styles", existing_type=sa.JSON(), nullable=False)
-        batch_op.alter_column("description", existing_type=sa.Text(), nullable=False)
-        batch_op.drop_column("locked_at")
-        batch_op.drop_column("seed")
-        batch_op.drop_column("version")
-        batch_op.drop_column("definition")
+    not_null("studies", [("states", sa.JSON()), ("design", sa.String(length=16)),
+                         ("styles", sa.JSON()), ("description", sa.Text())])
+    for column in ("locked_at", "seed", "version", "definition"):
+        op.drop_column("studies", column)
     with op.batch_alter_table("study_responses", schema=None) as batch_op:
         batch_op.drop_index(batch_op.f("ix_study_responses_trial_id"))
     op.drop_table("study_responses")
@@ -180,6 +179,5 @@ def downgrade() -> None:
         batch_op.drop_column("started_at")
         batch_op.drop_column("sequence")
         batch_op.drop_column("slot")
-    with op.batch_alter_table("ratings", schema=None) as batch_op:
-        batch_op.drop_column("condition")
-        batch_op.drop_column("counterfactuals")
+    op.drop_column("ratings", "condition")
+    op.drop_column("ratings", "counterfactuals")

@@ -41,13 +41,14 @@ COLUMNS: dict[str, str] = {
 def rows(session: Session, study: Study) -> list[ResponseRow]:
     """Every response of `study`, in the order given."""
     d = definition(study)
-    sequences = dict(session.execute(select(StudyParticipant.participant,
-                                            StudyParticipant.sequence)
-                                     .where(StudyParticipant.study_id == study.id)).tuples())
+    sequences: dict[str, list[str] | None] = {
+        code: seq for code, seq in session.execute(
+            select(StudyParticipant.participant, StudyParticipant.sequence)
+            .where(StudyParticipant.study_id == study.id))}
     q = (select(StudyResponse, Rating).outerjoin(Rating, Rating.id == StudyResponse.trial_id)
          .where(StudyResponse.study_id == study.id).order_by(StudyResponse.id))
     out = []
-    for r, t in session.execute(q).tuples():
+    for r, t in session.execute(q):
         seq = sequences.get(r.participant) or []
         if t is not None:
             condition = t.condition or t.style
@@ -104,4 +105,4 @@ def ratings(session: Session, study: Study) -> list[RatingPublic]:
                          explanation=t.explanation,
                          rating=int(r.response) if r.response.isdigit() else round(r.score),
                          shown_at=t.created_at, rated_at=r.created_at)
-            for r, t in session.execute(q).tuples()]
+            for r, t in session.execute(q)]

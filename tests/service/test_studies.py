@@ -19,6 +19,7 @@ from sqlalchemy import func, inspect, select
 from sqlalchemy.exc import IntegrityError
 
 from service import db, ratings
+from service.studies import flow, shown
 from service.app import create_app
 from service.models import Rating
 
@@ -93,7 +94,7 @@ def test_participants_never_see_the_style_and_the_export_has_it(client, demo):
 
 def test_a_random_design_draws_a_style_per_explanation(client, demo, monkeypatch):
     drawn = iter(["probability", "q_value", "q_value", "probability", "q_value"])
-    monkeypatch.setattr(ratings.secrets, "choice", lambda styles: next(drawn))
+    monkeypatch.setattr(flow.secrets, "choice", lambda styles: next(drawn))
     study(client)
     run_participant(client, "s1", "p1", [3, 3, 3, 3, 3])
     styles = [r["style"] for r in client.get("/v1/studies/s1/ratings").json()["data"]]
@@ -189,7 +190,7 @@ def test_two_next_requests_at_once_make_one_trial(settings, demo, monkeypatch):
     the first two until both are there); they get the same one trial."""
     gate = threading.Barrier(2, timeout=10)
     lock, calls = threading.Lock(), [0]
-    real = ratings.answer_of
+    real = shown.answer_of
 
     def answer_of(*args, **kwargs):
         with lock:
@@ -199,7 +200,7 @@ def test_two_next_requests_at_once_make_one_trial(settings, demo, monkeypatch):
             gate.wait()
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(ratings, "answer_of", answer_of)
+    monkeypatch.setattr(shown, "answer_of", answer_of)
     port = free_port()
     server = uvicorn.Server(uvicorn.Config(create_app(settings), host="127.0.0.1", port=port,
                                            log_level="warning"))
@@ -222,7 +223,9 @@ def test_two_next_requests_at_once_make_one_trial(settings, demo, monkeypatch):
         thread.join(10)
     assert [r.status_code for r in answers] == [200, 200], [r.text for r in answers]
     assert answers[0].json() == answers[1].json() and answers[0].json()["number"] == 1
-    assert calls[0] == 3  # the request that lost re-read the trial the other one made
+    # The request that lost re-read the trial the other one made: shown again, a trial is
+    # read back as stored, not asked of the explain layer again.
+    assert calls[0] == 2
     engine = db.make_engine(settings.database_url)
     with db.session_factory(engine)() as s:
         assert s.scalar(select(func.count()).select_from(Rating)
