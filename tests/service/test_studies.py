@@ -261,3 +261,64 @@ def test_the_migration_numbers_the_trials_already_shown(database_url):
     with pytest.raises(IntegrityError), engine.begin() as conn:  # the number is unique
         conn.execute(sa.text("UPDATE ratings SET number = 1 WHERE id = 3"))
     engine.dispose()
+
+
+def test_a_study_of_the_old_kind_survives_the_migration(database_url, settings, demo):
+    """A study made before designs (its styles, a random design, participants invited and
+    not, rated and shown-but-unrated trials): after the upgrade its trials, ratings and
+    participants are all there, as responses to its usefulness item; the downgrade puts the
+    ratings back."""
+    with TestClient(create_app(settings)) as c:
+        assert c.get("/v1/studies/none").status_code == 404  # the app has started: migrated
+    db.downgrade(database_url, "4b7d2e9f1c60")  # before designs
+    engine = db.make_engine(database_url)
+    now = datetime.now(UTC)
+    with engine.begin() as conn:
+        conn.execute(sa.text(
+            "INSERT INTO studies (id, name, description, agent, states, design, styles, "
+            "created_at, updated_at) VALUES (1, 'old', 'd', :agent, :states, 'fixed', "
+            ":styles, :now, :now)"), {"agent": NAV, "states": '["room 0", "room 1"]',
+                                      "styles": '["q_value", "probability"]', "now": now})
+        conn.execute(sa.text(
+            "INSERT INTO study_participants (study_id, participant, token_sha256, created_at,"
+            " updated_at) VALUES (1, 'p1', :sha, :now, :now)"), {"sha": "a" * 64, "now": now})
+        for id_, who, number, state, style, rating in ((1, "p1", 1, "room 0", "q_value", 4),
+                                                       (2, "p1", 2, "room 1", "probability", 2),
+                                                       (3, "lab", 1, "room 0", "q_value", None)):
+            conn.execute(sa.text(
+                "INSERT INTO ratings (id, study_id, participant, source, agent, version, state,"
+                " chosen_action, style, method, explanation, rating, rated_at, number, "
+                "created_at, updated_at) VALUES (:id, 1, :who, 'study', :agent, 1, :state, "
+                "'right', :style, 'introspection', 'e', :rating, :at, :number, :now, :now)"),
+                {"id": id_, "who": who, "agent": NAV, "state": state, "style": style,
+                 "rating": rating, "at": now if rating else None, "number": number,
+                 "now": now})
+    db.upgrade(database_url)
+    with TestClient(create_app(settings)) as c:
+        got = c.get("/v1/studies/old").json()
+        assert got["states"] == ["room 0", "room 1"] and got["design"] == "fixed"
+        assert [x["name"] for x in got["conditions"]] == ["q_value", "probability"]
+        assert got["description"] == "d" and got["locked"] and got["version"] == 1
+        rows = c.get("/v1/studies/old/export").json()["data"]
+        assert [(r["participant"], r["trial"], r["condition"], r["item"], r["response"])
+                for r in rows] == [("p1", 1, "q_value", "usefulness", "4"),
+                                   ("p1", 2, "probability", "usefulness", "2")]
+        legacy = c.get("/v1/studies/old/ratings").json()["data"]
+        assert [(r["id"], r["rating"]) for r in legacy] == [(1, 4), (2, 2)]
+        s = c.get("/v1/studies/old/summary").json()
+        assert s["count"] == 2 and [x["mean"] for x in s["styles"]] == [4.0, 2.0]
+        # The unrated trial is shown again to its participant, and can be answered.
+        t = c.post("/v1/studies/old/trials", json={"participant": "lab"}).json()
+        assert t["trial"] == 3
+        assert c.post("/v1/studies/old/trials/3/rating",
+                      json={"participant": "lab", "rating": 5}).status_code == 204
+    db.downgrade(database_url, "4b7d2e9f1c60")
+    with engine.connect() as conn:
+        back = conn.execute(sa.text("SELECT id, rating FROM ratings ORDER BY id")).all()
+        assert [tuple(r) for r in back] == [(1, 4), (2, 2), (3, 5)]
+        assert conn.execute(sa.text("SELECT styles FROM studies")).scalar() in (
+            '["q_value", "probability"]', ["q_value", "probability"])
+        # p1, and `lab`, whom the owner named for their trial after the upgrade.
+        assert conn.execute(sa.text("SELECT count(*) FROM study_participants")).scalar() == 2
+    db.upgrade(database_url)
+    engine.dispose()
