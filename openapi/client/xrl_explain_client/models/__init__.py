@@ -23,6 +23,13 @@ from .box_observation_dtype import BoxObservationDtype
 from .calibration_brief import CalibrationBrief
 from .calibration_brief_source import CalibrationBriefSource
 from .calibration_public import CalibrationPublic
+from .codebook import Codebook
+from .codebook_columns import CodebookColumns
+from .condition import Condition
+from .condition_method_type_0 import ConditionMethodType0
+from .condition_stats import ConditionStats
+from .condition_style import ConditionStyle
+from .consent import Consent
 from .discrete_observation import DiscreteObservation
 from .episode_detail import EpisodeDetail
 from .episode_in import EpisodeIn
@@ -48,7 +55,9 @@ from .explain_response_calibration_type_0 import ExplainResponseCalibrationType0
 from .explain_response_method import ExplainResponseMethod
 from .explain_response_style import ExplainResponseStyle
 from .explain_result import ExplainResult
+from .export_public import ExportPublic
 from .export_ratings_format import ExportRatingsFormat
+from .export_study_format import ExportStudyFormat
 from .export_study_ratings_format import ExportStudyRatingsFormat
 from .get_calibration_method_type_0 import GetCalibrationMethodType0
 from .get_calibration_png_method_type_0 import GetCalibrationPngMethodType0
@@ -58,13 +67,19 @@ from .get_table_format import GetTableFormat
 from .get_table_kind import GetTableKind
 from .health import Health
 from .http_validation_error import HTTPValidationError
+from .item import Item
+from .item_kind import ItemKind
+from .item_summary import ItemSummary
+from .item_summary_scope import ItemSummaryScope
 from .live_public import LivePublic
 from .memory_probability import MemoryProbability
 from .method_calibration import MethodCalibration
 from .method_calibration_method import MethodCalibrationMethod
 from .method_calibration_source import MethodCalibrationSource
+from .option import Option
 from .participant_create import ParticipantCreate
 from .participant_public import ParticipantPublic
+from .participant_withdrawn import ParticipantWithdrawn
 from .probabilities import Probabilities
 from .probability import Probability
 from .rating_create import RatingCreate
@@ -73,12 +88,17 @@ from .rating_create_source import RatingCreateSource
 from .rating_create_style import RatingCreateStyle
 from .rating_public import RatingPublic
 from .rating_public_method import RatingPublicMethod
-from .rating_public_style import RatingPublicStyle
 from .ratings_public import RatingsPublic
 from .ready import Ready
 from .reliability_bin_public import ReliabilityBinPublic
+from .response_row import ResponseRow
+from .responses import Responses
+from .responses_responses import ResponsesResponses
 from .sample_create import SampleCreate
 from .sample_public import SamplePublic
+from .session_ask import SessionAsk
+from .session_public import SessionPublic
+from .session_public_stage import SessionPublicStage
 from .statement_counts import StatementCounts
 from .step_in import StepIn
 from .step_public import StepPublic
@@ -87,10 +107,11 @@ from .study_create_design import StudyCreateDesign
 from .study_create_styles_item import StudyCreateStylesItem
 from .study_public import StudyPublic
 from .study_public_design import StudyPublicDesign
-from .study_public_styles_item import StudyPublicStylesItem
 from .study_summary import StudySummary
 from .style_summary import StyleSummary
-from .style_summary_style import StyleSummaryStyle
+from .test_result import TestResult
+from .test_result_effect import TestResultEffect
+from .test_result_name import TestResultName
 from .trial_create import TrialCreate
 from .trial_public import TrialPublic
 from .trial_rating import TrialRating
@@ -126,6 +147,13 @@ __all__ = (
     "CalibrationBrief",
     "CalibrationBriefSource",
     "CalibrationPublic",
+    "Codebook",
+    "CodebookColumns",
+    "Condition",
+    "ConditionMethodType0",
+    "ConditionStats",
+    "ConditionStyle",
+    "Consent",
     "DiscreteObservation",
     "EpisodeDetail",
     "EpisodeIn",
@@ -151,7 +179,9 @@ __all__ = (
     "ExplainResponseMethod",
     "ExplainResponseStyle",
     "ExplainResult",
+    "ExportPublic",
     "ExportRatingsFormat",
+    "ExportStudyFormat",
     "ExportStudyRatingsFormat",
     "GetCalibrationMethodType0",
     "GetCalibrationPngMethodType0",
@@ -161,13 +191,19 @@ __all__ = (
     "GetTableKind",
     "Health",
     "HTTPValidationError",
+    "Item",
+    "ItemKind",
+    "ItemSummary",
+    "ItemSummaryScope",
     "LivePublic",
     "MemoryProbability",
     "MethodCalibration",
     "MethodCalibrationMethod",
     "MethodCalibrationSource",
+    "Option",
     "ParticipantCreate",
     "ParticipantPublic",
+    "ParticipantWithdrawn",
     "Probabilities",
     "Probability",
     "RatingCreate",
@@ -176,12 +212,17 @@ __all__ = (
     "RatingCreateStyle",
     "RatingPublic",
     "RatingPublicMethod",
-    "RatingPublicStyle",
     "RatingsPublic",
     "Ready",
     "ReliabilityBinPublic",
+    "ResponseRow",
+    "Responses",
+    "ResponsesResponses",
     "SampleCreate",
     "SamplePublic",
+    "SessionAsk",
+    "SessionPublic",
+    "SessionPublicStage",
     "StatementCounts",
     "StepIn",
     "StepPublic",
@@ -190,10 +231,11 @@ __all__ = (
     "StudyCreateStylesItem",
     "StudyPublic",
     "StudyPublicDesign",
-    "StudyPublicStylesItem",
     "StudySummary",
     "StyleSummary",
-    "StyleSummaryStyle",
+    "TestResult",
+    "TestResultEffect",
+    "TestResultName",
     "TrialCreate",
     "TrialPublic",
     "TrialRating",

@@ -8,6 +8,8 @@ from attrs import field as _attrs_field
 
 from ..types import UNSET, Unset
 
+from ..types import UNSET, Unset
+from typing import cast
 
 
 
@@ -22,24 +24,29 @@ T = TypeVar("T", bound="ParticipantCreate")
 class ParticipantCreate:
     """ 
         Attributes:
-            participant (str): Chosen by the study; stored as text, shown only as text.
+            participant (None | str | Unset): A pseudonymous code (default: one is made); never a name or an e-mail address.
      """
 
-    participant: str
+    participant: None | str | Unset = UNSET
 
 
 
 
 
     def to_dict(self) -> dict[str, Any]:
-        participant = self.participant
+        participant: None | str | Unset
+        if isinstance(self.participant, Unset):
+            participant = UNSET
+        else:
+            participant = self.participant
 
 
         field_dict: dict[str, Any] = {}
 
         field_dict.update({
-            "participant": participant,
         })
+        if participant is not UNSET:
+            field_dict["participant"] = participant
 
         return field_dict
 
@@ -48,7 +55,15 @@ class ParticipantCreate:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         d = dict(src_dict)
-        participant = d.pop("participant")
+        def _parse_participant(data: object) -> None | str | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(None | str | Unset, data)
+
+        participant = _parse_participant(d.pop("participant", UNSET))
+
 
         participant_create = cls(
             participant=participant,

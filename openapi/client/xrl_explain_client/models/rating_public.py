@@ -9,7 +9,6 @@ from attrs import field as _attrs_field
 from ..types import UNSET, Unset
 
 from ..models.rating_public_method import RatingPublicMethod
-from ..models.rating_public_style import RatingPublicStyle
 from typing import cast
 import datetime
 
@@ -34,7 +33,7 @@ class RatingPublic:
             version (int):
             state (str):
             chosen_action (str):
-            style (RatingPublicStyle):
+            style (str): probability or q_value (in a study also none).
             method (RatingPublicMethod):
             explanation (str):
             rating (int | None):
@@ -50,7 +49,7 @@ class RatingPublic:
     version: int
     state: str
     chosen_action: str
-    style: RatingPublicStyle
+    style: str
     method: RatingPublicMethod
     explanation: str
     rating: int | None
@@ -80,7 +79,7 @@ class RatingPublic:
 
         chosen_action = self.chosen_action
 
-        style = self.style.value
+        style = self.style
 
         method = self.method.value
 
@@ -146,10 +145,7 @@ class RatingPublic:
 
         chosen_action = d.pop("chosen_action")
 
-        style = RatingPublicStyle(d.pop("style"))
-
-
-
+        style = d.pop("style")
 
         method = RatingPublicMethod(d.pop("method"))
 

@@ -9,10 +9,12 @@ from attrs import field as _attrs_field
 from ..types import UNSET, Unset
 
 from ..models.study_public_design import StudyPublicDesign
-from ..models.study_public_styles_item import StudyPublicStylesItem
 from typing import cast
 import datetime
 
+if TYPE_CHECKING:
+  from ..models.condition import Condition
+  from ..models.item import Item
 
 
 
@@ -30,8 +32,15 @@ class StudyPublic:
             agent (str):
             states (list[int | str]):
             design (StudyPublicDesign):
-            styles (list[StudyPublicStylesItem]):
+            styles (list[str]): The conditions' styles, in order.
+            conditions (list[Condition]):
+            items (list[Item]):
+            questionnaire (list[Item]):
+            consent (str):
+            debrief (str):
             description (str):
+            version (int): 1, and one more for each change before it was locked.
+            locked (bool): Since its first participant started: no change then.
             created_at (datetime.datetime):
      """
 
@@ -39,8 +48,15 @@ class StudyPublic:
     agent: str
     states: list[int | str]
     design: StudyPublicDesign
-    styles: list[StudyPublicStylesItem]
+    styles: list[str]
+    conditions: list[Condition]
+    items: list[Item]
+    questionnaire: list[Item]
+    consent: str
+    debrief: str
     description: str
+    version: int
+    locked: bool
     created_at: datetime.datetime
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
@@ -49,6 +65,8 @@ class StudyPublic:
 
 
     def to_dict(self) -> dict[str, Any]:
+        from ..models.condition import Condition # noqa: PLC0415
+        from ..models.item import Item # noqa: PLC0415
         name = self.name
 
         agent = self.agent
@@ -63,14 +81,40 @@ class StudyPublic:
 
         design = self.design.value
 
-        styles = []
-        for styles_item_data in self.styles:
-            styles_item = styles_item_data.value
-            styles.append(styles_item)
+        styles = self.styles
 
 
+
+        conditions = []
+        for conditions_item_data in self.conditions:
+            conditions_item = conditions_item_data.to_dict()
+            conditions.append(conditions_item)
+
+
+
+        items = []
+        for items_item_data in self.items:
+            items_item = items_item_data.to_dict()
+            items.append(items_item)
+
+
+
+        questionnaire = []
+        for questionnaire_item_data in self.questionnaire:
+            questionnaire_item = questionnaire_item_data.to_dict()
+            questionnaire.append(questionnaire_item)
+
+
+
+        consent = self.consent
+
+        debrief = self.debrief
 
         description = self.description
+
+        version = self.version
+
+        locked = self.locked
 
         created_at = self.created_at.isoformat()
 
@@ -83,7 +127,14 @@ class StudyPublic:
             "states": states,
             "design": design,
             "styles": styles,
+            "conditions": conditions,
+            "items": items,
+            "questionnaire": questionnaire,
+            "consent": consent,
+            "debrief": debrief,
             "description": description,
+            "version": version,
+            "locked": locked,
             "created_at": created_at,
         })
 
@@ -93,6 +144,8 @@ class StudyPublic:
 
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
+        from ..models.condition import Condition # noqa: PLC0415
+        from ..models.item import Item # noqa: PLC0415
         d = dict(src_dict)
         name = d.pop("name")
 
@@ -114,17 +167,48 @@ class StudyPublic:
 
 
 
-        styles = []
-        _styles = d.pop("styles")
-        for styles_item_data in (_styles):
-            styles_item = StudyPublicStylesItem(styles_item_data)
+        styles = cast(list[str], d.pop("styles"))
+
+
+        conditions = []
+        _conditions = d.pop("conditions")
+        for conditions_item_data in (_conditions):
+            conditions_item = Condition.from_dict(conditions_item_data)
 
 
 
-            styles.append(styles_item)
+            conditions.append(conditions_item)
 
+
+        items = []
+        _items = d.pop("items")
+        for items_item_data in (_items):
+            items_item = Item.from_dict(items_item_data)
+
+
+
+            items.append(items_item)
+
+
+        questionnaire = []
+        _questionnaire = d.pop("questionnaire")
+        for questionnaire_item_data in (_questionnaire):
+            questionnaire_item = Item.from_dict(questionnaire_item_data)
+
+
+
+            questionnaire.append(questionnaire_item)
+
+
+        consent = d.pop("consent")
+
+        debrief = d.pop("debrief")
 
         description = d.pop("description")
+
+        version = d.pop("version")
+
+        locked = d.pop("locked")
 
         created_at = datetime.datetime.fromisoformat(d.pop("created_at"))
 
@@ -137,7 +221,14 @@ class StudyPublic:
             states=states,
             design=design,
             styles=styles,
+            conditions=conditions,
+            items=items,
+            questionnaire=questionnaire,
+            consent=consent,
+            debrief=debrief,
             description=description,
+            version=version,
+            locked=locked,
             created_at=created_at,
         )
 

@@ -1,8 +1,10 @@
 from enum import StrEnum
 
 class StudyPublicDesign(StrEnum):
+    BETWEEN = "between"
     FIXED = "fixed"
     RANDOM = "random"
+    WITHIN = "within"
 
     def __str__(self) -> str:
         return str(self.value)

@@ -11,6 +11,7 @@ from ..types import UNSET, Unset
 from typing import cast
 
 if TYPE_CHECKING:
+  from ..models.item_summary import ItemSummary
   from ..models.style_summary import StyleSummary
 
 
@@ -26,15 +27,24 @@ class StudySummary:
     """ 
         Attributes:
             study (str):
-            participants (int):
-            count (int):
-            styles (list[StyleSummary]):
+            version (int):
+            design (str):
+            participants (int): Participants with a response.
+            count (int): Responses.
+            styles (list[StyleSummary]): The first per-trial item's responses per condition, each response a value.
+            items (list[ItemSummary]):
+            attention_failed (list[str]): Participants who missed an attention check (kept in the numbers: exclude them
+                yourself).
      """
 
     study: str
+    version: int
+    design: str
     participants: int
     count: int
     styles: list[StyleSummary]
+    items: list[ItemSummary]
+    attention_failed: list[str]
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
@@ -42,8 +52,13 @@ class StudySummary:
 
 
     def to_dict(self) -> dict[str, Any]:
+        from ..models.item_summary import ItemSummary # noqa: PLC0415
         from ..models.style_summary import StyleSummary # noqa: PLC0415
         study = self.study
+
+        version = self.version
+
+        design = self.design
 
         participants = self.participants
 
@@ -56,14 +71,29 @@ class StudySummary:
 
 
 
+        items = []
+        for items_item_data in self.items:
+            items_item = items_item_data.to_dict()
+            items.append(items_item)
+
+
+
+        attention_failed = self.attention_failed
+
+
+
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
         field_dict.update({
             "study": study,
+            "version": version,
+            "design": design,
             "participants": participants,
             "count": count,
             "styles": styles,
+            "items": items,
+            "attention_failed": attention_failed,
         })
 
         return field_dict
@@ -72,9 +102,14 @@ class StudySummary:
 
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
+        from ..models.item_summary import ItemSummary # noqa: PLC0415
         from ..models.style_summary import StyleSummary # noqa: PLC0415
         d = dict(src_dict)
         study = d.pop("study")
+
+        version = d.pop("version")
+
+        design = d.pop("design")
 
         participants = d.pop("participants")
 
@@ -90,11 +125,28 @@ class StudySummary:
             styles.append(styles_item)
 
 
+        items = []
+        _items = d.pop("items")
+        for items_item_data in (_items):
+            items_item = ItemSummary.from_dict(items_item_data)
+
+
+
+            items.append(items_item)
+
+
+        attention_failed = cast(list[str], d.pop("attention_failed"))
+
+
         study_summary = cls(
             study=study,
+            version=version,
+            design=design,
             participants=participants,
             count=count,
             styles=styles,
+            items=items,
+            attention_failed=attention_failed,
         )
 
 

@@ -8,7 +8,6 @@ from attrs import field as _attrs_field
 
 from ..types import UNSET, Unset
 
-from ..models.style_summary_style import StyleSummaryStyle
 from typing import cast
 
 
@@ -24,14 +23,14 @@ T = TypeVar("T", bound="StyleSummary")
 class StyleSummary:
     """ 
         Attributes:
-            style (StyleSummaryStyle):
+            style (str):
             count (int):
             mean (float | None):
             low (float | None): 95% interval of the mean (Student's t).
             high (float | None):
      """
 
-    style: StyleSummaryStyle
+    style: str
     count: int
     mean: float | None
     low: float | None
@@ -43,7 +42,7 @@ class StyleSummary:
 
 
     def to_dict(self) -> dict[str, Any]:
-        style = self.style.value
+        style = self.style
 
         count = self.count
 
@@ -74,10 +73,7 @@ class StyleSummary:
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
         d = dict(src_dict)
-        style = StyleSummaryStyle(d.pop("style"))
-
-
-
+        style = d.pop("style")
 
         count = d.pop("count")
 

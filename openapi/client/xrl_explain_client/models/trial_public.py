@@ -10,6 +10,8 @@ from ..types import UNSET, Unset
 
 from typing import cast
 
+if TYPE_CHECKING:
+  from ..models.item import Item
 
 
 
@@ -21,18 +23,19 @@ T = TypeVar("T", bound="TrialPublic")
 
 @_attrs_define
 class TrialPublic:
-    """ One explanation shown to a participant: never says which style it is in.
+    """ One explanation shown to a participant: never says which style or condition it is.
 
         Attributes:
-            trial (int): Rate it with POST .../trials/{trial}/rating.
+            trial (int): Answer it with POST .../trials/{trial}/responses.
             study (str):
-            number (int): How many explanations this participant has been shown.
-            total (int): How many states the study has.
+            number (int): How many trials this participant has been shown.
+            total (int): How many trials this participant will be shown.
             agent (str):
             state_label (None | str):
             chosen_action (str):
-            explanation (str):
-            counterfactuals (list[str]):
+            explanation (str): The sentence shown (empty: no explanation).
+            counterfactuals (list[str]): Why not each other action, when shown.
+            items (list[Item]): The questions to answer about it.
      """
 
     trial: int
@@ -44,6 +47,7 @@ class TrialPublic:
     chosen_action: str
     explanation: str
     counterfactuals: list[str]
+    items: list[Item]
     additional_properties: dict[str, Any] = _attrs_field(init=False, factory=dict)
 
 
@@ -51,6 +55,7 @@ class TrialPublic:
 
 
     def to_dict(self) -> dict[str, Any]:
+        from ..models.item import Item # noqa: PLC0415
         trial = self.trial
 
         study = self.study
@@ -72,6 +77,13 @@ class TrialPublic:
 
 
 
+        items = []
+        for items_item_data in self.items:
+            items_item = items_item_data.to_dict()
+            items.append(items_item)
+
+
+
 
         field_dict: dict[str, Any] = {}
         field_dict.update(self.additional_properties)
@@ -85,6 +97,7 @@ class TrialPublic:
             "chosen_action": chosen_action,
             "explanation": explanation,
             "counterfactuals": counterfactuals,
+            "items": items,
         })
 
         return field_dict
@@ -93,6 +106,7 @@ class TrialPublic:
 
     @classmethod
     def from_dict(cls: type[T], src_dict: Mapping[str, Any]) -> T:
+        from ..models.item import Item # noqa: PLC0415
         d = dict(src_dict)
         trial = d.pop("trial")
 
@@ -119,6 +133,16 @@ class TrialPublic:
         counterfactuals = cast(list[str], d.pop("counterfactuals"))
 
 
+        items = []
+        _items = d.pop("items")
+        for items_item_data in (_items):
+            items_item = Item.from_dict(items_item_data)
+
+
+
+            items.append(items_item)
+
+
         trial_public = cls(
             trial=trial,
             study=study,
@@ -129,6 +153,7 @@ class TrialPublic:
             chosen_action=chosen_action,
             explanation=explanation,
             counterfactuals=counterfactuals,
+            items=items,
         )
 
 

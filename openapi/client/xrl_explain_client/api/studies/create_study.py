@@ -44,6 +44,13 @@ def _get_kwargs(
 
 
 def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> ErrorPublic | HTTPValidationError | StudyPublic | None:
+    if response.status_code == 200:
+        response_200 = StudyPublic.from_dict(response.json())
+
+
+
+        return response_200
+
     if response.status_code == 201:
         response_201 = StudyPublic.from_dict(response.json())
 
@@ -131,11 +138,13 @@ def sync_detailed(
 ) -> Response[ErrorPublic | HTTPValidationError | StudyPublic]:
     """ Create Study
 
-     Create a usefulness study: an agent's states, shown in styles chosen by its design.
+     Create a study from its definition (design, conditions, items, questionnaire, consent
+    and debrief), or change one no participant has started yet (409 once locked).
 
     Args:
         study (str): The study's name: letters, digits, . _ -
-        body (StudyCreate):
+        body (StudyCreate): A study definition (the API's body, and the YAML of `xrl study create
+            FILE`).
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -167,11 +176,13 @@ def sync(
 ) -> ErrorPublic | HTTPValidationError | StudyPublic | None:
     """ Create Study
 
-     Create a usefulness study: an agent's states, shown in styles chosen by its design.
+     Create a study from its definition (design, conditions, items, questionnaire, consent
+    and debrief), or change one no participant has started yet (409 once locked).
 
     Args:
         study (str): The study's name: letters, digits, . _ -
-        body (StudyCreate):
+        body (StudyCreate): A study definition (the API's body, and the YAML of `xrl study create
+            FILE`).
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -198,11 +209,13 @@ async def asyncio_detailed(
 ) -> Response[ErrorPublic | HTTPValidationError | StudyPublic]:
     """ Create Study
 
-     Create a usefulness study: an agent's states, shown in styles chosen by its design.
+     Create a study from its definition (design, conditions, items, questionnaire, consent
+    and debrief), or change one no participant has started yet (409 once locked).
 
     Args:
         study (str): The study's name: letters, digits, . _ -
-        body (StudyCreate):
+        body (StudyCreate): A study definition (the API's body, and the YAML of `xrl study create
+            FILE`).
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
@@ -234,11 +247,13 @@ async def asyncio(
 ) -> ErrorPublic | HTTPValidationError | StudyPublic | None:
     """ Create Study
 
-     Create a usefulness study: an agent's states, shown in styles chosen by its design.
+     Create a study from its definition (design, conditions, items, questionnaire, consent
+    and debrief), or change one no participant has started yet (409 once locked).
 
     Args:
         study (str): The study's name: letters, digits, . _ -
-        body (StudyCreate):
+        body (StudyCreate): A study definition (the API's body, and the YAML of `xrl study create
+            FILE`).
 
     Raises:
         errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.

@@ -138,7 +138,7 @@ def sync_detailed(
 ) -> Response[ErrorPublic | HTTPValidationError | RatingsPublic]:
     """ Export Study Ratings
 
-     Export a study's ratings (JSON or CSV): participant, style, agent, state, rating, time.
+     The first per-trial item's responses as ratings of the trials (JSON or CSV).
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -175,7 +175,7 @@ def sync(
 ) -> ErrorPublic | HTTPValidationError | RatingsPublic | None:
     """ Export Study Ratings
 
-     Export a study's ratings (JSON or CSV): participant, style, agent, state, rating, time.
+     The first per-trial item's responses as ratings of the trials (JSON or CSV).
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -207,7 +207,7 @@ async def asyncio_detailed(
 ) -> Response[ErrorPublic | HTTPValidationError | RatingsPublic]:
     """ Export Study Ratings
 
-     Export a study's ratings (JSON or CSV): participant, style, agent, state, rating, time.
+     The first per-trial item's responses as ratings of the trials (JSON or CSV).
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -244,7 +244,7 @@ async def asyncio(
 ) -> ErrorPublic | HTTPValidationError | RatingsPublic | None:
     """ Export Study Ratings
 
-     Export a study's ratings (JSON or CSV): participant, style, agent, state, rating, time.
+     The first per-trial item's responses as ratings of the trials (JSON or CSV).
 
     Args:
         study (str): The study's name: letters, digits, . _ -

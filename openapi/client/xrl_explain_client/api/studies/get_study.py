@@ -122,7 +122,7 @@ def sync_detailed(
 ) -> Response[ErrorPublic | HTTPValidationError | StudyPublic]:
     """ Get Study
 
-     Get a study's agent, states and design.
+     Get a study's definition, version and lock (its conditions: not for participants).
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -155,7 +155,7 @@ def sync(
 ) -> ErrorPublic | HTTPValidationError | StudyPublic | None:
     """ Get Study
 
-     Get a study's agent, states and design.
+     Get a study's definition, version and lock (its conditions: not for participants).
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -183,7 +183,7 @@ async def asyncio_detailed(
 ) -> Response[ErrorPublic | HTTPValidationError | StudyPublic]:
     """ Get Study
 
-     Get a study's agent, states and design.
+     Get a study's definition, version and lock (its conditions: not for participants).
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -216,7 +216,7 @@ async def asyncio(
 ) -> ErrorPublic | HTTPValidationError | StudyPublic | None:
     """ Get Study
 
-     Get a study's agent, states and design.
+     Get a study's definition, version and lock (its conditions: not for participants).
 
     Args:
         study (str): The study's name: letters, digits, . _ -

@@ -131,7 +131,8 @@ def sync_detailed(
 ) -> Response[ErrorPublic | HTTPValidationError | ParticipantPublic]:
     """ Invite Participant
 
-     Invite a participant: their token (shown once), which lets them rate their trials.
+     Invite a participant (a pseudonymous code, made up if none is given): their token,
+    shown once, and the link that opens the study for them.
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -167,7 +168,8 @@ def sync(
 ) -> ErrorPublic | HTTPValidationError | ParticipantPublic | None:
     """ Invite Participant
 
-     Invite a participant: their token (shown once), which lets them rate their trials.
+     Invite a participant (a pseudonymous code, made up if none is given): their token,
+    shown once, and the link that opens the study for them.
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -198,7 +200,8 @@ async def asyncio_detailed(
 ) -> Response[ErrorPublic | HTTPValidationError | ParticipantPublic]:
     """ Invite Participant
 
-     Invite a participant: their token (shown once), which lets them rate their trials.
+     Invite a participant (a pseudonymous code, made up if none is given): their token,
+    shown once, and the link that opens the study for them.
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -234,7 +237,8 @@ async def asyncio(
 ) -> ErrorPublic | HTTPValidationError | ParticipantPublic | None:
     """ Invite Participant
 
-     Invite a participant: their token (shown once), which lets them rate their trials.
+     Invite a participant (a pseudonymous code, made up if none is given): their token,
+    shown once, and the link that opens the study for them.
 
     Args:
         study (str): The study's name: letters, digits, . _ -

@@ -135,7 +135,7 @@ def sync_detailed(
 ) -> Response[Any | ErrorPublic | HTTPValidationError | TrialPublic]:
     """ Next Trial
 
-     The next explanation for a participant to rate; it never says which style it is in.
+     The participant's next trial; it never says which style or condition it is in.
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -171,7 +171,7 @@ def sync(
 ) -> Any | ErrorPublic | HTTPValidationError | TrialPublic | None:
     """ Next Trial
 
-     The next explanation for a participant to rate; it never says which style it is in.
+     The participant's next trial; it never says which style or condition it is in.
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -202,7 +202,7 @@ async def asyncio_detailed(
 ) -> Response[Any | ErrorPublic | HTTPValidationError | TrialPublic]:
     """ Next Trial
 
-     The next explanation for a participant to rate; it never says which style it is in.
+     The participant's next trial; it never says which style or condition it is in.
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -238,7 +238,7 @@ async def asyncio(
 ) -> Any | ErrorPublic | HTTPValidationError | TrialPublic | None:
     """ Next Trial
 
-     The next explanation for a participant to rate; it never says which style it is in.
+     The participant's next trial; it never says which style or condition it is in.
 
     Args:
         study (str): The study's name: letters, digits, . _ -

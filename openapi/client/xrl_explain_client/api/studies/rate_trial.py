@@ -129,7 +129,7 @@ def sync_detailed(
 ) -> Response[Any | ErrorPublic | HTTPValidationError]:
     """ Rate Trial
 
-     A participant's rating of an explanation shown to them, once: 1 (not useful) to 5.
+     A 1-5 usefulness rating of a trial, once: for a study whose one item is that.
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -168,7 +168,7 @@ def sync(
 ) -> Any | ErrorPublic | HTTPValidationError | None:
     """ Rate Trial
 
-     A participant's rating of an explanation shown to them, once: 1 (not useful) to 5.
+     A 1-5 usefulness rating of a trial, once: for a study whose one item is that.
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -202,7 +202,7 @@ async def asyncio_detailed(
 ) -> Response[Any | ErrorPublic | HTTPValidationError]:
     """ Rate Trial
 
-     A participant's rating of an explanation shown to them, once: 1 (not useful) to 5.
+     A 1-5 usefulness rating of a trial, once: for a study whose one item is that.
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -241,7 +241,7 @@ async def asyncio(
 ) -> Any | ErrorPublic | HTTPValidationError | None:
     """ Rate Trial
 
-     A participant's rating of an explanation shown to them, once: 1 (not useful) to 5.
+     A 1-5 usefulness rating of a trial, once: for a study whose one item is that.
 
     Args:
         study (str): The study's name: letters, digits, . _ -

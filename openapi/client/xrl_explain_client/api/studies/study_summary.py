@@ -122,7 +122,8 @@ def sync_detailed(
 ) -> Response[ErrorPublic | HTTPValidationError | StudySummary]:
     """ Study Summary
 
-     For the study's owner: the mean rating per style, its 95% interval, and the count.
+     Per item and condition: n, mean, median, 95% interval; the design's test, its effect
+    size; who missed an attention check.
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -155,7 +156,8 @@ def sync(
 ) -> ErrorPublic | HTTPValidationError | StudySummary | None:
     """ Study Summary
 
-     For the study's owner: the mean rating per style, its 95% interval, and the count.
+     Per item and condition: n, mean, median, 95% interval; the design's test, its effect
+    size; who missed an attention check.
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -183,7 +185,8 @@ async def asyncio_detailed(
 ) -> Response[ErrorPublic | HTTPValidationError | StudySummary]:
     """ Study Summary
 
-     For the study's owner: the mean rating per style, its 95% interval, and the count.
+     Per item and condition: n, mean, median, 95% interval; the design's test, its effect
+    size; who missed an attention check.
 
     Args:
         study (str): The study's name: letters, digits, . _ -
@@ -216,7 +219,8 @@ async def asyncio(
 ) -> ErrorPublic | HTTPValidationError | StudySummary | None:
     """ Study Summary
 
-     For the study's owner: the mean rating per style, its 95% interval, and the count.
+     Per item and condition: n, mean, median, 95% interval; the design's test, its effect
+    size; who missed an attention check.
 
     Args:
         study (str): The study's name: letters, digits, . _ -

@@ -1,6 +1,7 @@
 from enum import StrEnum
 
-class StudyPublicStylesItem(StrEnum):
+class ConditionStyle(StrEnum):
+    NONE = "none"
     PROBABILITY = "probability"
     Q_VALUE = "q_value"
 

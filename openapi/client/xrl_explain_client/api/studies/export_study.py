@@ -1,0 +1,272 @@
+from http import HTTPStatus
+from typing import Any, cast
+from urllib.parse import quote
+
+import httpx
+
+from ...client import AuthenticatedClient, Client
+from ...types import Response, UNSET
+from ... import errors
+
+from ...models.error_public import ErrorPublic
+from ...models.export_public import ExportPublic
+from ...models.export_study_format import ExportStudyFormat
+from ...models.http_validation_error import HTTPValidationError
+from ...types import UNSET, Unset
+from typing import cast
+
+
+
+def _get_kwargs(
+    study: str,
+    *,
+    format_: ExportStudyFormat | Unset = ExportStudyFormat.JSON,
+
+) -> dict[str, Any]:
+    
+
+    
+
+    params: dict[str, Any] = {}
+
+    json_format_: str | Unset = UNSET
+    if not isinstance(format_, Unset):
+        json_format_ = format_.value
+
+    params["format"] = json_format_
+
+
+    params = {k: v for k, v in params.items() if v is not UNSET and v is not None}
+
+
+    _kwargs: dict[str, Any] = {
+        "method": "get",
+        "url": "/v1/studies/{study}/export".format(study=quote(str(study), safe=""),),
+        "params": params,
+    }
+
+
+    return _kwargs
+
+
+
+def _parse_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> ErrorPublic | ExportPublic | HTTPValidationError | None:
+    if response.status_code == 200:
+        response_200 = ExportPublic.from_dict(response.json())
+
+
+
+        return response_200
+
+    if response.status_code == 401:
+        response_401 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_401
+
+    if response.status_code == 403:
+        response_403 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_403
+
+    if response.status_code == 404:
+        response_404 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_404
+
+    if response.status_code == 408:
+        response_408 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_408
+
+    if response.status_code == 409:
+        response_409 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_409
+
+    if response.status_code == 413:
+        response_413 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_413
+
+    if response.status_code == 422:
+        response_422 = HTTPValidationError.from_dict(response.json())
+
+
+
+        return response_422
+
+    if response.status_code == 503:
+        response_503 = ErrorPublic.from_dict(response.json())
+
+
+
+        return response_503
+
+    if client.raise_on_unexpected_status:
+        raise errors.UnexpectedStatus(response.status_code, response.content)
+    else:
+        return None
+
+
+def _build_response(*, client: AuthenticatedClient | Client, response: httpx.Response) -> Response[ErrorPublic | ExportPublic | HTTPValidationError]:
+    return Response(
+        status_code=HTTPStatus(response.status_code),
+        content=response.content,
+        headers=response.headers,
+        parsed=_parse_response(client=client, response=response),
+    )
+
+
+def sync_detailed(
+    study: str,
+    *,
+    client: AuthenticatedClient | Client,
+    format_: ExportStudyFormat | Unset = ExportStudyFormat.JSON,
+
+) -> Response[ErrorPublic | ExportPublic | HTTPValidationError]:
+    """ Export Study
+
+     The tidy export: one row per response (participant, condition, trial, state, what was
+    shown, item, response, score, times), JSON or CSV; /codebook says what each holds.
+
+    Args:
+        study (str): The study's name: letters, digits, . _ -
+        format_ (ExportStudyFormat | Unset): `csv` for a spreadsheet. Default:
+            ExportStudyFormat.JSON.
+
+    Raises:
+        errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
+        httpx.TimeoutException: If the request takes longer than Client.timeout.
+
+    Returns:
+        Response[ErrorPublic | ExportPublic | HTTPValidationError]
+     """
+
+
+    kwargs = _get_kwargs(
+        study=study,
+format_=format_,
+
+    )
+
+    response = client.get_httpx_client().request(
+        **kwargs,
+    )
+
+    return _build_response(client=client, response=response)
+
+def sync(
+    study: str,
+    *,
+    client: AuthenticatedClient | Client,
+    format_: ExportStudyFormat | Unset = ExportStudyFormat.JSON,
+
+) -> ErrorPublic | ExportPublic | HTTPValidationError | None:
+    """ Export Study
+
+     The tidy export: one row per response (participant, condition, trial, state, what was
+    shown, item, response, score, times), JSON or CSV; /codebook says what each holds.
+
+    Args:
+        study (str): The study's name: letters, digits, . _ -
+        format_ (ExportStudyFormat | Unset): `csv` for a spreadsheet. Default:
+            ExportStudyFormat.JSON.
+
+    Raises:
+        errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
+        httpx.TimeoutException: If the request takes longer than Client.timeout.
+
+    Returns:
+        ErrorPublic | ExportPublic | HTTPValidationError
+     """
+
+
+    return sync_detailed(
+        study=study,
+client=client,
+format_=format_,
+
+    ).parsed
+
+async def asyncio_detailed(
+    study: str,
+    *,
+    client: AuthenticatedClient | Client,
+    format_: ExportStudyFormat | Unset = ExportStudyFormat.JSON,
+
+) -> Response[ErrorPublic | ExportPublic | HTTPValidationError]:
+    """ Export Study
+
+     The tidy export: one row per response (participant, condition, trial, state, what was
+    shown, item, response, score, times), JSON or CSV; /codebook says what each holds.
+
+    Args:
+        study (str): The study's name: letters, digits, . _ -
+        format_ (ExportStudyFormat | Unset): `csv` for a spreadsheet. Default:
+            ExportStudyFormat.JSON.
+
+    Raises:
+        errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
+        httpx.TimeoutException: If the request takes longer than Client.timeout.
+
+    Returns:
+        Response[ErrorPublic | ExportPublic | HTTPValidationError]
+     """
+
+
+    kwargs = _get_kwargs(
+        study=study,
+format_=format_,
+
+    )
+
+    response = await client.get_async_httpx_client().request(
+        **kwargs
+    )
+
+    return _build_response(client=client, response=response)
+
+async def asyncio(
+    study: str,
+    *,
+    client: AuthenticatedClient | Client,
+    format_: ExportStudyFormat | Unset = ExportStudyFormat.JSON,
+
+) -> ErrorPublic | ExportPublic | HTTPValidationError | None:
+    """ Export Study
+
+     The tidy export: one row per response (participant, condition, trial, state, what was
+    shown, item, response, score, times), JSON or CSV; /codebook says what each holds.
+
+    Args:
+        study (str): The study's name: letters, digits, . _ -
+        format_ (ExportStudyFormat | Unset): `csv` for a spreadsheet. Default:
+            ExportStudyFormat.JSON.
+
+    Raises:
+        errors.UnexpectedStatus: If the server returns an undocumented status code and Client.raise_on_unexpected_status is True.
+        httpx.TimeoutException: If the request takes longer than Client.timeout.
+
+    Returns:
+        ErrorPublic | ExportPublic | HTTPValidationError
+     """
+
+
+    return (await asyncio_detailed(
+        study=study,
+client=client,
+format_=format_,
+
+    )).parsed

@@ -1,8 +1,0 @@
-from enum import StrEnum
-
-class StyleSummaryStyle(StrEnum):
-    PROBABILITY = "probability"
-    Q_VALUE = "q_value"
-
-    def __str__(self) -> str:
-        return str(self.value)
