@@ -19,9 +19,9 @@ from sqlalchemy import func, inspect, select
 from sqlalchemy.exc import IntegrityError
 
 from service import db, ratings
-from service.studies import flow, shown
 from service.app import create_app
 from service.models import Rating
+from service.studies import flow, shown
 
 NAV = "navigation-deterministic"
 ROOMS = ["room 0", "room 1", "room 2", "room 3", "room 4"]
