@@ -176,12 +176,12 @@ def test_a_study_participants_ratings_appear_in_the_export(served, page):
         seen.append(page.inner_text("#sentence"))
         text = page.inner_text("#trial").lower()
         assert "style" not in text and "condition" not in text
-        page.check(f"#rate-r{rating}")
+        page.check(f"#rate-usefulness-{rating}")
         no_serious_violations(page)
         page.click("#rate button[type=submit]")
         page.wait_for_function("s => { const e = document.querySelector('#sentence');"
                                " return !e || e.textContent !== s; }", arg=seen[-1])
-    page.wait_for_selector("text=You have rated every explanation")
+    page.wait_for_selector("text=You have answered every question")
     export = httpx.get(f"{served.url}/v1/studies/browser-study/ratings", timeout=10).json()
     assert [(x["participant"], x["style"], x["state"], x["rating"], x["explanation"])
             for x in export["data"]] == [("p-17", "q_value", "room 0", 2, seen[0]),
@@ -209,13 +209,13 @@ def test_double_clicks_on_the_study_page_send_each_request_once(served, page):
     for rating in (4, 2):
         page.wait_for_selector("#trial #sentence")
         heading = page.inner_text("#trial h2")
-        page.check(f"#rate-r{rating}")
+        page.check(f"#rate-usefulness-{rating}")
         page.dblclick("#rate button[type=submit]")
         page.wait_for_function("s => document.querySelector('#trial h2').textContent !== s",
                                arg=heading)
-    page.wait_for_selector("text=You have rated every explanation")
-    assert [x for x in sent if x == "/trials"] == ["/trials"] * 3  # two shown, then "done"
-    assert len([x for x in sent if x.endswith("/rating")]) == 2
+    page.wait_for_selector("text=You have answered every question")
+    assert [x for x in sent if x == "/session"] == ["/session"] * 3  # two shown, then "done"
+    assert len([x for x in sent if x.endswith("/responses")]) == 2
     export = httpx.get(f"{served.url}/v1/studies/double-click/ratings", timeout=10).json()
     assert [(x["state"], x["rating"]) for x in export["data"]] == [("room 0", 4), ("room 1", 2)]
 
