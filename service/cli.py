@@ -14,6 +14,7 @@ from typing import Any
 
 import typer
 
+from service.studies.cli import app as study_app
 from xrl_core.cli import app as core_app
 from xrl_core.cli import needs
 
@@ -31,6 +32,7 @@ convert_app = typer.Typer(help="Trained Q-networks into ONNX, with probes (clien
 app.add_typer(db_app, name="db")
 app.add_typer(register_app, name="register")
 app.add_typer(convert_app, name="convert")
+app.add_typer(study_app, name="study")
 
 
 @contextlib.contextmanager

@@ -83,9 +83,9 @@ def create_study(session: Session, cache: AgentCache, name: str,
     if same is not None:
         if same.locked_at is not None:
             raise StudyLocked(name)
-        if {**same.definition, "seed": None} == {**wanted, "seed": None}:
+        wanted["seed"] = body.seed if body.seed is not None else same.seed  # none: kept
+        if same.definition == wanted:
             raise StudyExists(name)
-        wanted["seed"] = body.seed if body.seed is not None else same.seed
         same.definition, same.agent, same.seed = wanted, body.agent, wanted["seed"]
         same.version += 1
         session.commit()
