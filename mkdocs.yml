@@ -37,6 +37,7 @@ nav:
   - Home: index.md
   - The service: service.md
   - Pages for people: pages.md
+  - User studies: studies.md
   - Bring your own agent: own-agents.md
   - Three ways to a probability of success: estimators.md
   - Reproducing the paper:
