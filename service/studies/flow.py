@@ -230,9 +230,9 @@ def progress(session: Session, study: Study, code: str) -> Progress:
     return Progress(trials, numbers - {0}, 0 in numbers)
 
 
-def total_trials(d: StudyCreate, p: StudyParticipant) -> int:
-    blocks = len(p.sequence or []) if d.design == "within" else 1
-    return len(d.states) * blocks
+def total_trials(d: StudyCreate) -> int:
+    """Trials per participant: within subjects, every condition's block of the states."""
+    return len(d.states) * (len(d.conditions) if d.design == "within" else 1)
 
 
 def _condition_of(d: StudyCreate, p: StudyParticipant, number: int) -> tuple[Any, str]:
@@ -273,7 +273,7 @@ def current_trial(session: Session, cache: AgentCache, study: Study,
     request answers with the trial the other one made.
     """
     d = definition(study)
-    total = total_trials(d, p)
+    total = total_trials(d)
     for _ in range(2):
         pr = progress(session, study, p.participant)
         pending = next((t for t in pr.trials if t.number not in pr.answered), None)
@@ -308,9 +308,9 @@ def state_of(session: Session, cache: AgentCache, study: Study,
     d = definition(study)
     if p.sequence is None and d.consent:
         return SessionPublic(study=study.name, stage="consent", consent=d.consent, debrief="",
-                             trial=None, questionnaire=[], done=0, total=len(d.states))
+                             trial=None, questionnaire=[], done=0, total=total_trials(d))
     p = start(session, study, p)
-    total = total_trials(d, p)
+    total = total_trials(d)
     trial = current_trial(session, cache, study, p)
     pr = progress(session, study, p.participant)
     done = len(pr.answered)

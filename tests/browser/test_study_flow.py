@@ -1,6 +1,6 @@
 """One participant of a designed study in Chromium (issue 28): from the link through consent,
 the trials, the questionnaire and the debrief; a reload in the middle resumes; axe finds no
-violation on any page; the keyboard alone gets through a trial."""
+violation on any page, at a phone's width; the keyboard alone gets through a trial."""
 
 from __future__ import annotations
 
@@ -28,6 +28,8 @@ STUDY = {
 
 
 def no_violations(page: Any) -> None:
+    """Nothing axe finds, and nothing wider than the phone the page is shown on."""
+    assert page.evaluate("document.documentElement.scrollWidth") <= 360
     results = AXE.run(page)
     bad = [(v["id"], v["impact"], [n["target"] for n in v["nodes"]][:3])
            for v in results.response["violations"]]
@@ -39,6 +41,7 @@ def test_a_participant_goes_from_the_link_to_the_debrief(served, page):
                      timeout=10).status_code == 201
     invited = httpx.post(f"{served.url}/v1/studies/flow-study/participants", json={},
                          timeout=10).json()
+    page.set_viewport_size({"width": 360, "height": 740})  # a phone
     page.goto(served.url + invited["url"])
     page.wait_for_selector("#agree")
     assert "No name is asked." in page.inner_text("#trial")

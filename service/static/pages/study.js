@@ -177,14 +177,15 @@
     }
     out.replaceChildren(
       el("p", {}, s.count + " ratings from " + s.participants + " participants."),
-      el("div", { class: "table-wrap" }, el("table", { id: "summary-table" },
+      el("div", { class: "table-wrap", tabindex: "0", role: "region",
+        "aria-label": "Usefulness by condition" }, el("table", { id: "summary-table" },
         el("caption", {}, "Usefulness (1 to 5) by explanation style"),
         el("thead", {}, el("tr", {}, el("th", { scope: "col" }, "Style"),
           el("th", { scope: "col" }, "Mean rating"),
           el("th", { scope: "col" }, "95% interval"), el("th", { scope: "col" }, "Ratings"))),
         body)),
       el("p", {}, el("button", { type: "button", id: "csv", class: "secondary" },
-        "Download the ratings (CSV)")));
+        "Download the responses (CSV)")));
     // Per item and condition (the participant is the unit), and the design's test.
     const items = el("tbody");
     for (const it of s.items) {
@@ -200,14 +201,15 @@
           + (t.effect_size === null ? "-" : t.effect_size.toFixed(3)) + " (n = " + t.n + ")"
         : it.note)));
     }
-    out.append(el("div", { class: "table-wrap" }, el("table", { id: "items-table" },
+    out.append(el("div", { class: "table-wrap", tabindex: "0", role: "region",
+      "aria-label": "Items by condition" }, el("table", { id: "items-table" },
       el("caption", {}, "Each item by condition, and the design's test"),
       el("thead", {}, el("tr", {}, ...["Item", "Condition", "Participants", "Mean", "Median",
         "95% interval"].map((h) => el("th", { scope: "col" }, h)))), items)));
     document.getElementById("csv").addEventListener("click", async () => {
-      const res = await api(base + "/ratings?format=csv");
+      const res = await api(base + "/export?format=csv");
       const url = URL.createObjectURL(new Blob([res.body], { type: "text/csv" }));
-      const a = el("a", { href: url, download: study + "-ratings.csv" });
+      const a = el("a", { href: url, download: study + "-responses.csv" });
       document.body.append(a);
       a.click();
       a.remove();
@@ -216,7 +218,8 @@
     rows.data.slice(-20).reverse().forEach((r) => latest.append(el("tr", {},
       el("td", {}, r.participant), el("td", {}, words[r.style] || r.style), el("td", {}, r.state),
       el("td", {}, String(r.rating)), el("td", {}, new Date(r.rated_at).toLocaleString()))));
-    out.append(el("h2", {}, "Latest ratings"), el("div", { class: "table-wrap" },
+    out.append(el("h2", {}, "Latest ratings"), el("div", { class: "table-wrap",
+      tabindex: "0", role: "region", "aria-label": "Latest ratings" },
       el("table", { id: "latest" }, el("thead", {}, el("tr", {},
         ...["Participant", "Style", "State", "Rating", "Rated at"].map((h) =>
           el("th", { scope: "col" }, h)))), latest)));
