@@ -269,9 +269,12 @@ def compare(before: Path, after: Path) -> None:
           f"in other bytes {kinds}, {len(names) - same_bytes - same_json} different")
 
 
-def _no_nulls(x: Any) -> Any:
+def _no_nulls(x: Any, within: str = "") -> Any:
+    """The answer without the fields the model writes as null where the answer has none (its
+    calibration; the methods not reported)."""
     if isinstance(x, dict):
-        return {k: _no_nulls(v) for k, v in x.items() if k != "calibration" or v is not None}
+        return {k: _no_nulls(v, k) for k, v in x.items()
+                if v is not None or (k != "calibration" and within != "probabilities")}
     if isinstance(x, list):
         return [_no_nulls(v) for v in x]
     return x

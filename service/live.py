@@ -9,13 +9,12 @@ burst's last answer once the interval has passed, so the board always ends on th
 Readers tag what they read by its checksum, so a browser asks "changed?" cheaply.
 
 A robot asking through /explain/batch asks its states in order, so the latest question is the
-batch's last: the board notes that one answer (`batch_last`), made as /explain would give it
-only when the writer writes it, so a batch costs its request two small slices of the body.
+batch's last: the board notes what makes that one answer's /explain body (the batch's answer
+is a value: its last row, worded and encoded only when the writer writes it).
 """
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import re
@@ -26,8 +25,6 @@ from collections.abc import Callable
 from datetime import UTC, datetime
 from pathlib import Path
 
-import orjson
-
 from service.schemas import NAME_PATTERN
 
 _NAME = re.compile(NAME_PATTERN)
@@ -35,31 +32,6 @@ IDLE_S = 2.0
 """A writer thread with nothing to write for this long ends."""
 Content = bytes | Callable[[], bytes]
 """An answer's body, or what makes it when it is written."""
-RESULTS = b', "results": ['
-ROW_STARTS = (b'{"state_label": ', b'{"state":')
-"""How each result of an /explain/batch body begins: with the fast encoder's first key
-(service.explain.batch_body), or the plain encoder's."""
-ANSWER_HEAD = ("agent", "version", "method", "style")
-
-
-def batch_last(content: bytes) -> Callable[[], bytes] | None:
-    """What makes the /explain answer of an /explain/batch body's last state: the batch's
-    head and that result, cut out now (the result is found from the end, the head from the
-    start: nothing else of the body is read), joined when the live board writes them."""
-    at = content.find(RESULTS, 0, 4096)
-    if at < 0:
-        return None
-    first = content[at + len(RESULTS):at + len(RESULTS) + 16]
-    start = next((content.rfind(r) for r in ROW_STARTS if first.startswith(r)), -1)
-    if start < at:
-        return None
-    head, tail = content[:at] + b"}", content[start:]
-
-    def make() -> bytes:
-        meta = orjson.loads(head)
-        row, _ = json.JSONDecoder().raw_decode(tail.decode())
-        return orjson.dumps({**{k: meta[k] for k in ANSWER_HEAD}, **row})
-    return make
 
 
 def live_folder(database_url: str, live_dir: str = "") -> Path:

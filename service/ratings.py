@@ -10,7 +10,6 @@ from __future__ import annotations
 import csv
 import hashlib
 import io
-import json
 import math
 import secrets
 from collections.abc import Iterable, Sequence
@@ -21,9 +20,9 @@ from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from service import errors
-from service.explain.answers import explain
+from service.explain.answer import Answer, Said, explain, sentences
 from service.explain.cache import AgentCache
-from service.explain.questions import parse_states
+from service.explain.questions import ask, parse_states
 from service.models import Rating, Study, StudyParticipant, utcnow
 from service.schemas import (
     RatingCreate,
@@ -100,14 +99,14 @@ def study_public(study: Study) -> StudyPublic:
 
 
 def answer_of(cache: AgentCache, agent: str, state: Any,
-              style: str, chosen_action: str | None = None) -> dict[str, Any]:
-    """The /explain answer for one state: the same code, the same numbers and sentences."""
+              style: str, chosen_action: str | None = None) -> tuple[Answer, Said]:
+    """The /explain answer for one state and its words: the same code, the same numbers and
+    sentences."""
     d, lv = cache.get(agent, None, None)
-    body = explain(d, lv, [state], None,
-                             [chosen_action] if chosen_action is not None else None, None,
-                             style, batch=False)  # type: ignore[arg-type]
-    out: dict[str, Any] = json.loads(body)
-    return out
+    a = explain(d, lv, ask(d, lv, [state], None,
+                           [chosen_action] if chosen_action is not None else None, None,
+                           False, style))  # type: ignore[arg-type]
+    return a, sentences(a)
 
 
 def next_trial(session: Session, cache: AgentCache, study: Study,
@@ -124,20 +123,21 @@ def next_trial(session: Session, cache: AgentCache, study: Study,
             .order_by(Rating.id)).all()
         pending = next((r for r in shown if r.rating is None), None)
         if pending is not None:  # shown again after a reload: the same question, asked again
-            answer = answer_of(cache, study.agent, _state(pending.state), pending.style,
-                               pending.chosen_action)
-            return _trial(study, pending, answer, len(shown))
+            made = answer_of(cache, study.agent, _state(pending.state), pending.style,
+                             pending.chosen_action)
+            return _trial(study, pending, made, len(shown))
         number = len(shown)
         if number >= len(study.states):
             return None
         state = study.states[number]
         style = (secrets.choice(study.styles) if study.design == "random"
                  else study.styles[number % len(study.styles)])
-        answer = answer_of(cache, study.agent, state, style)
+        made = answer_of(cache, study.agent, state, style)
+        answer, said = made
         pending = Rating(study_id=study.id, participant=participant, source="study",
-                         agent=study.agent, version=answer["version"], state=str(state),
-                         chosen_action=answer["chosen_action"], style=style,
-                         method=answer["method"], explanation=answer["explanation"],
+                         agent=study.agent, version=answer.version, state=str(state),
+                         chosen_action=answer.chosen_actions[0],
+                         style=style, method=answer.method, explanation=said.explanations[0],
                          number=number + 1)
         session.add(pending)
         try:
@@ -145,16 +145,17 @@ def next_trial(session: Session, cache: AgentCache, study: Study,
         except IntegrityError:  # made meanwhile by the same participant's other request
             session.rollback()
             continue
-        return _trial(study, pending, answer, number + 1)
+        return _trial(study, pending, made, number + 1)
     raise errors.Conflict("this participant's next explanation was asked for several times "
                           "at once; ask again")
 
 
-def _trial(study: Study, row: Rating, answer: dict[str, Any], number: int) -> TrialPublic:
+def _trial(study: Study, row: Rating, made: tuple[Answer, Said], number: int) -> TrialPublic:
+    answer, said = made
     return TrialPublic(trial=row.id, study=study.name, number=number,
                        total=len(study.states), agent=study.agent,
-                       state_label=answer["state_label"], chosen_action=row.chosen_action,
-                       explanation=row.explanation, counterfactuals=answer["counterfactuals"])
+                       state_label=answer.state_label[0], chosen_action=row.chosen_action,
+                       explanation=row.explanation, counterfactuals=said.counterfactuals[0])
 
 
 def _state(text: str) -> int | str:

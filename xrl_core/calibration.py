@@ -135,14 +135,6 @@ def prequential_memory(flat: NDArray[np.int64], episode: NDArray[np.int64],
     return p, tries
 
 
-def hedge(sentence: str, bias: float) -> str:
-    """The explanation with a warning that this method's estimates have been off so far."""
-    way = "optimistic" if bias > 0 else "pessimistic"
-    if ", though " in sentence:  # already hedged by thin evidence: a second sentence
-        return f"{sentence} My estimates for this task have also been too {way} so far."
-    return f"{sentence.rstrip('.')}, though my estimates for this task have been too {way} so far."
-
-
 def total(sums: Iterable[BinSums]) -> BinSums:
     out = BinSums.empty()
     for s in sums:

@@ -6,13 +6,13 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from sqlalchemy import Engine
+from starlette.concurrency import run_in_threadpool
 
 from service import errors
 from service.calibration.statements import StatementWriter, statement_rows
 from service.calibration.summary import Summary, SummaryCache
+from service.explain.answer import Answer
 from service.explain.loaded import AgentDef, LoadedVersion
-
-BEST_CALIBRATED = "best_calibrated"
 
 
 class Calibration:
@@ -25,24 +25,15 @@ class Calibration:
     def summary(self, d: AgentDef, lv: LoadedVersion, memory_stamp: int) -> Summary:
         return self.summaries.get(d.name, lv.number, lv.id, memory_stamp, d.calibration_min_n)
 
-    @staticmethod
-    def lead(d: AgentDef, summary: Summary, asked: Sequence[str] | None,
-             reported: Sequence[str]) -> str | None:
-        """The method that leads when the agent's default is `best_calibrated` and the request
-        names none: the lowest Brier score among those with enough resolved statements."""
-        if asked or d.default_method != BEST_CALIBRATED:
-            return None
-        return summary.best(reported)
-
-    async def record(self, d: AgentDef, lv: LoadedVersion, content: bytes, episode_id: str,
+    async def record(self, d: AgentDef, lv: LoadedVersion, answer: Answer, episode_id: str,
                      steps: Sequence[int | None]) -> None:
-        """Commit the statements of an answer; returns once they are committed."""
-        await self.writer.record(statement_rows(content, d.id, lv.id, episode_id, steps))
-
-    def record_now(self, d: AgentDef, lv: LoadedVersion, content: bytes, episode_id: str,
-                   steps: Sequence[int | None]) -> None:
-        """The same, from a thread (a batch: one commit of its own)."""
-        self.writer.commit(statement_rows(content, d.id, lv.id, episode_id, steps))
+        """Commit the statements of an answer (with those of the requests waiting at the same
+        time); returns once they are committed."""
+        if answer.count <= 64:
+            rows = statement_rows(answer, d.id, lv.id, episode_id, steps)
+        else:  # a large batch's rows take a while: off the event loop
+            rows = await run_in_threadpool(statement_rows, answer, d.id, lv.id, episode_id, steps)
+        await self.writer.record(rows)
 
 
 def batch_steps(n_states: int, steps: Sequence[int] | None) -> list[int | None]:

@@ -9,7 +9,6 @@ one commit per round trip instead of one per request.
 from __future__ import annotations
 
 import asyncio
-import functools
 from collections import Counter
 from collections.abc import Sequence
 from datetime import timedelta
@@ -21,40 +20,32 @@ from sqlalchemy.exc import IntegrityError
 from starlette.concurrency import run_in_threadpool
 
 from service import errors
+from service.explain.answer import Answer
 from service.models import Statement, driver_insert, driver_timestamp, utcnow
 from service.registry.rules import METHOD_ORDER
 from service.runtime.observability import STATEMENTS, child
 
-MEMO_BYTES = 16 * 1024
-"""Answers up to this size (a single /explain's, not a large batch's) have what they state
-kept: robots asking the same question get the same cached answer bytes, read once."""
 
-
-def statement_rows(content: bytes, agent_id: int, version_id: int, episode_id: str,
+def statement_rows(answer: Answer, agent_id: int, version_id: int, episode_id: str,
                    steps: Sequence[int | None]) -> list[dict[str, Any]]:
-    """The statements of an /explain body (one result) or an /explain/batch body (one per
-    result, `steps` in order): the lead method, the chosen action, and every compared action's
-    probability by every method reported."""
-    stated = _stated(content) if len(content) <= MEMO_BYTES else _stated.__wrapped__(content)
+    """The statements of an answer, one per state asked (`steps` in order): the lead method,
+    the chosen action, and every compared action's probability by every method reported."""
+    stated = _stated(answer)
     return [{"agent_id": agent_id, "version_id": version_id, "episode_id": episode_id,
-             "step": step, **what} for what, step in zip(stated, steps, strict=True)]
+             "step": step, **stated[r]}
+            for r, step in zip(answer.order.tolist(), steps, strict=True)]
 
 
-@functools.lru_cache(maxsize=256)
-def _stated(content: bytes) -> tuple[dict[str, Any], ...]:
-    doc = orjson.loads(content)
-    results = doc["results"] if "results" in doc else [doc]
+def _stated(a: Answer) -> list[dict[str, Any]]:
+    """What each distinct row of the answer states."""
+    p = {m: e.p.tolist() for m, e in a.estimates.items()}
     stated = []
-    for result in results:
-        probabilities: dict[str, dict[str, float]] = {}
-        for a in result["actions"]:
-            for m, v in a["probabilities"].items():
-                if v is not None:
-                    probabilities.setdefault(m, {})[a["action"]] = v["p"]
-        chosen = result["chosen_action"]
-        stated.append({"method": doc["method"], "chosen": chosen, "probabilities": probabilities,
-                       **{f"p_{m}": probabilities.get(m, {}).get(chosen) for m in METHOD_ORDER}})
-    return tuple(stated)
+    for i, j in enumerate(a.chosen_columns):
+        probabilities = {m: dict(zip(a.actions, rows[i], strict=True)) for m, rows in p.items()}
+        stated.append({"method": a.method, "chosen": a.actions[j],
+                       "probabilities": probabilities,
+                       **{f"p_{m}": p[m][i][j] if m in p else None for m in METHOD_ORDER}})
+    return stated
 
 
 _COLUMNS = ("agent_id", "version_id", "episode_id", "step", "method", "chosen", "probabilities",

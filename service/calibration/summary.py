@@ -1,6 +1,6 @@
 """The calibration sums read back: per version, source and method (`read`), the statements'
-counts, what /explain adds to its answers (`Summary`: calibration, hedge, best method), and the
-reliability diagram."""
+counts, what /explain's answers say of it (`Summary`: calibration, hedge bias, best method),
+and the reliability diagram."""
 
 from __future__ import annotations
 
@@ -11,14 +11,13 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import orjson
 from sqlalchemy import Engine, case, func, select
 from sqlalchemy.engine import Connection
 
 from service.calibration.scoring import EPISODES_SOURCE, STATEMENTS_SOURCE
 from service.models import CalibrationBin, ExpiredStatements, Statement, utcnow
 from service.runtime.observability import CALIBRATION_BRIER, CALIBRATION_ECE
-from xrl_core.calibration import BINS, BinSums, hedge
+from xrl_core.calibration import BINS, BinSums
 
 SOURCES = (STATEMENTS_SOURCE, EPISODES_SOURCE)
 
@@ -105,22 +104,6 @@ class Summary:
                 or (known[1].ece or 0.0) <= hedge_ece):
             return None
         return known[1].bias or 0.0
-
-    def annotate(self, content: bytes, hedge_ece: float | None) -> bytes:
-        """An /explain body with `calibration` per reported method, and the hedge when the
-        leading method's ECE is above `hedge_ece`."""
-        if not self.per_method:
-            return content
-        doc = orjson.loads(content)
-        reported = doc["actions"][0]["probabilities"] if doc["actions"] else {}
-        cal = self.brief([m for m, v in reported.items() if v is not None])
-        if cal is None:
-            return content
-        doc["calibration"] = cal
-        bias = self.hedge_bias(doc["method"], doc["style"], hedge_ece)
-        if bias is not None:
-            doc["explanation"] = hedge(doc["explanation"], bias)
-        return orjson.dumps(doc)
 
 
 class SummaryCache:

@@ -7,7 +7,7 @@ turn; each reaches
 to arrive starts the count of turns: the flush waits until QUIET_TURNS turns in a row brought
 no new question (or `max_batch` are waiting), so that all the requests already read get in,
 then answers the questions that ask the same of the same loaded version in one call to
-`answers.answers`. A turn of an otherwise idle loop is little more than a poll of the
+`answer.answer`. A turn of an otherwise idle loop is little more than a poll of the
 sockets: a lone question waits a few tens of microseconds, never for more questions to come.
 
 Most of what a camera image costs is per call rather than per image (torch's per-layer calls,
@@ -20,6 +20,7 @@ batch size.
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import functools
 from dataclasses import dataclass, field
 from typing import Any
@@ -27,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from service.explain import answers
+from service.explain.answer import Answer, answer
 from service.explain.loaded import AgentDef, LoadedVersion
 from service.explain.questions import Asked
 from service.runtime.observability import NETWORK_BATCH
@@ -42,8 +44,7 @@ class _Group:
 
     definition: AgentDef
     version: LoadedVersion
-    style: Style
-    waiting: list[tuple[Asked, asyncio.Future[bytes]]] = field(default_factory=list)
+    waiting: list[tuple[Asked, asyncio.Future[Answer]]] = field(default_factory=list)
 
 
 class NetworkBatcher:
@@ -67,16 +68,25 @@ class NetworkBatcher:
 
     async def answer(self, d: AgentDef, lv: LoadedVersion,
                      asked: Asked, style: Style) -> bytes:
-        """The /explain body of `asked` (one checked state), as `answers.answers` makes it."""
+        """The /explain body of `asked` (one checked state) in `style`, without calibration."""
+        return answers.body(await self.explain(d, lv, dataclasses.replace(asked, style=style)),
+                            batch=False)
+
+    async def explain(self, d: AgentDef, lv: LoadedVersion, asked: Asked) -> Answer:
+        """The answer to `asked` (one checked state), as `answer.answer` makes it: at once
+        where the version's model gains nothing from company (a table), else with the
+        questions waiting together."""
+        if not lv.shares_passes:
+            return answer(d, lv, asked)
         loop = asyncio.get_running_loop()
         if loop is not self._loop:
             self._loop, self._groups, self._waiting, self._ticking = loop, {}, 0, False
-        future: asyncio.Future[bytes] = loop.create_future()
-        key = (lv.token, asked.lead, tuple(asked.methods), tuple(asked.compared), style,
+        future: asyncio.Future[Answer] = loop.create_future()
+        key = (lv.token, asked.lead, tuple(asked.methods), tuple(asked.compared), asked.style,
                asked.chosen is None)
         group = self._groups.get(key)
         if group is None:
-            group = self._groups[key] = _Group(d, lv, style)
+            group = self._groups[key] = _Group(d, lv)
         group.waiting.append((asked, future))
         self._waiting += 1
         self._arrived = True
@@ -116,28 +126,27 @@ class NetworkBatcher:
                     done.add_done_callback(functools.partial(_settle, waiting))
 
 
-def _answer(group: _Group, asked: list[Asked]) -> list[bytes | Exception]:
-    """The bodies of the questions `asked` together, or for each the error it alone makes."""
+def _answer(group: _Group, asked: list[Asked]) -> list[Answer | Exception]:
+    """The answers of the questions `asked` together, or for each the error it alone makes."""
     first = asked[0]
-    together = Asked(
-        first.methods, first.lead, first.compared,
-        None if first.chosen is None else np.concatenate([a.chosen for a in asked]),
-        np.concatenate([a.x for a in asked]))
+    together = dataclasses.replace(
+        first, chosen=None if first.chosen is None else np.concatenate(
+            [a.chosen for a in asked if a.chosen is not None]),
+        x=np.concatenate([a.x for a in asked]))
     try:
-        bodies: list[bytes | Exception] = list(
-            answers.answers(group.definition, group.version, together, group.style))
+        made = answer(group.definition, group.version, together)
     except Exception as e:  # noqa: BLE001 - it goes to the request(s) it belongs to
         if len(asked) == 1:
             return [e]
         # One image is at fault (non-finite Q-values, say): each alone, so only it fails.
         return [_answer(group, [one])[0] for one in asked]
     NETWORK_BATCH.observe(len(asked))
-    return bodies
+    return [made.row(i) for i in range(len(asked))]
 
 
-def _settle(waiting: list[tuple[Asked, asyncio.Future[bytes]]],
-            done: asyncio.Future[list[bytes | Exception]]) -> None:
-    """On the loop: each question's future given its body or its error."""
+def _settle(waiting: list[tuple[Asked, asyncio.Future[Answer]]],
+            done: asyncio.Future[list[Answer | Exception]]) -> None:
+    """On the loop: each question's future given its answer or its error."""
     try:
         results = done.result()
     except BaseException as e:  # noqa: BLE001 - the executor itself failed (shut down)

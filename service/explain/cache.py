@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import threading
 from collections import OrderedDict
+from collections.abc import Sized
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -17,6 +18,7 @@ from sqlalchemy.orm import Session, sessionmaker
 
 from service import errors
 from service.db import session_factory
+from service.explain.answer import Answer
 from service.explain.freshness import CoalescedStamps, SqliteStamps, pooled_stamps
 from service.explain.loaded import (
     AgentDef,
@@ -29,6 +31,17 @@ from service.models import Agent, Alias, Version
 from service.registry.rules import LATEST, version_number
 from service.runtime.observability import CACHE, child
 from service.settings import ModelLimits, RunLimits
+
+
+@dataclass(frozen=True)
+class Made:
+    """An answer and its body, as the answer cache keeps them."""
+
+    answer: Answer
+    body: bytes
+
+    def __len__(self) -> int:
+        return 2 * len(self.body)  # the value holds about what its body does, once more
 
 
 @dataclass
@@ -61,9 +74,9 @@ class AnswerCache:
         self.size = size
         self.max_bytes = max_bytes
         self.bytes = 0
-        self._answers: OrderedDict[tuple[Any, ...], tuple[bytes, int]] = OrderedDict()
+        self._answers: OrderedDict[tuple[Any, ...], tuple[Sized, int]] = OrderedDict()
 
-    def get(self, key: tuple[Any, ...]) -> bytes | None:
+    def get(self, key: tuple[Any, ...]) -> Any:
         found = self._answers.get(key)
         if found is None:
             return None
@@ -71,12 +84,12 @@ class AnswerCache:
         return found[0]
 
     @classmethod
-    def cost(cls, key: tuple[Any, ...], answer: bytes) -> int:
+    def cost(cls, key: tuple[Any, ...], answer: Sized) -> int:
         text = sum(len(x) if isinstance(x, str | bytes) else
                    sum(len(y) + 50 for y in x) if isinstance(x, tuple) else 8 for x in key)
         return cls.ENTRY_OVERHEAD + len(answer) + text
 
-    def put(self, key: tuple[Any, ...], answer: bytes) -> None:
+    def put(self, key: tuple[Any, ...], answer: Sized) -> None:
         if self.size <= 0:
             return
         cost = self.cost(key, answer)

@@ -19,7 +19,6 @@ from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from service import errors
-from service.explain import fastjson
 from service.models import Agent, Artifact, Version
 from service.registry.artifacts import MEMORY_KINDS, ArtifactCorrupt, npy_to_array, sha256
 from service.registry.networks import load_network, to_input
@@ -31,7 +30,7 @@ from xrl_core.success import IntrospectionEstimator, MemoryEstimator
 
 def terminal_kinds(observation: dict[str, Any],
                    label_index: dict[str, int]) -> NDArray[np.int64] | None:
-    """The `ends` of `xrl_core.explain.sentence_pieces` for every state, from the
+    """The `ends` of `xrl_core.explain.explain_rows` for every state, from the
     observation's goal and failure states; None where it declares none."""
     if observation.get("type") != "discrete":
         return None
@@ -69,16 +68,9 @@ class AgentDef:
     calibration_min_n: int = 30
 
     def __post_init__(self) -> None:
-        esc = fastjson.escape
-        t = self.templates
-        self.json_templates = Templates(esc(t.goal), tuple(esc(x) for x in t.phrases),
-                                        tuple(esc(x) for x in t.gerunds))
-        """The same templates with JSON-escaped words, for sentences written into JSON."""
         self.introspection = IntrospectionEstimator(lambda q: q, self.r_t, self.sigma,
                                                     self.r_min)
         """Introspection from Q-values (`from_q`), with the agent's R_T, sigma and r_min."""
-        self._json_labels: NDArray[np.object_] | None = None
-        self._json_places: NDArray[np.object_] | None = None
         self.ends = terminal_kinds(self.observation, self.label_index)
         """Per state: 0, or 1 (goal) / 2 (failure) for the terminal states it declares."""
 
@@ -97,17 +89,6 @@ class AgentDef:
             hedge_ece=a.hedge_ece, calibration_min_n=a.calibration_min_n,
         )
 
-    def json_labels(self) -> NDArray[np.object_]:
-        if self._json_labels is None:
-            self._json_labels = objects([fastjson.js(x).encode() for x in self.labels or []])
-        return self._json_labels
-
-    def json_places(self) -> NDArray[np.object_]:
-        if self._json_places is None:
-            self._json_places = objects(
-                [fastjson.escape("from " + x).encode() for x in self.labels or []])
-        return self._json_places
-
     @property
     def discrete(self) -> bool:
         return bool(self.observation["type"] == "discrete")
@@ -115,13 +96,6 @@ class AgentDef:
     @property
     def n_states(self) -> int:
         return int(self.observation.get("n", 0))
-
-
-def objects(items: list[Any]) -> NDArray[np.object_]:
-    """A 1-D object array of `items` (str or bytes), for lookups by index arrays."""
-    out = np.empty(len(items), dtype=object)
-    out[:] = items
-    return out
 
 
 _LOADS = itertools.count()
@@ -146,6 +120,10 @@ class LoadedVersion:
     token: int = field(default_factory=lambda: next(_LOADS))
     """Unique to this load in this process: answers made from it are keyed by it."""
 
+    shares_passes = True
+    """Whether questions asked together gain from one call of `values` (a network's forward
+    pass; service.explain.batching) rather than one each (a table's lookups)."""
+
     def values(self, x: NDArray[Any]) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
         """Q-values (N, n_actions) of the states `x`, and the learning-based estimates (not yet
         clipped to [0, 1]) where the version has them."""
@@ -168,6 +146,7 @@ class TabularVersion(LoadedVersion):
 
     q_table: NDArray[np.float64]
     p_table: NDArray[np.float64] | None = None
+    shares_passes = False
 
     def values(self, x: NDArray[Any]) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
         return self.q_table[x], None if self.p_table is None else self.p_table[x]

@@ -12,9 +12,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from service import errors
+from service.calibration.summary import Summary
 from service.explain.images import decode_png
 from service.explain.loaded import AgentDef, LoadedVersion
-from service.registry.rules import lead_method
+from service.registry.rules import BEST_CALIBRATED, lead_method
+from xrl_core.explain import Style
 
 
 def _field(batch: bool, name: str, i: int) -> list[str | int] | str:
@@ -115,12 +117,20 @@ class Asked:
     """State ids (N,) of a discrete agent, observations (N, *shape) of a box agent."""
     batch: bool = False
     """Asked by /explain/batch (its fields are `states`, `chosen_actions`)."""
+    style: Style = "probability"
 
 
 def ask(d: AgentDef, lv: LoadedVersion, states: list[Any], actions: list[str] | None,
-        chosen_actions: list[str] | None, methods: Sequence[str] | None, batch: bool) -> Asked:
-    """Check an /explain (batch=False, one state) or /explain/batch question; raises its 4xx."""
+        chosen_actions: list[str] | None, methods: Sequence[str] | None, batch: bool,
+        style: Style = "probability", summary: Summary | None = None) -> Asked:
+    """Check an /explain (batch=False, one state) or /explain/batch question; raises its 4xx.
+
+    With the version's calibration `summary`, an agent whose default method is
+    `best_calibrated` is led, where the request names no method, by the one with the lowest
+    Brier score among those with enough resolved outcomes."""
     methods_out, lead = _methods(d, lv, methods)
+    if summary is not None and not methods and d.default_method == BEST_CALIBRATED:
+        lead = summary.best(methods_out) or lead
     n_actions = len(d.action_ids)
     compared_set = set(_action_indices(d, actions, "actions", True) if actions
                        else range(n_actions))
@@ -134,7 +144,7 @@ def ask(d: AgentDef, lv: LoadedVersion, states: list[Any], actions: list[str] | 
             dtype=np.int64)
         compared_set.update(chosen_given.tolist())
     return Asked(methods_out, lead, sorted(compared_set), chosen_given,
-                 parse_states(d, states, batch), batch)
+                 parse_states(d, states, batch), batch, style)
 
 
 ANSWER_BYTES_PER_STATE = 400

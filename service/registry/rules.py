@@ -14,6 +14,8 @@ PRODUCTION = "production"
 """The version a request that names none gets, when it is set; else `latest`."""
 METHOD_ORDER = ("memory", "learning", "introspection")
 """The methods in the order answers list them."""
+BEST_CALIBRATED = "best_calibrated"
+"""An agent's default method that picks, per version, the best-calibrated one."""
 
 
 def check_settable(alias: str, field: str | Sequence[str | int]) -> None:

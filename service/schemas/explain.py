@@ -9,6 +9,7 @@ from pydantic import (
     BeforeValidator,
     ConfigDict,
     Field,
+    model_serializer,
 )
 
 from service.schemas.common import (
@@ -121,10 +122,29 @@ class Probability(BaseModel):
     p: float
 
 
+def _without(fields: tuple[str, ...]):  # type: ignore[no-untyped-def]
+    """A serializer that leaves out `fields` where they are None (an answer states only what
+    it has). Unannotated: pydantic would take a return annotation for the JSON schema."""
+
+    @model_serializer(mode="wrap")
+    def serialize(self, handler):  # type: ignore[no-untyped-def]
+        out = handler(self)
+        for f in fields:
+            if out.get(f, 0) is None:
+                del out[f]
+        return out
+
+    return serialize
+
+
 class Probabilities(BaseModel):
+    """The methods reported, and only those."""
+
     memory: MemoryProbability | None = None
     learning: Probability | None = None
     introspection: Probability | None = None
+
+    _reported = _without(("memory", "learning", "introspection"))
 
 
 class ActionExplanation(BaseModel):
@@ -154,7 +174,10 @@ class ExplainResponse(ExplainResult):
     style: Style
     calibration: dict[Method, CalibrationBrief] | None = Field(
         default=None, description="Per method, its calibration so far for this version, where "
-        "it has enough resolved statements (the agent's `calibration_min_n`).")
+        "it has enough resolved statements (the agent's `calibration_min_n`); absent where "
+        "none has.")
+
+    _calibrated = _without(("calibration",))
 
 
 class ExplainBatchResponse(BaseModel):
@@ -166,6 +189,8 @@ class ExplainBatchResponse(BaseModel):
     calibration: dict[Method, CalibrationBrief] | None = Field(
         default=None, description="As in /explain's answers (the same for every result); "
         "the results' explanations carry the same hedge.")
+
+    _calibrated = _without(("calibration",))
     results: list[ExplainResult]
 
 

@@ -244,7 +244,7 @@ def test_the_byte_pieces_agree_with_the_templates_on_every_new_wording(style):
                         ends)
     pieces = sentence_pieces(NAV, chosen, [0, 1, 2], values, style, evidence, 10,
                              np.array(["from " + places[i] for i in where], dtype=object),
-                             as_bytes=False, ends=ends)
+                             ends=ends)
     assert ["".join(r) for r in pieces[0].tolist()] == many[0]
     for i in range(0, n, 4):
         few = explain_rows(NAV, chosen[i:i + 4], [0, 1, 2], values[i:i + 4], style,

@@ -149,14 +149,10 @@ def test_a_deliberately_wrong_agent_gets_an_ece_near_one_half_and_the_hedge(clie
     assert png.status_code == 200 and png.content.startswith(b"\x89PNG")
 
 
-@pytest.mark.parametrize("fast", [True, False], ids=["fast-encoder", "plain-encoder"])
-def test_a_batch_carries_the_calibration_and_hedge_of_explain(client, monkeypatch, fast):
+def test_a_batch_carries_the_calibration_and_hedge_of_explain(client):
     """Per state, a batch result's sentence is the single /explain's for the same question,
     hedged alike (state 1 was never tried: the calibration hedge is a second sentence), and
     the batch's calibration is the single answers'."""
-    from service.explain import answers as made
-
-    monkeypatch.setattr(made, "FAST_BATCH", fast)
     register_wrong(client)
     feed_wrong(client)
     states = [0, 1, 0, "room 1"]

@@ -20,7 +20,7 @@ from service.calibration.expiry import expire, expire_batch
 from service.calibration.statements import statement_rows
 from service.cli import app as cli
 from service.demo import register_navigation
-from service.explain.answers import answers as made
+from service.explain.answer import explain as made
 from service.explain.questions import ask
 from service.models import ExpiredStatements, Statement, utcnow
 from service.settings import Settings, get_settings
@@ -106,7 +106,7 @@ def test_the_service_expires_statements_now_and_then(database_url, nav_tables, t
 def _expired_statements(app: Any, n: int, episode: str) -> None:
     """`n` statements (steps 0..n-1 of `episode`) recorded already past their time."""
     d, lv = app.state.cache.get(NAV, None, None)
-    content = made(d, lv, ask(d, lv, [0], None, None, None, False), "probability")[0]
+    content = made(d, lv, ask(d, lv, [0], None, None, None, False))
     row = statement_rows(content, d.id, lv.id, episode, [0])[0]
     writer = app.state.calibration.writer
     writer.ttl = timedelta(0)

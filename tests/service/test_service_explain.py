@@ -9,6 +9,7 @@ from PIL import Image
 from service_helpers import messages, tables, tabular_agent
 
 from service.app import create_app
+from service.schemas import ExplainBatchResponse
 from xrl_core.agents.networks import MLP, PaperCNN, weights_to_bytes
 from xrl_core.explain import format_percent, format_q
 from xrl_core.success import IntrospectionEstimator, MemoryEstimator
@@ -371,9 +372,7 @@ def big_tabular(client, name, n, rng, labels=True, memory=True, temperature=0.25
 
 @pytest.mark.parametrize("case", ["labels-memory", "no-labels", "q_value", "subset", "methods",
                                   "no-temperature", "chosen", "repeats"])
-def test_fast_batch_encoder_gives_the_same_json(client, monkeypatch, case):
-    from service.explain import answers as inference
-
+def test_the_batch_encoder_gives_the_models_json(client, case):
     rng = np.random.default_rng(0)
     big_tabular(client, "big", 300, rng, labels=case != "no-labels",
                 temperature=None if case == "no-temperature" else 0.25)
@@ -388,11 +387,9 @@ def test_fast_batch_encoder_gives_the_same_json(client, monkeypatch, case):
     if case == "chosen":
         body["chosen_actions"] = rng.choice(["left", "right", "stay"], len(states)).tolist()
     fast = client.post("/explain/batch", json=body)
-    monkeypatch.setattr(inference, "FAST_BATCH", False)
-    slow = client.post("/explain/batch", json=body)
-    assert fast.status_code == slow.status_code == 200, fast.text[:300]
-    assert fast.json() == slow.json()
-    assert fast.content != slow.content  # really two encoders
+    assert fast.status_code == 200, fast.text[:300]
+    assert fast.content == ExplainBatchResponse.model_validate_json(
+        fast.content).model_dump_json().encode()
     one = client.post("/explain", json={"agent": "big", "state": 7,
                                         **{k: v for k, v in body.items()
                                            if k in ("style", "actions", "methods")}}).json()
@@ -404,9 +401,7 @@ def test_fast_batch_encoder_gives_the_same_json(client, monkeypatch, case):
                            if k not in ("agent", "version", "method", "style")}
 
 
-def test_fast_batch_for_box_agents_and_huge_numbers(client, monkeypatch):
-    from service.explain import answers as inference
-
+def test_the_batch_encoder_for_box_agents_and_huge_numbers(client):
     box_agent(client, "mlp2", [3], "float32", actions=3)
     net = MLP(3, 3, hidden=[4])
     r = client.post("/v1/agents/mlp2/versions/network",
@@ -415,14 +410,12 @@ def test_fast_batch_for_box_agents_and_huge_numbers(client, monkeypatch):
     assert r.status_code == 201
     states = np.random.default_rng(0).normal(size=(50, 3)).tolist()
     fast = client.post("/explain/batch", json={"agent": "mlp2", "states": states})
-    monkeypatch.setattr(inference, "FAST_BATCH", False)
-    slow = client.post("/explain/batch", json={"agent": "mlp2", "states": states})
-    assert fast.json() == slow.json()
-    monkeypatch.setattr(inference, "FAST_BATCH", True)
+    assert fast.content == ExplainBatchResponse.model_validate_json(
+        fast.content).model_dump_json().encode()
     client.post("/v1/agents", json=tabular_agent("huge", n=2))
     client.post("/v1/agents/huge/versions", json={"q_table": [[1e15, 2.0, 3.0], [1.0] * 3]})
     out = client.post("/explain/batch", json={"agent": "huge", "states": [0, 1]}).json()
-    assert out["results"][0]["actions"][0]["q_value"] == 1e15  # the plain encoder took over
+    assert out["results"][0]["actions"][0]["q_value"] == 1e15
 
 
 def test_version_and_alias_together_must_agree(client, demo):

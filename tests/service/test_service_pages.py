@@ -7,7 +7,6 @@ import json
 import pytest
 
 from service.app import DESCRIPTION, TAGLINE
-from service.explain import answers as inference
 from service.live import LiveBoard, live_folder
 from service.schemas import EXPLAIN_BATCH_EXAMPLE, EXPLAIN_EXAMPLES
 
@@ -87,15 +86,12 @@ def test_a_chosen_action_at_zero_says_although(client, demo):
 
 
 @pytest.mark.parametrize("style", ["probability", "q_value"])
-def test_both_encoders_word_every_state_alike(client, demo, monkeypatch, style):
+def test_a_batch_words_every_state_as_explain_does(client, demo, style):
     states = list(range(7)) * 3
     chosen = (["left"] * 7) + (["right"] * 7) + (["stay"] * 7)
     body = {"agent": NAV, "states": states, "chosen_actions": chosen, "style": style,
             "methods": ["memory", "learning", "introspection"]}
     fast = client.post("/explain/batch", json=body).json()
-    monkeypatch.setattr(inference, "FAST_BATCH", False)
-    slow = client.post("/explain/batch", json=body).json()
-    assert fast == slow
     for s, a, res in zip(states, chosen, fast["results"], strict=True):
         one = client.post("/explain", json={"agent": NAV, "state": s, "chosen_action": a,
                                             "style": style, "methods": body["methods"]}).json()
@@ -116,11 +112,8 @@ def test_the_live_view_reads_what_explain_answered(client, demo):
     assert client.get("/v1/agents/..%2Fetc/live").status_code == 404
 
 
-@pytest.mark.parametrize("fast", [True, False])
 @pytest.mark.parametrize("states", [["room 0", "room 3", "room 1"], ["room 2", "room 0", "room 2"]])
-def test_a_batchs_last_answer_is_the_latest_on_the_live_view(client, demo, monkeypatch, fast,
-                                                             states):
-    monkeypatch.setattr(inference, "FAST_BATCH", fast)  # either encoder's body
+def test_a_batchs_last_answer_is_the_latest_on_the_live_view(client, demo, states):
     methods = ["memory", "learning", "introspection"]
     r = client.post("/explain/batch", json={"agent": NAV, "states": states, "methods": methods,
                                             "chosen_actions": ["right", "left", "stay"]})

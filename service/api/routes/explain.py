@@ -14,9 +14,11 @@ from service import errors
 from service.api.deps import CacheDep, KeyFirstRoute, ReadHandlerAuth, SettingsDep, allow, may
 from service.calibration.answers import Calibration, batch_steps
 from service.calibration.statements import check_steps
+from service.explain import answer as answering
 from service.explain import answers
+from service.explain.answer import Answer, calibrated
 from service.explain.batching import NetworkBatcher
-from service.explain.cache import AgentCache, AnswerCache
+from service.explain.cache import AgentCache, AnswerCache, Made
 from service.explain.loaded import AgentDef, LoadedVersion
 from service.explain.questions import (
     ANSWER_BYTES_PER_ACTION,
@@ -25,7 +27,6 @@ from service.explain.questions import (
     check_batch_size,
 )
 from service.keys import LOCAL
-from service.live import batch_last
 from service.registry.rules import lead_method
 from service.runtime.inflight import InFlight
 from service.runtime.observability import ANSWERS, EXPLAIN_SECONDS, child
@@ -51,7 +52,7 @@ async def explain(body: Annotated[ExplainRequest, Body(openapi_examples=EXPLAIN_
     """Why the agent chose (or would choose) an action in a state, in one English sentence."""
     state = request.app.state
     await authorize(request, body.agent, body.episode_id, [body.step], "step")
-    content = await answer(state.cache, state.answers, state.batcher, body, state.calibration)
+    _, content = await answer(state.cache, state.answers, state.batcher, body, state.calibration)
     if may(request, "robot", body.agent):  # for /agents/{name}/live: the robots' questions
         state.live.record(body.agent, content)
     return Response(content, media_type="application/json")
@@ -73,16 +74,20 @@ async def explain_batch(body: ExplainBatchRequest, cache: CacheDep, settings: Se
     k = len(set(body.actions)) if body.actions else cache.action_count(body.agent, 3)
     reserved = in_flight.reserve(min(settings.max_batch_answer_bytes, len(body.states) * (
         ANSWER_BYTES_PER_STATE + ANSWER_BYTES_PER_ACTION * k)))
+    calibration: Calibration | None = request.app.state.calibration
     try:
-        content = await run_in_threadpool(answer_batch, cache, body, settings,
-                                          request.app.state.calibration)
+        d, lv, made, content = await run_in_threadpool(answer_batch, cache, body, settings,
+                                                       calibration)
+        if body.episode_id is not None and calibration is not None:
+            await calibration.record(d, lv, made, body.episode_id,
+                                     batch_steps(len(body.states), body.steps))
     except BaseException:
         in_flight.release(reserved)
         raise
     in_flight.release(reserved)
-    last = batch_last(content) if may(request, "robot", body.agent) else None
-    if last is not None:  # the batch's last answer is the latest thing a robot asked
-        request.app.state.live.record(body.agent, last)
+    if may(request, "robot", body.agent):  # the batch's last answer is the latest asked
+        last = made.row(made.count - 1)
+        request.app.state.live.record(body.agent, lambda: answers.body(last, batch=False))
     return in_flight.response(content, in_flight.reserve(len(content), force=True))
 
 
@@ -122,23 +127,24 @@ async def authorize(request: Request, agent: str, episode_id: str | None,
 
 
 async def answer(cache: AgentCache, made: AnswerCache, batcher: NetworkBatcher,
-                 body: ExplainRequest, calibration: Calibration | None = None) -> bytes:
-    """The body of one explanation, from the answer cache when it was asked before; with an
-    `episode_id`, returned once its statement is committed."""
+                 body: ExplainRequest,
+                 calibration: Calibration | None = None) -> tuple[Answer, bytes]:
+    """The answer to one question and its body, from the answer cache when it was asked
+    before; with an `episode_id`, returned once its statement is committed."""
     row = await cache.stamps(body.agent)  # on the event loop: read after the request came
     if cache.loaded(body.agent, body.version, body.alias, row):
         d, lv = cache.get(body.agent, body.version, body.alias, row)
     else:  # reads the registry and builds the model: in the thread pool, the loop goes on
         d, lv = await run_in_threadpool(cache.get, body.agent, body.version, body.alias, row)
-    content = await _answer(d, lv, row[2], made, batcher, body, calibration)
+    a, content = await _answer(d, lv, row[2], made, batcher, body, calibration)
     if body.episode_id is not None and calibration is not None:
-        await calibration.record(d, lv, content, body.episode_id, [body.step])
-    return content
+        await calibration.record(d, lv, a, body.episode_id, [body.step])
+    return a, content
 
 
 async def _answer(d: AgentDef, lv: LoadedVersion, memory_stamp: int, made: AnswerCache,
                   batcher: NetworkBatcher, body: ExplainRequest,
-                  calibration: Calibration | None) -> bytes:
+                  calibration: Calibration | None) -> tuple[Answer, bytes]:
     start = time.perf_counter()
     key = None
     if d.discrete and isinstance(body.state, int | str):  # an id or label: small, exact keys
@@ -148,49 +154,40 @@ async def _answer(d: AgentDef, lv: LoadedVersion, memory_stamp: int, made: Answe
         key = (lv.token, lv.memory_stamp, body.state, body.chosen_action,
                tuple(sorted(set(body.actions or ()))), tuple(dict.fromkeys(body.methods or ())),
                body.style)
-        content = made.get(key)
-        child(ANSWERS, "hit" if content is not None else "miss").inc()
-        if content is not None:
+        kept: Made | None = made.get(key)
+        child(ANSWERS, "hit" if kept is not None else "miss").inc()
+        if kept is not None:
             _observe(d, lv, body.methods, start)
-            return content
+            return kept.answer, kept.body
     summary = calibration.summary(d, lv, memory_stamp) if calibration is not None else None
     chosen = [body.chosen_action] if body.chosen_action is not None else None
-    asked = ask(d, lv, [body.state], body.actions, chosen, body.methods, batch=False)
-    if summary is not None:
-        asked.lead = Calibration.lead(d, summary, body.methods, asked.methods) or asked.lead
-    if d.discrete:
-        content = answers.answers(d, lv, asked, body.style)[0]
-    else:  # a Q-network: the questions waiting together share one forward pass
-        content = await batcher.answer(d, lv, asked, body.style)
-    if summary is not None:
-        content = summary.annotate(content, d.hedge_ece)
+    asked = ask(d, lv, [body.state], body.actions, chosen, body.methods, False, body.style,
+                summary)
+    # A Q-network's questions waiting together share one forward pass (the batcher).
+    a = calibrated(d, await batcher.explain(d, lv, asked), summary)
+    content = answers.body(a, batch=False)
     _observe(d, lv, body.methods, start)
     if key is not None:
-        made.put(key, content)
-    return content
+        made.put(key, Made(a, content))
+    return a, content
 
 
 def answer_batch(cache: AgentCache, body: ExplainBatchRequest, settings: Settings,
-                 calibration: Calibration | None = None) -> bytes:
-    """The body of /explain/batch (in the thread pool: a large batch takes a while); with an
-    `episode_id`, returned once its statements are committed."""
-    steps = (batch_steps(len(body.states), body.steps) if body.episode_id is not None
-             else None)
+                 calibration: Calibration | None = None) -> tuple[
+                     AgentDef, LoadedVersion, Answer, bytes]:
+    """The answer to an /explain/batch question and its body (in the thread pool: a large
+    batch takes a while)."""
     d, lv = cache.get(body.agent, body.version, body.alias)
     check_batch_size(d, body.states, body.actions, settings.max_batch_observation_bytes,
                      settings.max_batch_answer_bytes)
     start = time.perf_counter()
-    methods: Sequence[str] | None = body.methods
     summary = calibration.summary(d, lv, lv.memory_stamp) if calibration is not None else None
-    if summary is not None and methods is None:  # best_calibrated leads, all reported
-        best = Calibration.lead(d, summary, None, lv.methods)
-        methods = [best, *(m for m in lv.methods if m != best)] if best else None
-    content = answers.explain(d, lv, body.states, body.actions, body.chosen_actions,
-                              methods, body.style, batch=True, summary=summary)
+    asked = ask(d, lv, body.states, body.actions, body.chosen_actions, body.methods, True,
+                body.style, summary)
+    a = answering.explain(d, lv, asked, summary)
+    content = answers.body(a, batch=True)
     _observe(d, lv, body.methods, start)
-    if steps is not None and calibration is not None and body.episode_id is not None:
-        calibration.record_now(d, lv, content, body.episode_id, steps)
-    return content
+    return d, lv, a, content
 
 
 def _observe(d: AgentDef, lv: LoadedVersion, methods: Sequence[str] | None,
