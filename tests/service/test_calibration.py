@@ -240,11 +240,11 @@ def test_the_service_measures_what_the_exact_truth_says(client, demo):
 def test_statements_of_requests_waiting_together_share_one_commit(app, client, demo):
     import asyncio
 
-    from service.explain.answers import answers as made
+    from service.explain.answer import explain as made
     from service.explain.questions import ask
 
     d, lv = app.state.cache.get(NAV, None, None)
-    content = made(d, lv, ask(d, lv, [0], None, None, None, False), "probability")[0]
+    content = made(d, lv, ask(d, lv, [0], None, None, None, False))
     writer = app.state.calibration.writer
     before = writer.commits
 
