@@ -172,13 +172,6 @@ def main() -> int:
             for _ in range(3):
                 c.post("/explain/batch", json=distinct)
             dx_s, dx_w = http_times(c, "/explain/batch", distinct, args.batch_repeats)
-            # What the byte-level batch encoder (service.explain.batch_body) is kept for: the
-            # same distinct batch through the plain per-row json.dumps, in the same run.
-            answers.FAST_BATCH = False
-            try:
-                dp_s, _ = http_times(c, "/explain/batch", distinct, max(3, args.batch_repeats // 4))
-            finally:
-                answers.FAST_BATCH = True
     finally:
         server.should_exit = True
         thread.join(timeout=10)
@@ -209,7 +202,6 @@ def main() -> int:
         ("fixed-body batch endpoint round trip", bf_w),
         (f"/explain/batch server time, {args.batch} distinct states", dx_s),
         (f"/explain/batch round trip, {args.batch} distinct states", dx_w),
-        (f"/explain/batch server time, {args.batch} distinct, plain json.dumps", dp_s),
     ]
     for name, xs in rows:
         report.row(name, f"{med(xs):.3f}", f"{p95(xs):.3f}")
@@ -218,8 +210,6 @@ def main() -> int:
     report.note(f"/explain/batch server time / fixed-body server time: "
                 f"{med(bx_s) / med(bf_s):.2f}x; / bare estimators: "
                 f"{med(bx_s) / med(bare_batch):.1f}x")
-    report.note(f"byte-level batch encoder: {med(dp_s) / med(dx_s):.1f}x faster than per-row "
-                f"json.dumps for {args.batch} distinct states")
     ok_single, ok_batch, ok_wide = med(ex_s) < 1.0, med(bx_s) < 50.0, med(dx_s) < 50.0
     report.note(f"target: /explain server time < 1 ms: {'met' if ok_single else 'NOT met'} "
                 f"({med(ex_s):.3f} ms median)")

@@ -152,13 +152,19 @@ def answer(d: AgentDef, lv: LoadedVersion, asked: Asked) -> Answer:
     evidence = memory.t_total[ux][:, cols] if (memory is not None and d.discrete) else None
     dist = estimated_distance(q, d.r_t, d.gamma)
 
-    def stated(a: NDArray[np.float64]) -> NDArray[np.float64]:
-        return np.round(a[:, cols], DECIMALS)
-
-    estimates = {m: Estimate(stated(e.p), None if e.low is None else stated(e.low),
-                             None if e.high is None else stated(e.high),
-                             None if e.evidence is None else e.evidence[:, cols])
-                 for m, e in estimates_all.items()}
+    # Every number the answer states, rounded in one pass.
+    floats = [q, np.where(np.isfinite(dist), dist, np.nan), *([] if policy is None else [policy])]
+    for e in estimates_all.values():
+        floats += [e.p] + ([] if e.low is None or e.high is None else [e.low, e.high])
+    table = iter(np.round(np.stack(floats)[:, :, cols], DECIMALS))
+    q_s, dist_s = next(table), next(table)
+    policy_s = None if policy is None else next(table)
+    estimates = {}
+    for m, e in estimates_all.items():
+        p_s = next(table)
+        low_high = (None, None) if e.low is None or e.high is None else (next(table), next(table))
+        estimates[m] = Estimate(p_s, *low_high,
+                                None if e.evidence is None else e.evidence[:, cols])
     states = ux if d.discrete else None
     labels = d.labels
     return Answer(
@@ -167,8 +173,8 @@ def answer(d: AgentDef, lv: LoadedVersion, asked: Asked) -> Answer:
         compared=asked.compared, state=states,
         state_label=([labels[s] for s in states.tolist()] if labels and states is not None
                      else [None] * len(ux)),
-        chosen=chosen, q=stated(q), distance=stated(np.where(np.isfinite(dist), dist, np.nan)),
-        policy=None if policy is None else stated(policy), estimates=estimates, quoted=quoted,
+        chosen=chosen, q=q_s, distance=dist_s, policy=policy_s, estimates=estimates,
+        quoted=quoted,
         evidence=evidence, min_evidence=d.min_evidence,
         ends=d.ends[ux] if (d.ends is not None and d.discrete) else None, order=order,
         templates=d.templates, labels=labels)

@@ -11,6 +11,7 @@ the bytes are the models' own.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterable
 from typing import Any
 
@@ -65,11 +66,15 @@ def batch(a: Answer, said: Said) -> bytes:
             + b',"method":' + orjson.dumps(a.method) + b',"style":' + orjson.dumps(a.style)
             + b',"count":' + orjson.dumps(a.count) + _calibration(a, b"")
             + b',"results":[')
-    rows = _results(a, said, b"}")
     order = a.order
-    parts = rows if len(order) == len(rows) and bool((order == np.arange(len(rows))).all()) \
-        else [rows[i] for i in order.tolist()]
-    return head + b",".join(parts) + b"]}"
+    distinct = len(order) == len(a.chosen) and bool((order == np.arange(len(order))).all())
+    if distinct:  # each row once: the whole body in one join, copied once
+        return _results(a, said, b"}", head, b"]}")[0]
+    rows = _results(a, said, b"}")
+    parts = [rows[i] for i in order.tolist()]
+    parts[0] = head + parts[0]
+    parts[-1] = parts[-1] + b"]}"
+    return b",".join(parts)
 
 
 def _calibration(a: Answer, none: bytes) -> bytes:
@@ -91,93 +96,109 @@ def _strings(items: Iterable[str | None]) -> list[bytes]:
     return [known[s] for s in items]
 
 
-class _Row:
-    """The pieces of every row, in order: a literal (the same on every row) or a column."""
-
-    def __init__(self, n: int):
-        self.n = n
-        self.cols: list[list[bytes]] = []
-        self._literal = b""
-
-    def lit(self, text: bytes) -> None:
-        self._literal += text
-
-    def col(self, cells: list[bytes]) -> None:
-        if self._literal:
-            self.cols.append([self._literal] * self.n)
-            self._literal = b""
-        self.cols.append(cells)
-
-    def rows(self) -> list[bytes]:
-        if self._literal:
-            self.cols.append([self._literal] * self.n)
-            self._literal = b""
-        return list(map(b"".join, zip(*self.cols, strict=True)))
+def _sentences(items: list[str]) -> list[bytes]:
+    """JSON strings of sentences, in one `orjson.dumps`: split where one ends and the next
+    begins (`","`, which no encoded sentence holds: a quote in one is escaped, and a sentence
+    ends with its period, never with a quote)."""
+    return [b'"' + x + b'"' for x in orjson.dumps(items)[2:-2].split(b'","')]
 
 
-def _results(a: Answer, said: Said, close: bytes) -> list[bytes]:
-    """Each distinct row of the answer as an `ExplainResult` object, `close` its last bytes."""
+@functools.lru_cache(maxsize=1024)
+def _layout(actions: tuple[bytes, ...], phrases: tuple[bytes, ...], policy: bool,
+            methods: tuple[str, ...], cfs: int, close: bytes) -> tuple[bytes, ...]:
+    """The bytes between the cells of every row of answers of this shape (see `_results` for
+    the cells' order)."""
+    out: list[bytes] = []
+    lit = b'{"state":'
+
+    def cell() -> None:
+        nonlocal lit
+        out.append(lit)
+        lit = b""
+
+    cell()
+    lit = b',"state_label":'
+    cell()
+    lit = b',"chosen_action":'
+    cell()
+    lit = b',"actions":['
+    for j, (action, phrase) in enumerate(zip(actions, phrases, strict=True)):
+        lit += (b"," if j else b"") + b'{"action":' + action + b',"phrase":' + phrase \
+            + b',"q_value":'
+        cell()
+        lit = b',"distance":'
+        cell()
+        lit = b',"policy_probability":'
+        if policy:
+            cell()
+        else:
+            lit += b"null"
+        lit += b',"probabilities":{'
+        for i, m in enumerate(methods):
+            lit += (b"," if i else b"") + orjson.dumps(m) + b':{"p":'
+            cell()
+            if m == "memory":
+                for name in (b"low", b"high", b"evidence"):
+                    lit = b',"' + name + b'":'
+                    cell()
+            lit = b"}"
+        lit += b"}}"
+    lit += b'],"explanation":'
+    cell()
+    lit = b',"counterfactuals":['
+    for j in range(cfs):
+        if j:
+            lit = b","
+        cell()
+    out.append(lit + b"]" + close)
+    return tuple(out)
+
+
+def _results(a: Answer, said: Said, close: bytes, head: bytes | None = None,
+             tail: bytes = b"") -> list[bytes]:
+    """Each distinct row of the answer as an `ExplainResult` object, `close` its last bytes;
+    with a `head`, the rows joined as a batch's body is (head, rows, tail) instead."""
     n, k = a.q.shape
-    # Every float column: q, distance, policy, then each method's, (k columns each).
+    methods = tuple(m for m in _PROBABILITIES if m in a.estimates)
+    # Every float, one block of k columns each: q, distance, policy, each method's.
     blocks: list[NDArray[np.float64]] = [a.q, a.distance]
     if a.policy is not None:
         blocks.append(a.policy)
-    at: dict[str, int] = {}
-    for m in _PROBABILITIES:
-        e = a.estimates.get(m)
-        if e is None:
-            continue
-        at[m] = len(blocks)
+    for m in methods:
+        e = a.estimates[m]
         blocks.append(e.p)
         if e.low is not None and e.high is not None:
             blocks += [e.low, e.high]
-    floats = _numbers(np.stack(blocks).transpose(0, 2, 1).reshape(-1, n))
-    ints = [orjson.dumps(a.state.tolist())[1:-1].split(b",") if a.state is not None
-            else [b"null"] * n]
+    b = len(blocks)
+    floats = _numbers(np.stack(blocks).transpose(2, 0, 1).reshape(-1, n))  # by action, block
     memory = a.estimates.get("memory")
     evidence = (_numbers(memory.evidence.T) if memory is not None and memory.evidence is not None
                 else None)
     ids = [orjson.dumps(x) for x in a.actions]
-    row = _Row(n)
-    row.lit(b'{"state":')
-    row.col(ints[0])
-    row.lit(b',"state_label":')
-    row.col(_strings(a.state_label))
-    row.lit(b',"chosen_action":')
-    row.col([ids[j] for j in a.chosen_columns])
-    row.lit(b',"actions":[')
-    phrases = a.templates.phrases
-    for j, c in enumerate(a.compared):
-        row.lit((b"," if j else b"") + b'{"action":' + ids[j] + b',"phrase":'
-                + orjson.dumps(phrases[c]) + b',"q_value":')
-        row.col(floats[0 * k + j])
-        row.lit(b',"distance":')
-        row.col(floats[1 * k + j])
-        row.lit(b',"policy_probability":')
-        if a.policy is not None:
-            row.col(floats[2 * k + j])
-        else:
-            row.lit(b"null")
-        row.lit(b',"probabilities":{')
-        for i, m in enumerate(x for x in _PROBABILITIES if x in at):
-            row.lit((b"," if i else b"") + orjson.dumps(m) + b':{"p":')
-            row.col(floats[at[m] * k + j])
-            if m == "memory" and evidence is not None:
-                row.lit(b',"low":')
-                row.col(floats[(at[m] + 1) * k + j])
-                row.lit(b',"high":')
-                row.col(floats[(at[m] + 2) * k + j])
-                row.lit(b',"evidence":')
-                row.col(evidence[j])
-            row.lit(b"}")
-        row.lit(b"}}")
-    row.lit(b'],"explanation":')
-    row.col(_strings(said.explanations))
-    row.lit(b',"counterfactuals":[')
-    cfs = list(zip(*said.counterfactuals, strict=True)) if k > 1 else []
-    for j, column in enumerate(cfs):
-        if j:
-            row.lit(b",")
-        row.col(_strings(column))
-    row.lit(b"]" + close)
-    return row.rows()
+    phrases = tuple(orjson.dumps(a.templates.phrases[c]) for c in a.compared)
+    layout = _layout(tuple(ids), phrases, a.policy is not None, methods, k - 1, close)
+    cells: list[list[bytes]] = [
+        orjson.dumps(a.state.tolist())[1:-1].split(b",") if a.state is not None
+        else [b"null"] * n, _strings(a.state_label), [ids[j] for j in a.chosen_columns]]
+    for j in range(k):
+        at = floats[j * b:(j + 1) * b]
+        if evidence is None:
+            cells += at
+        else:  # the memory-based method's evidence after its p, low and high
+            m = 3 if a.policy is not None else 2
+            cells += [*at[:m + 3], evidence[j], *at[m + 3:]]
+    cells.append(_sentences(said.explanations))
+    for column in (zip(*said.counterfactuals, strict=True) if k > 1 else ()):
+        cells.append(_sentences(list(column)))
+    cols: list[list[bytes]] = []
+    for lit, cell in zip(layout, cells, strict=False):
+        cols += [[lit] * n, cell]
+    if head is None:
+        cols.append([layout[-1]] * n)
+        return list(map(b"".join, zip(*cols, strict=True)))
+    # The whole body: between rows a comma, the head before the first, the tail after the last.
+    cols.append([layout[-1]] * n)
+    rows = list(map(b"".join, zip(*cols, strict=True)))
+    rows[0] = head + rows[0]
+    rows[-1] = rows[-1] + tail
+    return [b",".join(rows)]
