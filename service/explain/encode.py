@@ -97,10 +97,10 @@ def _strings(items: Iterable[str | None]) -> list[bytes]:
 
 
 def _sentences(items: list[str]) -> list[bytes]:
-    """JSON strings of sentences, in one `orjson.dumps`: split where one ends and the next
-    begins (`","`, which no encoded sentence holds: a quote in one is escaped, and a sentence
-    ends with its period, never with a quote)."""
-    return [b'"' + x + b'"' for x in orjson.dumps(items)[2:-2].split(b'","')]
+    """The insides of the JSON strings of sentences, in one `orjson.dumps`: split where one
+    ends and the next begins (`","`, which no encoded sentence holds: a quote in one is
+    escaped, and a sentence ends with its period, never with a quote)."""
+    return orjson.dumps(items)[2:-2].split(b'","')
 
 
 @functools.lru_cache(maxsize=1024)
@@ -143,14 +143,15 @@ def _layout(actions: tuple[bytes, ...], phrases: tuple[bytes, ...], policy: bool
                     cell()
             lit = b"}"
         lit += b"}}"
-    lit += b'],"explanation":'
+    # The sentences' cells are the insides of their strings (`_sentences`): the quotes here.
+    lit += b'],"explanation":"'
     cell()
-    lit = b',"counterfactuals":['
+    lit = b'","counterfactuals":[' + (b'"' if cfs else b"")
     for j in range(cfs):
         if j:
-            lit = b","
+            lit = b'","'
         cell()
-    out.append(lit + b"]" + close)
+    out.append(lit + (b'"' if cfs else b"") + b"]" + close)
     return tuple(out)
 
 
