@@ -10,6 +10,8 @@ from typing import Literal
 from pydantic import Field, field_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
+from service.schemas.explain import MAX_BATCH_STATES
+
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
 
 
@@ -77,7 +79,7 @@ class Settings(BaseSettings):
     explain_cache_size: int = 10_000
     """Answers of /explain kept per worker for discrete agents (0: none). Each is keyed by the
     agent, version and memory stamp as well as the request, so a change is never hidden."""
-    max_batch_states: int = Field(default=10_000, ge=1, le=10_000)
+    max_batch_states: int = Field(default=MAX_BATCH_STATES, ge=1, le=MAX_BATCH_STATES)
     """Most states one /explain/batch call may ask about (at most the schema's 10,000)."""
     max_batch_observation_bytes: int = 64 * 1024 * 1024
     """Most bytes the observations of one /explain/batch call take decoded (states x numbers

@@ -412,10 +412,11 @@ def sentence_pieces(
         end[:] = _end(miscalibrated, False, w)
         end[hedged & ~although] = _end(miscalibrated, True, w)
     expl = np.empty(n, dtype=object)
-    slots = {"action": phr[chosen], "number": num_c, "a_number": art_o[rows, jc], "goal": goal,
-             "better": tail, "end": end,
-             "though": hedges(thin_c, hedged & ~although, w.though, rows),
-             "aside": hedges(thin_c, hedged & although, w.aside, rows)}
+    slots: dict[str, Any] = {
+        "action": phr[chosen], "number": num_c, "a_number": art_o[rows, jc], "goal": goal,
+        "better": tail, "end": end,
+        "though": hedges(thin_c, hedged & ~although, w.though, rows),
+        "aside": hedges(thin_c, hedged & although, w.aside, rows)}
     kinds = ((w.q_chosen, ~although), (w.q_chosen_below, although)) if q_style else (
         (w.chosen, ~although), (w.chosen_below, although))
     for template, m in kinds:
@@ -429,7 +430,7 @@ def sentence_pieces(
     variant = np.where(same, np.where(exact, 2, np.where(lower, 3, 4)), np.where(lower, 0, 1))
     row_of = np.broadcast_to(rows[:, None], (n, k))
     near = np.array(["", "", "", w.slightly_lower, w.slightly_higher], dtype=object)[variant]
-    cf_slots = {"action": np.broadcast_to(phr[comp][None, :], (n, k)),
+    cf_slots: dict[str, Any] = {"action": np.broadcast_to(phr[comp][None, :], (n, k)),
                 "chosen": np.broadcast_to(ger[chosen][:, None], (n, k)),
                 "number": num_o, "a_number": art_o,
                 "chosen_number": np.broadcast_to(num_c[:, None], (n, k)), "goal": goal,

@@ -162,8 +162,10 @@ def answer(d: AgentDef, lv: LoadedVersion, asked: Asked) -> Answer:
     estimates = {}
     for m, e in estimates_all.items():
         p_s = next(table)
-        low_high = (None, None) if e.low is None or e.high is None else (next(table), next(table))
-        estimates[m] = Estimate(p_s, *low_high,
+        low = high = None
+        if e.low is not None and e.high is not None:
+            low, high = next(table), next(table)
+        estimates[m] = Estimate(p_s, low, high,
                                 None if e.evidence is None else e.evidence[:, cols])
     states = ux if d.discrete else None
     labels = d.labels

@@ -29,9 +29,11 @@ from service.schemas.explain import (
     MemoryProbability,
     Probabilities,
 )
+from xrl_core.success.estimators import METHODS
 
 _PROBABILITIES = list(Probabilities.model_fields)
 """The methods in the order the model writes them (those reported only)."""
+assert tuple(_PROBABILITIES) == METHODS  # the model's fields are the core's methods
 
 
 def _keys(model: Any) -> list[str]:
@@ -185,9 +187,9 @@ def _results(a: Answer, said: Said, close: bytes, head: bytes | None = None,
         at = floats[j * b:(j + 1) * b]
         if evidence is None:
             cells += at
-        else:  # the memory-based method's evidence after its p, low and high
-            m = 3 if a.policy is not None else 2
-            cells += [*at[:m + 3], evidence[j], *at[m + 3:]]
+        else:  # the memory-based method (the first) has its evidence after p, low and high
+            first = 3 if a.policy is not None else 2
+            cells += [*at[:first + 3], evidence[j], *at[first + 3:]]
     cells.append(_sentences(said.explanations))
     for column in (zip(*said.counterfactuals, strict=True) if k > 1 else ()):
         cells.append(_sentences(list(column)))

@@ -7,13 +7,14 @@ from __future__ import annotations
 from collections.abc import Collection, Sequence
 
 from service import errors
+from xrl_core.success.estimators import METHODS
 
 LATEST = "latest"
 """Kept by the service: always the newest version."""
 PRODUCTION = "production"
 """The version a request that names none gets, when it is set; else `latest`."""
-METHOD_ORDER = ("memory", "learning", "introspection")
-"""The methods in the order answers list them."""
+METHOD_ORDER = METHODS
+"""The methods in the order answers list them (the core's estimators')."""
 BEST_CALIBRATED = "best_calibrated"
 """An agent's default method that picks, per version, the best-calibrated one."""
 

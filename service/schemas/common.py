@@ -17,6 +17,7 @@ from pydantic import (
 )
 
 from xrl_core.explain import Style
+from xrl_core.success.estimators import Method
 
 STYLES: tuple[Style, ...] = ("probability", "q_value")
 
@@ -30,10 +31,7 @@ Name = Annotated[str, Field(pattern=NAME_PATTERN, description="URL-safe: letters
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 
 
-Method = Literal["memory", "learning", "introspection"]
-
-
-DefaultMethod = Literal["memory", "learning", "introspection", "best_calibrated"]
+DefaultMethod = Literal[Method, "best_calibrated"]
 """`best_calibrated`: the method with the lowest Brier score leads."""
 
 

@@ -122,12 +122,12 @@ class Probability(BaseModel):
     p: float
 
 
-def _without(fields: tuple[str, ...]):  # type: ignore[no-untyped-def]
+def _without(fields: tuple[str, ...]):
     """A serializer that leaves out `fields` where they are None (an answer states only what
     it has). Unannotated: pydantic would take a return annotation for the JSON schema."""
 
     @model_serializer(mode="wrap")
-    def serialize(self, handler):  # type: ignore[no-untyped-def]
+    def serialize(self, handler):
         out = handler(self)
         for f in fields:
             if out.get(f, 0) is None:

@@ -30,7 +30,7 @@ class ActionExplanation:
             phrase (str):
             q_value (float):
             distance (float | None): Estimated actions to the goal, log_gamma(Q / R_T); null where Q <= 0.
-            probabilities (Probabilities):
+            probabilities (Probabilities): The methods reported, and only those.
             policy_probability (float | None | Unset): Softmax policy, with a temperature.
      """
 

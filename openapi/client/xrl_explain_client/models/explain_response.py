@@ -40,7 +40,7 @@ class ExplainResponse:
             method (ExplainResponseMethod): The method the sentences used.
             style (ExplainResponseStyle):
             calibration (ExplainResponseCalibrationType0 | None | Unset): Per method, its calibration so far for this
-                version, where it has enough resolved statements (the agent's `calibration_min_n`).
+                version, where it has enough resolved statements (the agent's `calibration_min_n`); absent where none has.
      """
 
     state: int | None

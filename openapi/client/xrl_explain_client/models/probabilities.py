@@ -25,7 +25,8 @@ T = TypeVar("T", bound="Probabilities")
 
 @_attrs_define
 class Probabilities:
-    """ 
+    """ The methods reported, and only those.
+
         Attributes:
             memory (MemoryProbability | None | Unset):
             learning (None | Probability | Unset):
