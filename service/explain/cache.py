@@ -20,11 +20,11 @@ from service import errors
 from service.db import session_factory
 from service.explain.answer import Answer
 from service.explain.freshness import CoalescedStamps, SqliteStamps, pooled_stamps
+from service.explain.kinds import load_version
 from service.explain.loaded import (
     AgentDef,
     LoadedVersion,
     load_memory,
-    load_version,
     reissued,
 )
 from service.models import Agent, Alias, Version

@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,11 +19,10 @@ from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from service import errors
-from service.models import Agent, Artifact, Version
-from service.registry.artifacts import MEMORY_KINDS, ArtifactCorrupt, npy_to_array, sha256
-from service.registry.networks import load_network, to_input
+from service.models import Agent, Artifact
+from service.registry.artifacts import MEMORY_KINDS, npy_to_array
+from service.registry.networks import to_input
 from service.registry.rules import methods_of
-from service.settings import ModelLimits, RunLimits
 from xrl_core.explain import Templates
 from xrl_core.success import IntrospectionEstimator, MemoryEstimator
 
@@ -98,6 +97,20 @@ class AgentDef:
         return int(self.observation.get("n", 0))
 
 
+class ModelKind(Protocol):
+    """What the read path needs of a version's model, whatever its kind (a Q-table, an ONNX
+    network; service.explain.kinds loads each): values for a batch of observations, the
+    methods it can answer, and whether questions asked together share one call of it."""
+
+    shares_passes: bool
+
+    def values(self, x: NDArray[Any]) -> tuple[NDArray[np.float64],
+                                               NDArray[np.float64] | None]: ...
+
+    @property
+    def methods(self) -> list[str]: ...
+
+
 _LOADS = itertools.count()
 NETWORK_CHUNK = 256
 """Observations a Q-network takes in one forward pass; a larger batch goes in chunks."""
@@ -105,7 +118,8 @@ NETWORK_CHUNK = 256
 
 @dataclass(kw_only=True)
 class LoadedVersion:
-    """A version's artifacts, deserialised and checked against their sha256 once.
+    """A version's artifacts, deserialised and checked against their sha256 once: the
+    `ModelKind` of every kind, which implementations complete.
 
     Implementations give `values`; the memory counts (discrete agents) are kept beside them
     and reloaded alone when episodes change them.
@@ -181,61 +195,6 @@ class NetworkVersion(LoadedVersion):
         return q, np.nan_to_num(np.concatenate(ps), nan=0.0) if ps else None
 
 
-def load_version(session: Session, d: AgentDef, version_id: int, number: int,
-                 runtime: str = "onnx", limits: ModelLimits | None = None,
-                 run_limits: RunLimits | None = None, deadlines: Any = None) -> LoadedVersion:
-    """The version's artifacts (but the memory counts: `load_memory`), checked and loaded.
-
-    `runtime` (XRL_NETWORK_RUNTIME): "onnx" serves every Q-network on ONNX Runtime; "torch"
-    serves the known architectures with torch, kept for the benchmark's baseline. `limits`,
-    `run_limits`: the settings' budgets of ONNX models and their forward passes; `deadlines`:
-    the watchdog of the app's passes (service.explain.onnx.Deadlines; None: the process's)."""
-    limits, run_limits = limits or ModelLimits(), run_limits or RunLimits()
-    kind = session.scalar(select(Version.kind).where(Version.id == version_id))
-    arts = {a.kind: a for a in session.scalars(select(Artifact).where(
-        Artifact.version_id == version_id, Artifact.kind.not_in(MEMORY_KINDS)))}
-    if kind is None:  # deleted since the stamp was read: the next request reloads
-        raise errors.UnknownAgent(d.name)
-
-    def table(k: str) -> NDArray[np.float64] | None:
-        a = arts.get(k)
-        if a is None:
-            return None
-        return npy_to_array(a.data, a.sha256, f"{k} of {d.name} v{number}").astype(np.float64)
-
-    needed = "q_table" if kind == "tabular" else "q_network"
-    if needed not in arts and not (kind == "network" and "onnx" in arts):
-        # Each SELECT sees the database as it is then: the agent may have been deleted
-        # between the two. Only an artifact missing from a version that is still there is
-        # a corrupt registry.
-        if session.scalar(select(Version.id).where(Version.id == version_id)) is None:
-            raise errors.UnknownAgent(d.name)
-        raise ArtifactCorrupt(f"{needed} of {d.name} v{number} (missing)")
-    if kind == "tabular":
-        q, p = table("q_table"), table("p_table")
-        if q is None:  # not reached: checked above (for the type checker)
-            raise ArtifactCorrupt(f"q_table of {d.name} v{number} (missing)")
-        return TabularVersion(id=version_id, number=number, q_table=q, p_table=p,
-                              has_success_estimate=p is not None)
-    for art in arts.values():
-        if sha256(art.data) != art.sha256:
-            raise ArtifactCorrupt(f"{art.kind} of {d.name} v{number}")
-    from service.explain import onnx
-
-    if "onnx" in arts and runtime == "onnx":
-        return onnx.onnx_version(version_id, number, arts["onnx"].data, arts["onnx"].meta,
-                                 d.observation, len(d.action_ids), limits, run_limits,
-                                 deadlines or onnx.DEADLINES)
-    art = arts["q_network"]
-    if runtime == "onnx":
-        return onnx.exported_version(version_id, number, art.data, art.meta, d.observation,
-                                     len(d.action_ids), limits, run_limits,
-                                     deadlines or onnx.DEADLINES)
-    return NetworkVersion(id=version_id, number=number, net=load_network(art.meta, art.data),
-                          architecture=art.meta["architecture"], dtype=d.observation["dtype"],
-                          has_success_estimate=bool(art.meta.get("success_head")))
-
-
 def load_memory(session: Session, d: AgentDef, lv: LoadedVersion, memory_stamp: int) -> None:
     """Read the version's memory counts again (episodes changed them)."""
     arts = {a.kind: a for a in session.scalars(select(Artifact).where(
@@ -245,3 +204,6 @@ def load_memory(session: Session, d: AgentDef, lv: LoadedVersion, memory_stamp: 
              for k, a in arts.items()}
         lv.memory = MemoryEstimator(t["t_total"], t["t_success"])
     lv.memory_stamp = memory_stamp
+
+
+_IMPLEMENTS: type[ModelKind] = LoadedVersion  # checked by mypy: every version is a ModelKind

@@ -17,6 +17,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from service import errors
+from service.registry.onnx_checks import check_model
+from service.registry.onnx_probes import check_probes
 from service.settings import ModelLimits, RunLimits
 
 
@@ -153,8 +155,7 @@ def exported(architecture: str, spec: dict[str, Any], weights: bytes,
              observation: dict[str, Any], n_actions: int, limits: ModelLimits,
              run_limits: RunLimits | None = None) -> tuple[bytes, dict[str, Any], Any]:
     """A known architecture's network as the ONNX model that serves it: (bytes, meta, runner)."""
-    from service.registry.onnx_checks import check_model
-    from xrl_core.convert.torch_export import export_known
+    from xrl_core.convert.torch_export import export_known  # torch: only for these
 
     model, _ = export_known(architecture, spec, weights, observation)
     meta, run = check_model(model, {}, observation, n_actions, dataclasses.replace(
@@ -168,9 +169,6 @@ def validate_upload(architecture: str, spec: dict[str, Any], data: bytes,
                     ) -> list[tuple[str, str, bytes, dict[str, Any]]]:
     """The artifacts (kind, format, bytes, meta) of a checked network upload: the ONNX model
     that serves it, and for a known architecture its safetensors weights beside it."""
-    from service.registry.onnx_checks import check_model
-    from service.registry.onnx_probes import check_probes
-
     n_actions = len(action_ids)
     arts: list[tuple[str, str, bytes, dict[str, Any]]] = []
     if architecture == ONNX:

@@ -19,7 +19,7 @@ observation needs, every value of the graph together, is bounded (XRL_MAX_NETWOR
 and the runner sizes its forward passes by it.
 
 The uploader's probes are checked in `service.registry.onnx_probes`; the model runs on
-`service.explain.onnx`'s runner, the one that serves it.
+`service.explain.runner`'s runner, the one that serves it.
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from service import errors
+from service.explain.runner import OnnxRunner, make_session
 from service.settings import ModelLimits, RunLimits
 
 OPSETS = (11, 23)
@@ -453,8 +454,6 @@ def check_model(data: bytes, spec_obj: dict[str, Any], observation: dict[str, An
             "nodes": sum(1 for _ in _nodes_of(g)),
             "parameters": sum(_check_tensor(n, t) for n, t in _tensors_of(g)),
             "row_elements": row_elements}
-    from service.explain.onnx import OnnxRunner, make_session
-
     run = OnnxRunner(make_session(data), meta, n_actions, run_limits or RunLimits(),
                      field=FIELD)
     q, _ = run(np.zeros([1, *observation["shape"]], dtype=np.float32))  # shapes: the runner's
