@@ -59,6 +59,7 @@ from service.registry.artifacts import (
 )
 from service.registry.rules import PRODUCTION
 from service.schemas import EpisodeIn, EpisodeResult
+from xrl_core.success.memory import EpisodicMemory
 
 
 class _EpisodeAgent(Protocol):
@@ -323,8 +324,8 @@ def record_episodes(session: Session, name: str,
     step_into = np.repeat(into, lengths)
     step_success = np.repeat([ep.success for ep in episodes], lengths).astype(bool)
     _add_memory(conn, shape, [] if not discrete else [
-        (memories[number], before[number], _counts(flat[step_into == number], shape),
-         _counts(flat[(step_into == number) & step_success], shape))
+        (memories[number], before[number], *_counts(flat[step_into == number],
+                                                    step_success[step_into == number], shape))
         for number in sorted(before)])
     session.commit()
     return results
@@ -343,8 +344,12 @@ def _stored_counts(memories: dict[int, _Memory], into: list[int]) -> dict[int, s
     return out
 
 
-def _counts(flat: NDArray[np.int64], shape: tuple[int, int]) -> NDArray[np.int64]:
-    return np.bincount(flat, minlength=shape[0] * shape[1]).astype(np.int64).reshape(shape)
+def _counts(flat: NDArray[np.int64], success: NDArray[np.bool_],
+            shape: tuple[int, int]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """What the steps add to T_t and T_s: Algorithm 1's memory, as the core counts it."""
+    memory = EpisodicMemory(*shape)
+    memory.add_steps(flat, success)
+    return memory.t_total, memory.t_success
 
 
 def _add_memory(conn: Connection, shape: tuple[int, int],

@@ -129,3 +129,17 @@ def test_estimators_share_one_interface():
     np.testing.assert_allclose(intro[1], [0.5 * np.log10(0.5) + 1, 1.0])
     with pytest.raises(ValueError, match="R_T"):
         IntrospectionEstimator(q, r_t=0.0)
+
+
+def test_many_episodes_at_once_count_as_each_alone():
+    rng = np.random.default_rng(0)
+    episodes = [([(int(s), int(a)) for s, a in rng.integers(0, [4, 3], size=(n, 2))],
+                 bool(rng.random() < 0.5)) for n in rng.integers(1, 9, size=20)]
+    one_by_one, at_once = EpisodicMemory(4, 3), EpisodicMemory(4, 3)
+    for pairs, success in episodes:
+        one_by_one.add_episode(pairs, success)
+    at_once.add_steps(np.array([s * 3 + a for pairs, _ in episodes for s, a in pairs]),
+                      np.array([success for pairs, success in episodes for _ in pairs]))
+    assert (at_once.t_total == one_by_one.t_total).all()
+    assert (at_once.t_success == one_by_one.t_success).all()
+    assert at_once.t_success.sum() > 0

@@ -60,6 +60,19 @@ class EpisodicMemory:
             self.record(s, a)
         self.end_episode(success)
 
+    def add_steps(self, pairs: NDArray[np.int64], success: NDArray[np.bool_]) -> None:
+        """Record the steps of many finished episodes at once: each step's pair (flat index
+        state * n_actions + action) and whether its episode succeeded. The same counts as
+        `add_episode` per episode (Algorithm 1: every step adds to T_t, the steps of a
+        successful episode to T_s too)."""
+        if self.n_agents is not None:
+            raise ValueError("add_steps is for a single agent's memory")
+        size = self.t_total.size
+        pairs = np.asarray(pairs, dtype=np.int64)
+        won = np.asarray(success, dtype=bool)
+        self.t_total += np.bincount(pairs, minlength=size).reshape(self.t_total.shape)
+        self.t_success += np.bincount(pairs[won], minlength=size).reshape(self.t_total.shape)
+
     def probability(self) -> NDArray[np.float64]:
         """P_s = T_s / T_t (Algorithm 1, line 18); 0 where the pair was never taken."""
         return np.divide(
