@@ -8,12 +8,13 @@ and, where the condition says so, the answer's counterfactuals (why not each oth
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from typing import Any
 
-from service.explain.answers import explain
+from service.explain.answer import explain, sentences
 from service.explain.cache import AgentCache
+from service.explain.questions import ask
+from xrl_core.explain import Style
 
 
 @dataclass(frozen=True)
@@ -26,24 +27,18 @@ class Shown:
     counterfactuals: list[str]
 
 
-def answer_of(cache: AgentCache, agent: str, state: Any, style: str,
-              method: str | None = None, chosen_action: str | None = None) -> dict[str, Any]:
-    """The /explain answer for one state: the same code, the same numbers and sentences."""
-    d, lv = cache.get(agent, None, None)
-    body = explain(d, lv, [state], None, [chosen_action] if chosen_action is not None else None,
-                   [method] if method is not None else None, style,  # type: ignore[arg-type]
-                   batch=False)
-    out: dict[str, Any] = json.loads(body)
-    return out
-
-
 def shown(cache: AgentCache, agent: str, state: Any, style: str, counterfactuals: bool,
           method: str | None, chosen_action: str | None = None) -> Shown:
-    """What a trial of `state` shows in a condition of `style` (and `method`)."""
-    a = answer_of(cache, agent, state, "q_value" if style == "q_value" else "probability",
-                  method, chosen_action)
-    sentence = "" if style == "none" else a["explanation"]
-    why_not = a["counterfactuals"] if counterfactuals and style != "none" else []
-    return Shown(version=a["version"], method=a["method"], state_label=a["state_label"],
-                 chosen_action=a["chosen_action"], explanation=sentence,
+    """What a trial of `state` shows in a condition of `style` (and `method`): the /explain
+    answer for the state (the same code, the same numbers and sentences), in its words."""
+    d, lv = cache.get(agent, None, None)
+    worded: Style = "q_value" if style == "q_value" else "probability"
+    a = explain(d, lv, ask(d, lv, [state], None,
+                           [chosen_action] if chosen_action is not None else None,
+                           [method] if method is not None else None, False, worded))
+    said = sentences(a)
+    why_not = said.counterfactuals[0] if counterfactuals and style != "none" else []
+    return Shown(version=a.version, method=a.method, state_label=a.state_label[0],
+                 chosen_action=a.chosen_actions[0],
+                 explanation="" if style == "none" else said.explanations[0],
                  counterfactuals=list(why_not))
