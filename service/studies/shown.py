@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from service.explain.answer import explain, sentences
+from service.explain.answer import Answer, Said, explain, sentences
 from service.explain.cache import AgentCache
 from service.explain.questions import ask
 from xrl_core.explain import Style
@@ -27,16 +27,23 @@ class Shown:
     counterfactuals: list[str]
 
 
-def shown(cache: AgentCache, agent: str, state: Any, style: str, counterfactuals: bool,
-          method: str | None, chosen_action: str | None = None) -> Shown:
-    """What a trial of `state` shows in a condition of `style` (and `method`): the /explain
-    answer for the state (the same code, the same numbers and sentences), in its words."""
+def answer_of(cache: AgentCache, agent: str, state: Any, style: Style,
+              method: str | None = None, chosen_action: str | None = None
+              ) -> tuple[Answer, Said]:
+    """The /explain answer for one state and its words: the same code, the same numbers and
+    sentences."""
     d, lv = cache.get(agent, None, None)
-    worded: Style = "q_value" if style == "q_value" else "probability"
     a = explain(d, lv, ask(d, lv, [state], None,
                            [chosen_action] if chosen_action is not None else None,
-                           [method] if method is not None else None, False, worded))
-    said = sentences(a)
+                           [method] if method is not None else None, False, style))
+    return a, sentences(a)
+
+
+def shown(cache: AgentCache, agent: str, state: Any, style: str, counterfactuals: bool,
+          method: str | None, chosen_action: str | None = None) -> Shown:
+    """What a trial of `state` shows in a condition of `style` (and `method`)."""
+    a, said = answer_of(cache, agent, state, "q_value" if style == "q_value" else "probability",
+                        method, chosen_action)
     why_not = said.counterfactuals[0] if counterfactuals and style != "none" else []
     return Shown(version=a.version, method=a.method, state_label=a.state_label[0],
                  chosen_action=a.chosen_actions[0],
