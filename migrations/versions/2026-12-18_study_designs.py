@@ -50,8 +50,7 @@ responses = sa.table("study_responses", sa.column("study_id", sa.Integer()),
 
 
 def upgrade() -> None:
-    # Plain ALTER TABLE, never a batch copy of `studies` or `ratings`: on SQLite a copy drops
-    # the old table, and with foreign keys on that deletes every row referring to it.
+    # The new columns are added nullable, filled from the old ones, then made NOT NULL.
     op.add_column("studies", sa.Column("definition", sa.JSON(), nullable=True))
     op.add_column("studies", sa.Column("version", sa.Integer(), nullable=True))
     op.add_column("studies", sa.Column("seed", sa.Integer(), nullable=True))
@@ -132,12 +131,11 @@ def upgrade() -> None:
 
 
 def not_null(table: str, columns: list[tuple[str, Any]]) -> None:
-    """NOT NULL where the database can say it in place; SQLite cannot without copying the
-    table (see above): there the columns stay nullable, and the models always fill them."""
-    if op.get_bind().dialect.name == "sqlite":
-        return
-    for name, type_ in columns:
-        op.alter_column(table, name, existing_type=type_, nullable=False)
+    """NOT NULL, once every row has a value (SQLite copies the table to say it: migrations
+    run there with foreign keys off, see migrations/env.py, so the copy deletes nothing)."""
+    with op.batch_alter_table(table, schema=None) as batch_op:
+        for name, type_ in columns:
+            batch_op.alter_column(name, existing_type=type_, nullable=False)
 
 
 def downgrade() -> None:
