@@ -16,6 +16,8 @@ end.
 from __future__ import annotations
 
 import inspect
+import os
+from collections.abc import Iterator
 
 import pytest
 
@@ -62,6 +64,21 @@ def pytest_itemcollected(item: pytest.Item) -> None:
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     slow = {item.path for item in items if item.get_closest_marker("slow")}
     items.sort(key=lambda item: item.path not in slow)  # stable: the order within is kept
+
+
+@pytest.fixture(autouse=True)
+def _give_back_databases() -> Iterator[None]:
+    """After each test (its other fixtures torn down: servers stopped), give back the
+    PostgreSQL databases made during it, to be emptied for the next (tests/dbkit.py); those
+    of module and session fixtures were made before this one and stay."""
+    if not os.environ.get("XRL_TEST_DATABASE_URL"):
+        yield  # SQLite: each test's database is a file in its own folder
+        return
+    from dbkit import created, release
+
+    before = created()
+    yield
+    release(before)
 
 
 def pytest_sessionfinish(session: pytest.Session) -> None:
