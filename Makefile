@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 export MUJOCO_GL ?= egl
 
-.PHONY: install install-serve serve check test lint docs reproduce reproduce-sorting bench openapi clean
+.PHONY: install install-serve serve check test lint mypy-cache docs reproduce reproduce-sorting bench openapi clean
 
 $(BIN)/activate:
 	$(PYTHON) -m venv $(VENV)
@@ -13,7 +13,15 @@ $(BIN)/activate:
 $(VENV)/.installed: pyproject.toml | $(BIN)/activate
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[dev]'
+	$(MAKE) --no-print-directory mypy-cache
 	touch $@
+
+# What the installed packages' types are, worked out once for `make lint` (below): a type
+# error found here is left for lint to report.
+mypy-cache:
+	-$(BIN)/mypy --cache-dir $(MYPY_CACHE) > /dev/null
+	-cd openapi/client && $(abspath $(BIN))/mypy --strict --follow-imports=silent \
+		--cache-dir $(MYPY_CACHE)/sdk $(SDK_TYPED) > /dev/null
 
 # What serving needs, and no more: no torch, no MuJoCo, no Playwright. uv installs it: it
 # fetches in parallel and compiles no bytecode up front, several times faster than pip.
@@ -50,13 +58,17 @@ docs: install
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
 
 # ruff and mypy on the packages; the SDK's facade, its robot wrapper and the robot example
-# as a user's `mypy --strict` sees them (cached in .mypy_cache/sdk).
+# as a user's `mypy --strict` sees them.
 SDK_TYPED = xrl_explain_client/facade.py xrl_explain_client/robot.py ../../examples/robot_client.py
+# mypy's cache lives in the venv: it is mostly the analysis of the installed packages (torch,
+# NumPy, FastAPI...), two minutes of CPU to build and changed only by an install, so a fresh
+# clone that uses the same venv starts from it (mypy checks each entry against its file).
+MYPY_CACHE = $(abspath $(VENV))/.mypy_cache
 lint: install
 	$(BIN)/ruff check .
-	$(BIN)/mypy
+	$(BIN)/mypy --cache-dir $(MYPY_CACHE)
 	cd openapi/client && $(abspath $(BIN))/mypy --strict --follow-imports=silent \
-		--cache-dir $(CURDIR)/.mypy_cache/sdk $(SDK_TYPED)
+		--cache-dir $(MYPY_CACHE)/sdk $(SDK_TYPED)
 
 reproduce: install
 	$(BIN)/xrl reproduce navigation --agents 20 --episodes 300 --seed 0 --repeats 10 --out out/navigation
