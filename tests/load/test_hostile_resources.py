@@ -56,8 +56,12 @@ class PeakRss:
         self._thread.join()
 
 
-@pytest.fixture
-def one_worker(tmp_path) -> Iterator[ServerProcess]:
+@pytest.fixture(scope="module")
+def one_worker(tmp_path_factory: pytest.TempPathFactory) -> Iterator[ServerProcess]:
+    """One server for the module's tests that need no settings of their own (a start is
+    seconds of imports): each adds agents of its own names, and asserts on its own requests
+    and on memory grown while it ran."""
+    tmp_path = tmp_path_factory.mktemp("one-worker")
     s = start_server(fresh_database(tmp_path), tmp_path / "server.log", workers=1,
                      extra_env={"XRL_HEADER_TIMEOUT_S": "2", "XRL_KEEP_ALIVE_TIMEOUT_S": "2",
                                 "XRL_MAX_CONNECTIONS_PER_ADDRESS": "50",
