@@ -115,7 +115,8 @@ DECLARE
   found boolean;
 BEGIN
   PERFORM pg_terminate_backend(pid) FROM pg_stat_activity
-    WHERE datname = current_database() AND pid <> pg_backend_pid();
+    WHERE datname = current_database() AND pid <> pg_backend_pid()
+      AND backend_type = 'client backend';  -- not autovacuum, which gives way by itself
   FOR t IN SELECT quote_ident(tablename) AS name FROM pg_tables
            WHERE schemaname = 'public' AND tablename <> 'alembic_version' LOOP
     EXECUTE 'SELECT EXISTS (SELECT FROM ' || t.name || ')' INTO found;
