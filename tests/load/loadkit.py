@@ -24,7 +24,7 @@ def start_server(database_url: str, log: Path, workers: int = 2,
     log.write_text("")
     server = ServerProcess(database_url, log, workers=workers, keys=KEY,
                            env=dict(extra_env or {}), cwd=log.parent)
-    server.ready(90)
+    server.ready()  # serverkit's generous wait: a busy machine starts a server slowly
     return server
 
 
