@@ -54,6 +54,13 @@ def empty_database(folder: Path, migrate: bool = True) -> str:
     url = os.environ.get("XRL_TEST_DATABASE_URL")
     if url:
         return _new_postgres_database(make_url(url), migrate)
+    return sqlite_database(folder, migrate)
+
+
+def sqlite_database(folder: Path, migrate: bool = True) -> str:
+    """The SQLite file `folder/data/xrl.db`, migrated to head unless `migrate` is False, on
+    every pass: for the tests whose subject is not the database (connections, workers,
+    signals), which the PostgreSQL pass would only run again the same way."""
     path = folder / "data" / "xrl.db"
     url = f"sqlite:///{path}"
     if migrate:

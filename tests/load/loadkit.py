@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import httpx
-from dbkit import empty_database
+from dbkit import empty_database, sqlite_database
 from serverkit import ServerProcess
 
 KEY = "load-test-key"
@@ -15,6 +15,13 @@ AUTH = {"Authorization": f"Bearer {KEY}"}
 
 def fresh_database(tmp_path: Path) -> str:
     return empty_database(tmp_path)
+
+
+def transport_database(tmp_path: Path) -> str:
+    """A SQLite file for a test of the HTTP transport or the processes (slow clients,
+    connection caps, workers, signals, a shared rate limit): it runs once, not again on
+    PostgreSQL, since nothing it checks goes through SQL."""
+    return sqlite_database(tmp_path)
 
 
 def start_server(database_url: str, log: Path, workers: int = 2,

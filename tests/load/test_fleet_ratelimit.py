@@ -17,7 +17,7 @@ from pathlib import Path
 
 import httpx
 import pytest
-from loadkit import AUTH, fresh_database, start_server, stop_server
+from loadkit import AUTH, start_server, stop_server, transport_database
 from serverkit import free_port
 from syskit import need_binary
 
@@ -52,7 +52,7 @@ def two_servers(tmp_path: Path, env: dict[str, str]) -> list:
     for name in ("a", "b"):
         folder = tmp_path / name
         folder.mkdir()
-        servers.append(start_server(fresh_database(folder), folder / "server.log", workers=1,
+        servers.append(start_server(transport_database(folder), folder / "server.log", workers=1,
                                     extra_env={"XRL_RATE_LIMIT_PER_MINUTE": "60",
                                                "XRL_RATE_LIMIT_DIR": str(folder / "run"),
                                                **env}))

@@ -18,7 +18,7 @@ from typing import Any
 import httpx
 import psutil
 import pytest
-from loadkit import AUTH, fresh_database, start_server, stop_server
+from loadkit import AUTH, start_server, stop_server, transport_database
 from serverkit import ServerProcess
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "service"))  # the models' builders
@@ -96,7 +96,7 @@ def wait_until_computing(procs: list[psutil.Process], batch: LongBatch,
 
 @pytest.fixture
 def one_worker(tmp_path: Path) -> Iterator[ServerProcess]:
-    s = start_server(fresh_database(tmp_path), tmp_path / "server.log", workers=1,
+    s = start_server(transport_database(tmp_path), tmp_path / "server.log", workers=1,
                      extra_env=STUCK)
     yield s
     stop_server(s)
@@ -115,7 +115,7 @@ def test_m2_healthz_answers_while_a_long_pass_runs_in_the_same_worker(
 @pytest.mark.parametrize("n_workers", [1, 2])
 def test_h3_sigterm_stops_the_server_though_a_pass_has_minutes_left(tmp_path: Path,
                                                                      n_workers: int) -> None:
-    server = start_server(fresh_database(tmp_path), tmp_path / "server.log",
+    server = start_server(transport_database(tmp_path), tmp_path / "server.log",
                           workers=n_workers, extra_env=STUCK)
     try:
         vec_with_slow_model(server.url)

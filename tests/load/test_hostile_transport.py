@@ -13,7 +13,7 @@ import threading
 import time
 
 import httpx
-from loadkit import fresh_database, start_server, stop_server
+from loadkit import start_server, stop_server, transport_database
 from serverkit import ServerProcess
 
 ATTACKERS = [f"127.0.0.{i}" for i in range(2, 7)]
@@ -77,7 +77,7 @@ class SlowHeaders:
 
 def test_slow_headers_from_several_addresses_leave_room_for_others(tmp_path):
     # 5 addresses x 40 connections, each address within its cap, together twice the worker's.
-    server = start_server(fresh_database(tmp_path), tmp_path / "server.log", workers=1,
+    server = start_server(transport_database(tmp_path), tmp_path / "server.log", workers=1,
                           extra_env={"XRL_MAX_CONNECTIONS": "100",
                                      "XRL_MAX_CONNECTIONS_PER_ADDRESS": "40",
                                      "XRL_HEADER_TIMEOUT_S": "60"})
@@ -99,7 +99,7 @@ def test_slow_headers_from_several_addresses_leave_room_for_others(tmp_path):
 
 
 def test_a_body_that_trickles_in_has_a_total_deadline(tmp_path):
-    server = start_server(fresh_database(tmp_path), tmp_path / "server.log", workers=1,
+    server = start_server(transport_database(tmp_path), tmp_path / "server.log", workers=1,
                           extra_env={"XRL_BODY_TIMEOUT_S": "3",
                                      "XRL_BODY_IDLE_TIMEOUT_S": "10"})
     slow = socket.create_connection(_address(server))
@@ -134,7 +134,7 @@ def test_a_body_that_trickles_in_has_a_total_deadline(tmp_path):
 
 def test_a_cross_site_upload_is_refused_over_http(tmp_path):
     log = tmp_path / "server.log"
-    server = ServerProcess(fresh_database(tmp_path), log, workers=1,
+    server = ServerProcess(transport_database(tmp_path), log, workers=1,
                            env={"XRL_AUTO_MIGRATE": "true"})
     try:
         url = server.ready()
@@ -165,7 +165,7 @@ def _answer(s: socket.socket) -> bytes:
 
 
 def test_heads_have_a_size_limit_and_an_upgrade_does_not_lift_the_deadline(tmp_path):
-    server = start_server(fresh_database(tmp_path), tmp_path / "server.log", workers=1,
+    server = start_server(transport_database(tmp_path), tmp_path / "server.log", workers=1,
                           extra_env={"XRL_HEADER_TIMEOUT_S": "2"})
     try:
         head = b"GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\nX-Pad: "

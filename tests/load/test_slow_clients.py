@@ -6,11 +6,11 @@ import socket
 import time
 
 import httpx
-from loadkit import fresh_database, start_server, stop_server
+from loadkit import start_server, stop_server, transport_database
 
 
 def test_a_slow_client_cannot_hold_a_connection_for_ever(tmp_path):
-    server = start_server(fresh_database(tmp_path), tmp_path / "server.log", workers=1,
+    server = start_server(transport_database(tmp_path), tmp_path / "server.log", workers=1,
                           extra_env={"XRL_BODY_IDLE_TIMEOUT_S": "2"})
     host, port = server.url.removeprefix("http://").split(":")
     # A client that announces a body and then sends almost nothing of it.

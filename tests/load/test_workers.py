@@ -13,7 +13,7 @@ import time
 from pathlib import Path
 
 import httpx
-from loadkit import AUTH, fresh_database, start_server, stop_server
+from loadkit import AUTH, start_server, stop_server, transport_database
 
 
 def served_by(log: str, path: str = "/healthz") -> list[int]:
@@ -42,7 +42,7 @@ def wait_for(condition, timeout: float = 60.0) -> None:
 
 
 def test_workers_share_the_port_and_are_replaced_when_they_die(tmp_path):
-    server = start_server(fresh_database(tmp_path), tmp_path / "server.log", workers=2,
+    server = start_server(transport_database(tmp_path), tmp_path / "server.log", workers=2,
                           extra_env={"XRL_LOG_FORMAT": "json"})
     try:
         wait_for(lambda: len(workers_of(server.proc.pid)) == 2)
@@ -86,7 +86,7 @@ def test_the_workers_share_one_rate_limit(tmp_path):
     # The table in a folder of this test's own (XRL_RATE_LIMIT_DIR), made by the server:
     # other servers' tables, in the system's temporary folder, are not counted.
     shared = tmp_path / "run"
-    server = start_server(fresh_database(tmp_path), tmp_path / "server.log", workers=2,
+    server = start_server(transport_database(tmp_path), tmp_path / "server.log", workers=2,
                           extra_env={"XRL_LOG_FORMAT": "json", "XRL_RATE_LIMIT_PER_MINUTE": "60",
                                      "XRL_RATE_LIMIT_DIR": str(shared)})
     try:
