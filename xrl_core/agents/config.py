@@ -63,6 +63,27 @@ class DQNConfig:
     # The paper mentions no target network.
     target_sync: int = field(default=0, metadata={"min": 0})
     """Gradient steps between target-network copies; 0: bootstrap from the online network."""
+    # The remedies below are the standard DQN improvements (docs/sorting.md, "Remedies"); each
+    # default is the paper's behaviour, so an agent saved before they existed loads unchanged.
+    double: bool = False
+    """Double DQN targets: the online network picks a', the target network values it."""
+    n_step: int = field(default=1, metadata={"min": 1})
+    """Steps summed in each TD target (n-step returns); 1: one-step Q-learning, as the paper."""
+    dueling: bool = False
+    """Dueling head: Q = V + A - mean(A), a state value and zero-mean advantages."""
+    prioritized: bool = False
+    """Prioritised replay (proportional to |TD error|^per_alpha, with importance weights)."""
+    per_alpha: float = field(default=0.6, metadata={"min": 0.0})
+    """Prioritised replay: how strongly priorities skew sampling (0: uniform)."""
+    per_beta: float = field(default=0.4, metadata={"min": 0.0, "max": 1.0})
+    """Prioritised replay: importance-weight exponent at the start, annealed to 1."""
+    per_beta_episodes: int = field(default=300, metadata={"min": 1})
+    """Prioritised replay: learning episodes over which per_beta rises linearly to 1."""
+    exploration_episodes: int = field(default=0, metadata={"min": 0})
+    """Epsilon falls linearly from epsilon_start to epsilon_min over this many episodes;
+    0: the paper's multiplicative decay (epsilon_decay, decay_per)."""
+    count_bonus: float = field(default=0.0, metadata={"min": 0.0})
+    """Count-based bonus beta / sqrt(N(s')) added to Q's reward, N counting identical images."""
     r_t: float = 3.0
     """R^T of the introspection-based estimate: the return of a perfect episode."""
     max_steps: int = field(default=100, metadata={"min": 18})

@@ -27,11 +27,12 @@ class PaperCNN(nn.Module):
     dense 256; one output per action, through a softmax as in the paper or a linear head.
 
     With `success_head`, a second output of the same size, through a sigmoid, holds the
-    learning-based P-values (Eq. learning with function approximation).
+    learning-based P-values (Eq. learning with function approximation). With `dueling`, Q is
+    a state value plus zero-mean advantages (Wang et al., 2016), before the head's softmax.
     """
 
     def __init__(self, n_actions: int = 4, head: Head = "softmax", success_head: bool = False,
-                 in_channels: int = 3, size: int = 64):
+                 in_channels: int = 3, size: int = 64, dueling: bool = False):
         super().__init__()
         if head not in ("softmax", "linear"):
             raise ValueError(f"head must be 'softmax' or 'linear', got {head!r}")
@@ -45,7 +46,8 @@ class PaperCNN(nn.Module):
         with torch.no_grad():
             n_flat = self.features(torch.zeros(1, in_channels, size, size)).shape[1]
         self.dense = nn.Sequential(nn.Linear(n_flat, 256), nn.ReLU())
-        self.q_out = nn.Linear(256, n_actions)
+        self.q_out = nn.Linear(256, n_actions)  # with `dueling`, the advantage stream
+        self.v_out = nn.Linear(256, 1) if dueling else None
         self.p_out = nn.Linear(256, n_actions) if success_head else None
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
@@ -61,12 +63,19 @@ class PaperCNN(nn.Module):
         """
         z = self.dense(self.features(x))
         q = self.q_out(z)
+        if self.v_out is not None:
+            q = dueling_q(self.v_out(z), q)
         if self.head == "softmax":
             q = torch.softmax(q, dim=-1)
         p = None
         if self.p_out is not None:
             p = torch.sigmoid(self.p_out(z.detach() if detach_success else z))
         return q, p
+
+
+def dueling_q(value: torch.Tensor, advantage: torch.Tensor) -> torch.Tensor:
+    """Q = V + (A - mean_a A), Wang et al. (2016) Eq. 9: the mean makes V and A identifiable."""
+    return value + advantage - advantage.mean(dim=1, keepdim=True)
 
 
 class MLP(nn.Module):
