@@ -67,6 +67,12 @@ def result_path(config: str, seed: int) -> Path:
     return RESULTS / config.lstrip("+") / f"seed_{seed}.json"
 
 
+def same_config(saved: dict[str, Any], config: DQNConfig) -> bool:
+    """Whether a saved run used `config`; fields added since it ran must be at their defaults."""
+    defaults = asdict(DQNConfig())
+    return all(saved.get(k, defaults[k]) == v for k, v in asdict(config).items())
+
+
 def learned(success: list[bool]) -> bool:
     last = success[-WINDOW:]
     return len(success) >= WINDOW and sum(last) >= SHARE * WINDOW
@@ -79,7 +85,7 @@ def run_one(name: str, seed: int, out: Path) -> dict[str, Any] | None:
 
     config = CONFIGS[name]
     path = result_path(name, seed)
-    if path.exists() and json.loads(path.read_text()).get("config") == asdict(config):
+    if path.exists() and same_config(json.loads(path.read_text())["config"], config):
         return None
     t0 = time.perf_counter()
     # The seeding of scripts/sorting_ablation.py: agent seed 1000 * seed.
@@ -126,7 +132,7 @@ def load_results() -> dict[str, dict[int, dict[str, Any]]]:
             path = result_path(name, seed)
             if path.exists():
                 r = json.loads(path.read_text())
-                if r["config"] == asdict(config):
+                if same_config(r["config"], config):
                     found.setdefault(name, {})[seed] = r
     return found
 

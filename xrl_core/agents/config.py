@@ -72,7 +72,7 @@ class DQNConfig:
     dueling: bool = False
     """Dueling head: Q = V + A - mean(A), a state value and zero-mean advantages."""
     prioritized: bool = False
-    """Prioritised replay (proportional to |TD error|^per_alpha, with importance weights)."""
+    """Prioritised replay: sampling in proportion to |TD error|^per_alpha, importance weights."""
     per_alpha: float = field(default=0.6, metadata={"min": 0.0})
     """Prioritised replay: how strongly priorities skew sampling (0: uniform)."""
     per_beta: float = field(default=0.4, metadata={"min": 0.0, "max": 1.0})
@@ -80,10 +80,9 @@ class DQNConfig:
     per_beta_episodes: int = field(default=300, metadata={"min": 1})
     """Prioritised replay: learning episodes over which per_beta rises linearly to 1."""
     exploration_episodes: int = field(default=0, metadata={"min": 0})
-    """Epsilon falls linearly from epsilon_start to epsilon_min over this many episodes;
-    0: the paper's multiplicative decay (epsilon_decay, decay_per)."""
+    """Episodes over which epsilon falls linearly to epsilon_min; 0: decay by epsilon_decay."""
     count_bonus: float = field(default=0.0, metadata={"min": 0.0})
-    """Count-based bonus beta / sqrt(N(s')) added to Q's reward, N counting identical images."""
+    """Count bonus beta / sqrt(N(s')) on Q's reward, N counting identical images; 0: none."""
     r_t: float = 3.0
     """R^T of the introspection-based estimate: the return of a perfect episode."""
     max_steps: int = field(default=100, metadata={"min": 18})
