@@ -8,8 +8,9 @@ then the DQN remedies added one at a time, each configuration on seeds 0-9 x 300
 and writes each finished run to docs/sorting/sweep/CONFIG/seed_S.json at once; started again,
 it skips the runs already there (with the same configuration), so it can be stopped at any
 time. Agents are saved under out/sorting-sweep/CONFIG/seed_S (not committed). `report` reads
-whatever has finished and writes docs/sorting/sweep.json, docs/sorting/sweep.md (the table
-docs/sorting.md quotes) and one figure of per-seed success curves per configuration.
+whatever has finished, prints the table docs/sorting.md quotes and writes it, with a summary
+per seed, to docs/sorting/sweep.json, and one figure of per-seed success curves per
+configuration.
 """
 
 from __future__ import annotations
@@ -202,8 +203,8 @@ def report() -> None:
                     for name in CONFIGS},
         "not_run": [f"{n} seed {s}" for n in CONFIGS for s in SEEDS if s not in found.get(n, {})],
     }
+    summary["table"] = table(found).splitlines()
     (DOCS / "sweep.json").write_text(json.dumps(summary, indent=1))
-    (DOCS / "sweep.md").write_text(table(found) + "\n")
     for name, runs in found.items():
         plot(name, runs, DOCS / f"sweep_{name.lstrip('+')}.png")
     print(table(found))
