@@ -40,10 +40,15 @@ def test_from_an_sb3_model_to_the_first_explanation_as_written(tmp_path):
     out = subprocess.run(["bash", "-ec", "trap 'kill $(jobs -p) 2>/dev/null' EXIT\n" + script],
                          cwd=tmp_path, env=env(), capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stdout + out.stderr + (tmp_path / "serve.log").read_text()
-    # curl prints the three answers back to back; the explanation is the last.
-    version = json.JSONDecoder().raw_decode(out.stdout[out.stdout.index('{"agent"'):])[0]
+    # After the converter's lines, curl prints the three answers back to back (no newline
+    # between them); the explanation is the last.
+    answers, text, at = [], out.stdout, out.stdout.index("\n{") + 1
+    while at < len(text):
+        value, at = json.JSONDecoder().raw_decode(text, at)
+        answers.append(value)
+        at += len(text[at:]) - len(text[at:].lstrip())
+    version, answer = answers[-2], answers[-1]
     assert version["warnings"] and "never approaches r_t (100)" in version["warnings"][0]
-    answer = json.loads(out.stdout[out.stdout.rindex('{"agent"'):])
     # A chosen action at 0% is said as such ("..., although it has only a 0% ...").
     assert re.fullmatch(r"I chose to push the cart to the (left|right)(,)? (because|although) "
                         r"it has (only )?a .*% probability of keeping the pole up\.",
