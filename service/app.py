@@ -25,7 +25,7 @@ from service.calibration.answers import Calibration
 from service.calibration.expiry import expire_periodically
 from service.explain.batching import NetworkBatcher
 from service.explain.cache import AgentCache, AnswerCache
-from service.explain.onnx import Deadlines
+from service.explain.runner import Deadlines
 from service.keys import KeyRing
 from service.live import LiveBoard, live_folder
 from service.runtime.inflight import InFlight

@@ -116,7 +116,7 @@ class AgentCache:
                  run_limits: RunLimits | None = None, deadlines: Any = None):
         """`sessions`: the app's session factory (service.db.session_factory of `engine`);
         `runtime`: what Q-networks compute on (XRL_NETWORK_RUNTIME); `limits`, `run_limits`
-        and `deadlines`: the budgets and watchdog of ONNX models (service.explain.onnx)."""
+        and `deadlines`: the budgets and watchdog of ONNX models (service.explain.runner)."""
         self.engine = engine
         self.runtime = runtime
         self.limits, self.run_limits, self.deadlines = limits, run_limits, deadlines

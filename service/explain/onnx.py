@@ -17,14 +17,7 @@ from numpy.typing import NDArray
 
 from service import errors
 from service.explain.loaded import LoadedVersion
-from service.explain.runner import (  # noqa: F401 - the runner's names, where they were
-    DEADLINES,
-    Deadlines,
-    OnnxRunner,
-    make_session,
-    ort_reason,
-    stop_all_passes,
-)
+from service.explain.runner import DEADLINES, Deadlines, OnnxRunner, make_session
 from service.registry.networks import exported
 from service.registry.onnx_checks import check_model
 from service.settings import ModelLimits, RunLimits

@@ -126,12 +126,12 @@ def _worker(app: str, host: str, port: int, options: dict[str, Any], counters: s
 
 class StoppingServer(uvicorn.Server):
     """uvicorn's server that, on SIGTERM or SIGINT, also gives the process's forward passes
-    `PASS_GRACE_S` to end (service.explain.onnx.stop_all_passes): a pass with minutes left
+    `PASS_GRACE_S` to end (service.explain.runner.stop_all_passes): a pass with minutes left
     would otherwise hold the drain until uvicorn cancels its request (a 500), and the
     process's exit until the pass is done."""
 
     def handle_exit(self, sig: int, frame: FrameType | None) -> None:
-        from service.explain.onnx import stop_all_passes
+        from service.explain.runner import stop_all_passes
 
         stop_all_passes(PASS_GRACE_S)
         super().handle_exit(sig, frame)

@@ -19,7 +19,7 @@ from service_helpers import messages, upload, vector_agent
 
 from service import errors
 from service.app import create_app
-from service.explain.onnx import OnnxRunner, make_session
+from service.explain.runner import OnnxRunner, make_session
 from service.settings import RunLimits, Settings
 
 C_PLUS_PLUS = ("onnxruntime_src", ".cc:", "::", "/tmp", "/work", "/usr")
